@@ -1,0 +1,22 @@
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "arithmetic.hpp"
+#include "tgq/contact_wrenches.hpp"
+
+namespace py = pybind11;
+
+void bind_contact_wrenches(py::module_& m) {
+    py::class_<tgq::ContactWrenches>(m, "ContactWrenches")
+        .def_readonly("point", &tgq::ContactWrenches::point)
+        .def_readonly("wrenches", &tgq::ContactWrenches::wrenches)
+        .def_readonly("exact_wrenches", &tgq::ContactWrenches::exact_wrenches);
+    m.def("contact_wrenches",
+          [](const tgq::Grasp& g, int contact, const std::string& arithmetic) {
+              const auto a = parse_arithmetic(arithmetic);
+              py::gil_scoped_release release;
+              return tgq::contact_wrenches(g, contact, a);
+          },
+          py::arg("grasp"), py::arg("contact"), py::arg("arithmetic") = "float");
+}

@@ -1,0 +1,31 @@
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "arithmetic.hpp"
+#include "tgq/grasp_wrench_set.hpp"
+
+namespace py = pybind11;
+
+void bind_grasp_wrench_set(py::module_& m) {
+    using W = tgq::GraspWrenchSet;
+    py::class_<W>(m, "GraspWrenchSet")
+        .def_readonly("dimension", &W::dimension)
+        .def_readonly("vertices", &W::vertices)
+        .def_readonly("normals", &W::normals)
+        .def_readonly("offsets", &W::offsets)
+        .def_readonly("facet_vertices", &W::facet_vertices)
+        .def_readonly("simplices", &W::simplices)
+        .def_readonly("volume", &W::volume)
+        .def_readonly("quality", &W::quality)
+        .def_readonly("force_closure", &W::force_closure)
+        .def_readonly("volume_exact", &W::volume_exact)
+        .def_readonly("quality_squared_exact", &W::quality_squared_exact);
+    m.def("grasp_wrench_set",
+          [](const tgq::Grasp& g, const std::string& arithmetic) {
+              const auto a = parse_arithmetic(arithmetic);
+              py::gil_scoped_release release;
+              return tgq::grasp_wrench_set(g, a);
+          },
+          py::arg("grasp"), py::arg("arithmetic") = "float");
+}

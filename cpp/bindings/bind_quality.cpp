@@ -1,0 +1,44 @@
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "arithmetic.hpp"
+#include "tgq/quality.hpp"
+
+namespace py = pybind11;
+
+void bind_quality(py::module_& m) {
+    py::class_<tgq::ContactSummary>(m, "ContactSummary")
+        .def_readonly("fingertip_vertices", &tgq::ContactSummary::fingertip_vertices)
+        .def_readonly("object_vertices", &tgq::ContactSummary::object_vertices)
+        .def_readonly("wrenches", &tgq::ContactSummary::wrenches);
+    py::class_<tgq::BindingFacet>(m, "BindingFacet")
+        .def_readonly("normal", &tgq::BindingFacet::normal)
+        .def_readonly("offset", &tgq::BindingFacet::offset)
+        .def_readonly("support", &tgq::BindingFacet::support);
+    using R = tgq::QualityResult;
+    py::class_<R>(m, "QualityResult")
+        .def_readonly("value", &R::value)
+        .def_readonly("force_closure", &R::force_closure)
+        .def_readonly("arithmetic", &R::arithmetic)
+        .def_readonly("value_squared", &R::value_squared)
+        .def_readonly("contacts", &R::contacts)
+        .def_readonly("has_binding", &R::has_binding)
+        .def_readonly("binding", &R::binding)
+        .def_readonly("iterations", &R::iterations)
+        .def_readonly("support_queries", &R::support_queries)
+        .def_readonly("hull_vertices", &R::hull_vertices)
+        .def_readonly("certificate", &R::certificate)
+        .def_readonly("float_value", &R::float_value);
+    m.def("quality",
+          [](const tgq::Grasp& g, const std::string& arithmetic, bool certified, int max_iterations) {
+              tgq::QualityOptions o;
+              o.arithmetic = parse_arithmetic(arithmetic);
+              o.certified = certified;
+              o.max_iterations = max_iterations;
+              py::gil_scoped_release release;
+              return tgq::quality(g, o);
+          },
+          py::arg("grasp"), py::arg("arithmetic") = "float", py::arg("certified") = false,
+          py::arg("max_iterations") = 200000);
+}

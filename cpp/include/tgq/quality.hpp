@@ -1,0 +1,62 @@
+// Stage 6: grasp quality, the radius of the largest origin-centred ball in
+// the feasible grasp wrench set (0 without force closure), computed from the
+// contacts' support functions without forming the Minkowski sum.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "tgq/grasp.hpp"
+#include "tgq/polytope.hpp"
+
+namespace tgq {
+
+struct QualityOptions {
+    Arithmetic arithmetic = Arithmetic::Float;
+    /// Float answer, then an exact check seeded with the float polytope;
+    /// the exact iteration continues (and corrects the answer) if the check
+    /// fails. Implies exact arithmetic for the reported value.
+    bool certified = false;
+    /// Safety cap on hull refinements (float path); exceeding it throws
+    /// tgq::NumericalFailure rather than looping.
+    int max_iterations = 200000;
+};
+
+/// Per-contact sizes (the spec's `contacts` result entry).
+struct ContactSummary {
+    int fingertip_vertices = 0;
+    int object_vertices = 0;
+    int wrenches = 0;
+};
+
+/// The facet of the grasp wrench set that is nearest to the origin.
+struct BindingFacet {
+    Eigen::Matrix<double, 6, 1> normal = Eigen::Matrix<double, 6, 1>::Zero();  ///< unit, outward
+    double offset = 0;  ///< normal . w <= offset on the set; equals the quality
+    /// The 6 support points spanning it: for each, the index of the wrench
+    /// chosen in every contact (rows of contact_wrenches()).
+    std::vector<std::vector<int>> support;
+};
+
+struct QualityResult {
+    double value = 0;             ///< N; correctly rounded sqrt of value_squared when exact
+    bool force_closure = false;
+    std::string arithmetic;       ///< "float", "exact" or "certified"
+    std::string value_squared;    ///< exact "p/q" (exact and certified only)
+    std::vector<ContactSummary> contacts;
+    bool has_binding = false;
+    BindingFacet binding;
+    int iterations = 0;           ///< hull refinements
+    int support_queries = 0;
+    int hull_vertices = 0;        ///< support points held at the end
+    /// Certified mode: "verified" when the exact check accepted the float
+    /// polytope's answer with no further refinement, "corrected" otherwise.
+    std::string certificate;
+    double float_value = 0;       ///< certified mode: the float answer checked
+};
+
+/// Grasp quality of a valid grasp.
+QualityResult quality(const Grasp& grasp, const QualityOptions& options = {});
+
+}  // namespace tgq

@@ -1,0 +1,130 @@
+#include "tgq/contact_wrenches.hpp"
+
+#include "stages.hpp"
+#include "tgq/errors.hpp"
+
+namespace tgq::detail {
+
+template <class NT>
+std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact, const Cone& cone,
+                                const Eigen::Vector3d& contact_point, const Grasp& grasp) {
+    const NT lambda = Num<NT>::from(grasp.torque_scale);
+    V3<NT> d, n;
+    for (int i = 0; i < 3; ++i) {
+        d[i] = Num<NT>::from(contact_point(i)) - Num<NT>::from(grasp.torque_origin(i));
+        n[i] = Num<NT>::from(cone.normal[i]);
+    }
+    const bool soft = contact.torsional_friction > 0;
+    const NT lg = lambda * Num<NT>::from(contact.torsional_friction);
+    std::vector<V6<NT>> w;
+    w.reserve(object.vertices.size() * (soft ? 2 : 1));
+    for (const auto& f : object.vertices) {
+        const V3<NT> m = scale_v(cross(d, f), lambda);
+        if (!soft) {
+            w.push_back({f[0], f[1], f[2], m[0], m[1], m[2]});
+            continue;
+        }
+        const V3<NT> tau = scale_v(n, lg * dot(f, n));
+        w.push_back({f[0], f[1], f[2], m[0] + tau[0], m[1] + tau[1], m[2] + tau[2]});
+        w.push_back({f[0], f[1], f[2], m[0] - tau[0], m[1] - tau[1], m[2] - tau[2]});
+    }
+    return w;
+}
+
+template <class NT>
+std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp) {
+    const int nf = static_cast<int>(grasp.fingers.size());
+    std::vector<FingerKinematics> kin(nf);
+    std::vector<Hull3<NT>> tips(nf);
+    std::vector<bool> done(nf, false);
+    std::vector<ContactSets<NT>> out(grasp.contacts.size());
+    for (std::size_t c = 0; c < grasp.contacts.size(); ++c) {
+        const Contact& contact = grasp.contacts[c];
+        const int fi = grasp.finger_index(contact.finger);
+        if (fi < 0)
+            throw InvalidInput("contacts[" + std::to_string(c) + "].finger", "the name of a finger", "\"" + contact.finger + "\"");
+        if (!done[fi]) {
+            const std::string field = "fingers[" + std::to_string(fi) + "]";
+            kin[fi] = finger_kinematics(grasp.fingers[fi], field);
+            tips[fi] = fingertip_set<NT>(grasp.fingers[fi], kin[fi], field);
+            done[fi] = true;
+        }
+        const Cone cone = friction_cone_of(contact);
+        out[c].finger = fi;
+        out[c].fingertip = tips[fi];
+        out[c].object = object_set(tips[fi], cone);
+        out[c].wrenches = wrenches_of(out[c].object, contact, cone, kin[fi].fingertip, grasp);
+    }
+    return out;
+}
+
+template <class NT>
+Polytope3 to_public(const Hull3<NT>& h) {
+    Polytope3 p;
+    p.dimension = h.dimension;
+    p.vertices.resize(h.vertices.size(), 3);
+    for (std::size_t i = 0; i < h.vertices.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+            if constexpr (Num<NT>::exact) {
+                p.vertices(i, k) = to_double_correctly_rounded(h.vertices[i][k]);
+            } else {
+                p.vertices(i, k) = h.vertices[i][k];
+            }
+        }
+    if constexpr (Num<NT>::exact) {
+        for (const auto& v : h.vertices) p.exact_vertices.push_back({to_string(v[0]), to_string(v[1]), to_string(v[2])});
+    }
+    p.faces = h.faces;
+    p.normals.resize(h.facets.size(), 3);
+    p.offsets.resize(h.facets.size());
+    for (std::size_t i = 0; i < h.facets.size(); ++i) {
+        const auto a = to_double(h.facets[i].a);
+        const double nn = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        for (int k = 0; k < 3; ++k) p.normals(i, k) = a[k] / nn;
+        p.offsets(i) = Num<NT>::to_double(h.facets[i].b) / nn;
+    }
+    return p;
+}
+
+template std::vector<ContactSets<double>> contact_sets(const Grasp&);
+template std::vector<ContactSets<Exact>> contact_sets(const Grasp&);
+template Polytope3 to_public(const Hull3<double>&);
+template Polytope3 to_public(const Hull3<Exact>&);
+
+}  // namespace tgq::detail
+
+namespace tgq {
+
+ContactWrenches contact_wrenches(const Grasp& grasp, int contact, Arithmetic arithmetic) {
+    if (contact < 0 || contact >= static_cast<int>(grasp.contacts.size()))
+        throw InvalidInput("contact", "an index in [0, " + std::to_string(grasp.contacts.size()) + ")", std::to_string(contact));
+    ContactWrenches out;
+    const int fi = grasp.finger_index(grasp.contacts[contact].finger);
+    if (fi >= 0) out.point = finger_kinematics(grasp.fingers[fi], "fingers[" + std::to_string(fi) + "]").fingertip;
+    auto fill = [&](const auto& sets) {
+        const auto& w = sets[contact].wrenches;
+        out.wrenches.resize(w.size(), 6);
+        for (std::size_t i = 0; i < w.size(); ++i)
+            for (int k = 0; k < 6; ++k) {
+                using NT = std::decay_t<decltype(w[i][k])>;
+                if constexpr (detail::Num<NT>::exact) {
+                    out.wrenches(i, k) = detail::to_double_correctly_rounded(w[i][k]);
+                } else {
+                    out.wrenches(i, k) = w[i][k];
+                }
+            }
+        using NT = std::decay_t<decltype(w[0][0])>;
+        if constexpr (detail::Num<NT>::exact) {
+            for (const auto& v : w) {
+                std::array<std::string, 6> s;
+                for (int k = 0; k < 6; ++k) s[k] = detail::to_string(v[k]);
+                out.exact_wrenches.push_back(s);
+            }
+        }
+    };
+    if (arithmetic == Arithmetic::Exact) fill(detail::contact_sets<detail::Exact>(grasp));
+    else fill(detail::contact_sets<double>(grasp));
+    return out;
+}
+
+}  // namespace tgq

@@ -1,0 +1,225 @@
+// Semantic checks of the grasp data model against the `tgq-grasp/1` contract.
+// Everything downstream (kinematics, tendon model, cones, wrenches) assumes a
+// grasp that passed validate(), so these checks are the only line of defence
+// against NaN, wrong shapes and out-of-range values; they must name the exact
+// field so that a user can fix the file or the Python call without a debugger.
+#include "tgq/grasp.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "tgq/errors.hpp"
+
+namespace tgq {
+
+namespace {
+
+// Tolerance of the base rotation's orthonormality. Poses typed by hand with
+// 16-17 digits, or composed from a few double rotations, stay far below it;
+// anything above it is a real modelling mistake (a scaled or sheared frame).
+constexpr double kOrthonormalTol = 1e-9;  // keep the message in validate_base in step
+
+// A cone reference within this angle (as sin) of the normal would make the
+// tangent direction t-hat the quotient of two rounding errors.
+constexpr double kParallelTol = 1e-9;
+
+std::string num(double x) {
+    if (std::isnan(x)) return "nan";
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    // Shortest text that reads back to the same double: messages show what
+    // the user wrote, not 17 digits of rounding noise.
+    char buf[64];
+    auto res = std::to_chars(buf, buf + sizeof buf, x);
+    return std::string(buf, res.ptr);
+}
+
+std::string vec(const Eigen::VectorXd& v) {
+    std::string s = "[";
+    for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i]);
+    return s + "]";
+}
+
+std::string mat(const Eigen::MatrixXd& m) {
+    std::string s = "[";
+    for (Eigen::Index i = 0; i < m.rows(); ++i) s += (i ? ", " : "") + vec(m.row(i).transpose());
+    return s + "]";
+}
+
+std::string shape(const Eigen::MatrixXd& m) {
+    return std::to_string(m.rows()) + (m.rows() == 1 ? " row of " : " rows of ") + std::to_string(m.cols()) +
+           (m.cols() == 1 ? " number" : " numbers");
+}
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+std::string idx(const std::string& path, Eigen::Index i) { return path + "[" + std::to_string(i) + "]"; }
+
+void require_finite(const Eigen::VectorXd& v, const std::string& path) {
+    for (Eigen::Index i = 0; i < v.size(); ++i)
+        if (!std::isfinite(v[i])) throw InvalidInput(idx(path, i), "a finite number", num(v[i]));
+}
+
+void require_finite(const Eigen::MatrixXd& m, const std::string& path) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+        for (Eigen::Index j = 0; j < m.cols(); ++j)
+            if (!std::isfinite(m(i, j)))
+                throw InvalidInput(idx(idx(path, i), j), "a finite number", num(m(i, j)));
+}
+
+void require_nonnegative(const Eigen::VectorXd& v, const std::string& path) {
+    for (Eigen::Index i = 0; i < v.size(); ++i)
+        if (!std::isfinite(v[i]) || v[i] < 0)
+            throw InvalidInput(idx(path, i), "a finite number >= 0", num(v[i]));
+}
+
+void validate_base(const Eigen::Matrix4d& base, const std::string& path) {
+    require_finite(Eigen::MatrixXd(base), path);
+    const std::string expected = "an orthonormal rotation (R^T R = I within 1e-9) with last row [0 0 0 1]";
+    const Eigen::Vector4d last = base.row(3).transpose();
+    if (last != Eigen::Vector4d(0, 0, 0, 1)) throw InvalidInput(path, expected, "last row " + vec(last));
+    const Eigen::Matrix3d r = base.topLeftCorner<3, 3>();
+    const double err = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (!(err <= kOrthonormalTol))
+        throw InvalidInput(path, expected, mat(base) + " (max |R^T R - I| = " + num(err) + ")");
+    // An orthonormal matrix with det -1 is a mirror: the finger would be
+    // built left-handed, which no physical base pose can do.
+    if (r.determinant() < 0)
+        throw InvalidInput(path, expected, mat(base) + " (a reflection, det R = " + num(r.determinant()) + ")");
+}
+
+void validate_finger(const Finger& f, const std::string& path) {
+    if (f.name.empty()) throw InvalidInput(path + ".name", "a nonempty string", quoted(f.name));
+    validate_base(f.base, path + ".base");
+
+    const Eigen::Index n = f.dh.rows();
+    if (n < 1 || f.dh.cols() != 4)
+        throw InvalidInput(path + ".dh", "n >= 1 rows of [a, alpha, d, theta_offset]", shape(f.dh));
+    require_finite(f.dh, path + ".dh");
+
+    if (f.posture.size() != n)
+        throw InvalidInput(path + ".posture", std::to_string(n) + " numbers (one per dh row)",
+                           std::to_string(f.posture.size()));
+    require_finite(f.posture, path + ".posture");
+
+    const Eigen::Index l = f.moment_arms.cols();
+    if (f.moment_arms.rows() != n || l < 1)
+        throw InvalidInput(path + ".moment_arms",
+                           std::to_string(n) + " rows (one per dh row) of l >= 1 numbers (one per tendon)",
+                           shape(f.moment_arms));
+    require_finite(f.moment_arms, path + ".moment_arms");
+
+    if (f.max_tensions.size() != l)
+        throw InvalidInput(path + ".max_tensions", std::to_string(l) + " numbers (one per moment_arms column)",
+                           std::to_string(f.max_tensions.size()));
+    require_nonnegative(f.max_tensions, path + ".max_tensions");
+
+    // Empty min_tensions is the documented "all zero" default.
+    if (f.min_tensions.size() != 0) {
+        if (f.min_tensions.size() != l)
+            throw InvalidInput(path + ".min_tensions",
+                               std::to_string(l) + " numbers (one per moment_arms column) or none",
+                               std::to_string(f.min_tensions.size()));
+        require_nonnegative(f.min_tensions, path + ".min_tensions");
+        for (Eigen::Index j = 0; j < l; ++j)
+            if (f.min_tensions[j] > f.max_tensions[j])
+                throw InvalidInput(idx(path + ".min_tensions", j),
+                                   "<= max_tensions[" + std::to_string(j) + "] = " + num(f.max_tensions[j]),
+                                   num(f.min_tensions[j]));
+    }
+
+    // Empty coupling is the documented "identity" default. More independent
+    // coordinates than joints (k > n) cannot be a coupling.
+    if (f.coupling.rows() != 0 || f.coupling.cols() != 0) {
+        const Eigen::Index k = f.coupling.cols();
+        if (f.coupling.rows() != n || k < 1 || k > n)
+            throw InvalidInput(path + ".coupling",
+                               std::to_string(n) + " rows (one per dh row) of k numbers with 1 <= k <= " +
+                                   std::to_string(n),
+                               shape(f.coupling));
+        require_finite(f.coupling, path + ".coupling");
+    }
+}
+
+void validate_contact(const Grasp& g, std::size_t ci, std::vector<int>& used_by) {
+    const Contact& c = g.contacts[ci];
+    const std::string path = idx("contacts", static_cast<Eigen::Index>(ci));
+    const int fi = g.finger_index(c.finger);
+    if (fi < 0) {
+        std::string names;
+        for (const Finger& f : g.fingers) names += (names.empty() ? "" : ", ") + quoted(f.name);
+        throw InvalidInput(path + ".finger", "the name of a finger (one of " + names + ")", quoted(c.finger));
+    }
+    // The spec gives each fingertip one contact point, and every contact
+    // gets the finger's whole tendon capacity: two contacts on one finger
+    // would count that capacity twice and silently overstate the quality.
+    // So a finger may be used by at most one contact (fingers without a
+    // contact are fine: they simply do not touch the object).
+    if (used_by[static_cast<std::size_t>(fi)] >= 0)
+        throw InvalidInput(path + ".finger",
+                           "a finger not used by another contact (contacts[" +
+                               std::to_string(used_by[static_cast<std::size_t>(fi)]) + "] uses " +
+                               quoted(c.finger) + ")",
+                           quoted(c.finger));
+
+    require_finite(Eigen::VectorXd(c.normal), path + ".normal");
+    const double nn = c.normal.norm();
+    if (!(nn > 0)) throw InvalidInput(path + ".normal", "a nonzero vector", vec(c.normal));
+    if (!std::isfinite(nn))
+        throw InvalidInput(path + ".normal", "a vector whose norm is a finite double", vec(c.normal));
+
+    if (!std::isfinite(c.friction) || !(c.friction > 0))
+        throw InvalidInput(path + ".friction", "a finite number > 0", num(c.friction));
+    if (c.cone_edges < 3)
+        throw InvalidInput(path + ".cone_edges", "an integer >= 3", std::to_string(c.cone_edges));
+
+    if (c.has_cone_reference) {
+        require_finite(Eigen::VectorXd(c.cone_reference), path + ".cone_reference");
+        const double rn = c.cone_reference.norm();
+        const double cross = (c.normal / nn).cross(c.cone_reference).norm();
+        if (!(rn > 0) || !std::isfinite(rn) || !(cross > kParallelTol * rn))
+            throw InvalidInput(path + ".cone_reference", "a nonzero vector not parallel to the normal " + vec(c.normal),
+                               vec(c.cone_reference));
+    }
+
+    if (!std::isfinite(c.torsional_friction) || c.torsional_friction < 0)
+        throw InvalidInput(path + ".torsional_friction", "a finite number >= 0", num(c.torsional_friction));
+
+    used_by[static_cast<std::size_t>(fi)] = static_cast<int>(ci);
+}
+
+}  // namespace
+
+int Grasp::finger_index(const std::string& name) const {
+    for (std::size_t i = 0; i < fingers.size(); ++i)
+        if (fingers[i].name == name) return static_cast<int>(i);
+    return -1;
+}
+
+void validate(const Grasp& g) {
+    // Checked in file order (grasp, fingers, contacts) so "the first
+    // offending field" is the first one a reader of the file meets.
+    require_finite(Eigen::VectorXd(g.torque_origin), "grasp.torque_origin");
+    if (!std::isfinite(g.torque_scale) || !(g.torque_scale > 0))
+        throw InvalidInput("grasp.torque_scale", "a finite number > 0", num(g.torque_scale));
+
+    if (g.fingers.empty()) throw InvalidInput("fingers", "at least one finger", "none");
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < g.fingers.size(); ++i) {
+        const std::string path = idx("fingers", static_cast<Eigen::Index>(i));
+        // The name is the finger's first field, so a duplicate is reported
+        // before anything else wrong with that finger.
+        if (!g.fingers[i].name.empty() && !names.insert(g.fingers[i].name).second)
+            throw InvalidInput(path + ".name", "a unique finger name (it is used by an earlier finger)",
+                               quoted(g.fingers[i].name));
+        validate_finger(g.fingers[i], path);
+    }
+
+    if (g.contacts.empty()) throw InvalidInput("contacts", "at least one contact", "none");
+    std::vector<int> used_by(g.fingers.size(), -1);
+    for (std::size_t i = 0; i < g.contacts.size(); ++i)
+        validate_contact(g, i, used_by);
+}
+
+}  // namespace tgq

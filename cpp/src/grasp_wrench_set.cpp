@@ -1,0 +1,160 @@
+#include "tgq/grasp_wrench_set.hpp"
+
+#include <deque>
+#include <map>
+#include <numeric>
+
+#include "hull6.hpp"
+#include "stages.hpp"
+
+namespace tgq::detail {
+namespace {
+
+template <class NT>
+NT det6(const std::array<V6<NT>, 6>& rows) {
+    Matrix<NT> m(6, 6);
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) m(i, j) = rows[i][j];
+    // Gaussian elimination with the same pivoting rule as the solvers.
+    NT det(1);
+    for (int c = 0; c < 6; ++c) {
+        int best = -1;
+        double mag = 0;
+        for (int i = c; i < 6; ++i)
+            if (m(i, c) != NT(0) && (best < 0 || Num<NT>::magnitude(m(i, c)) > mag)) { best = i; mag = Num<NT>::magnitude(m(i, c)); }
+        if (best < 0) return NT(0);
+        if (best != c) { for (int j = 0; j < 6; ++j) std::swap(m(c, j), m(best, j)); det = -det; }
+        det *= m(c, c);
+        for (int i = c + 1; i < 6; ++i) {
+            if (m(i, c) == NT(0)) continue;
+            const NT f = m(i, c) / m(c, c);
+            for (int j = c; j < 6; ++j) m(i, j) -= f * m(c, j);
+        }
+    }
+    return det;
+}
+
+template <class NT>
+GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets) {
+    GraspWrenchSet out;
+    SupportFunction<NT> support(sets);
+    Hull6<NT> hull;
+    if (start_hull(hull, support, sets) != Start::Ok) return out;
+    std::deque<std::pair<int, unsigned>> todo;
+    for (std::size_t f = 0; f < hull.facets.size(); ++f) todo.emplace_back(static_cast<int>(f), hull.facets[f].gen);
+    while (!todo.empty()) {
+        const auto [id, gen] = todo.front();
+        todo.pop_front();
+        auto& F = hull.facets[id];
+        if (!F.alive || F.gen != gen || F.verified) continue;
+        SupportPoint<NT> sp = support(F.u);
+        if (hull.side(id, sp.p) <= 0 || hull.holds(sp)) {
+            F.verified = true;
+            continue;
+        }
+        for (int nf : hull.insert(hull.add_point(std::move(sp)), id)) todo.emplace_back(nf, hull.facets[nf].gen);
+    }
+    out.dimension = 6;
+    // Merge adjacent simplices whose planes coincide into true facets.
+    const int nf = static_cast<int>(hull.facets.size());
+    std::vector<int> parent(nf);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (int f = 0; f < nf; ++f) {
+        const auto& F = hull.facets[f];
+        if (!F.alive) continue;
+        for (int k = 0; k < 6; ++k) {
+            const int g = F.nb[k];
+            if (g < f) continue;
+            const auto& G = hull.facets[g];
+            int apex = -1;
+            for (int v : G.v)
+                if (std::find(F.v.begin(), F.v.end(), v) == F.v.end()) apex = v;
+            if (apex >= 0 && hull.side(f, hull.points[apex].p) == 0) parent[find(f)] = find(g);
+        }
+    }
+    std::map<int, std::vector<int>> groups;
+    for (int f = 0; f < nf; ++f)
+        if (hull.facets[f].alive) groups[find(f)].push_back(f);
+    out.vertices.resize(hull.points.size(), 6);
+    for (std::size_t i = 0; i < hull.points.size(); ++i) {
+        const auto p = to_double(hull.points[i].p);
+        for (int j = 0; j < 6; ++j) out.vertices(i, j) = p[j];
+    }
+    out.normals.resize(groups.size(), 6);
+    out.offsets.resize(groups.size());
+    NT min_key(0);
+    bool first = true, closure = true;
+    int row = 0;
+    for (auto& [root, members] : groups) {
+        const auto& F = hull.facets[members[0]];
+        const auto u = to_double(F.u);
+        double un = 0;
+        for (double x : u) un += x * x;
+        un = std::sqrt(un);
+        for (int j = 0; j < 6; ++j) out.normals(row, j) = u[j] / un;
+        NT key;
+        if constexpr (Num<NT>::exact) {
+            key = (F.b < 0 ? NT(-1) : NT(1)) * F.b * F.b / dot(F.u, F.u);
+            const double q = sqrt_correctly_rounded(F.b < 0 ? NT(-key) : key);
+            out.offsets(row) = F.b < 0 ? -q : q;
+        } else {
+            key = F.b / un;
+            out.offsets(row) = key;
+        }
+        if (Num<NT>::sign_within(F.b, un * hull.scale * Hull6<NT>::tol()) <= 0) closure = false;
+        if (first || key < min_key) { min_key = key; first = false; }
+        std::vector<int> vs;
+        for (int f : members)
+            for (int v : hull.facets[f].v) vs.push_back(v);
+        std::sort(vs.begin(), vs.end());
+        vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+        out.facet_vertices.push_back(vs);
+        ++row;
+    }
+    // Volume: cones from the interior point over the boundary simplices.
+    NT vol(0);
+    for (int f = 0; f < nf; ++f) {
+        const auto& F = hull.facets[f];
+        if (!F.alive) continue;
+        ++out.simplices;
+        std::array<V6<NT>, 6> rows;
+        for (int k = 0; k < 6; ++k) rows[k] = sub(hull.points[F.v[k]].p, hull.interior);
+        NT d = det6(rows);
+        vol += d < NT(0) ? NT(-d) : d;
+    }
+    vol = vol / NT(720);
+    out.force_closure = closure;
+    if constexpr (Num<NT>::exact) {
+        out.volume = to_double_correctly_rounded(vol);
+        out.volume_exact = to_string(vol);
+        out.quality = closure ? sqrt_correctly_rounded(min_key) : 0.0;
+        out.quality_squared_exact = closure ? to_string(min_key) : "0";
+    } else {
+        out.volume = vol;
+        out.quality = closure ? min_key : 0.0;
+    }
+    return out;
+}
+
+template <class NT>
+GraspWrenchSet run(const Grasp& grasp) {
+    std::vector<std::vector<V6<NT>>> w;
+    for (const auto& s : contact_sets<NT>(grasp)) w.push_back(s.wrenches);
+    return enumerate(w);
+}
+
+}  // namespace
+}  // namespace tgq::detail
+
+namespace tgq {
+
+GraspWrenchSet grasp_wrench_set(const Grasp& grasp, Arithmetic arithmetic) {
+    if (arithmetic == Arithmetic::Exact) return detail::run<detail::Exact>(grasp);
+    return detail::run<double>(grasp);
+}
+
+}  // namespace tgq

@@ -1,0 +1,383 @@
+#include "hull3.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <set>
+
+namespace tgq::detail {
+namespace {
+
+template <class NT>
+struct KernelOf;
+template <>
+struct KernelOf<double> {
+    using type = CGAL::Epick;  // exact predicates on the double points
+};
+template <>
+struct KernelOf<Exact> {
+    using type = CGAL::Simple_cartesian<Exact>;
+};
+
+template <class NT>
+double scale_of(const std::vector<V3<NT>>& pts) {
+    double s = 0;
+    for (const auto& p : pts) s = std::max(s, magnitude(p));
+    return s > 0 ? s : 1.0;
+}
+
+template <class NT>
+double norm_d(const V3<NT>& v) {
+    const auto d = to_double(v);
+    return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+// Sign of a.p - b with a tolerance relative to |a| and the set's size.
+template <class NT>
+int side(const Halfspace3<NT>& h, const V3<NT>& p, double scale) {
+    return Num<NT>::sign(dot(h.a, p) - h.b, norm_d(h.a) * scale);
+}
+
+template <class NT>
+Halfspace3<NT> through(const V3<NT>& a, const V3<NT>& p) {
+    return {a, dot(a, p)};
+}
+
+template <class NT>
+V3<NT> neg(const V3<NT>& v) {
+    return {-v[0], -v[1], -v[2]};
+}
+
+// 2-D orientation of (o, a, b) after dropping coordinate `drop`.
+template <class NT>
+int orient2(const V3<NT>& o, const V3<NT>& a, const V3<NT>& b, int drop, double scale) {
+    const int i = drop == 0 ? 1 : 0, j = drop == 2 ? 1 : 2;
+    const NT v = (a[i] - o[i]) * (b[j] - o[j]) - (a[j] - o[j]) * (b[i] - o[i]);
+    return Num<NT>::sign(v, scale * scale);
+}
+
+template <class NT>
+void flat_hull(Hull3<NT>& h, std::vector<V3<NT>> pts, const V3<NT>& nrm, double scale) {
+    // Project along the dominant normal component; the 2-D hull is then the
+    // hull of the planar set, and its orientation maps back consistently.
+    const auto nd = to_double(nrm);
+    int drop = 0;
+    for (int k = 1; k < 3; ++k) if (std::fabs(nd[k]) > std::fabs(nd[drop])) drop = k;
+    const int i = drop == 0 ? 1 : 0, j = drop == 2 ? 1 : 2;
+    std::sort(pts.begin(), pts.end(), [&](const V3<NT>& a, const V3<NT>& b) {
+        return a[i] < b[i] || (a[i] == b[i] && a[j] < b[j]);
+    });
+    std::vector<V3<NT>> chain;
+    for (int pass = 0; pass < 2; ++pass) {
+        const std::size_t start = chain.size();
+        for (const auto& p : pts) {
+            while (chain.size() >= start + 2 &&
+                   orient2(chain[chain.size() - 2], chain.back(), p, drop, scale) <= 0)
+                chain.pop_back();
+            chain.push_back(p);
+        }
+        chain.pop_back();
+        std::reverse(pts.begin(), pts.end());
+    }
+    h.vertices = chain;
+    const int m = static_cast<int>(chain.size());
+    // Make the loop counter-clockwise about +nrm.
+    if (m >= 3) {
+        const V3<NT> c = cross(sub(chain[1], chain[0]), sub(chain[2], chain[0]));
+        if (dot(c, nrm) < NT(0)) std::reverse(h.vertices.begin(), h.vertices.end());
+    }
+    std::vector<int> loop(m);
+    std::iota(loop.begin(), loop.end(), 0);
+    h.faces.push_back(loop);
+    h.facets.push_back(through(nrm, h.vertices[0]));
+    h.halfspaces.push_back(through(nrm, h.vertices[0]));
+    h.halfspaces.push_back(through(neg(nrm), h.vertices[0]));
+    for (int k = 0; k < m; ++k) {
+        const V3<NT>& a = h.vertices[k];
+        const V3<NT>& b = h.vertices[(k + 1) % m];
+        // Outward side plane of edge a->b of a CCW loop about nrm.
+        h.halfspaces.push_back(through(cross(sub(b, a), nrm), a));
+        h.edges.emplace_back(k, (k + 1) % m);
+    }
+}
+
+// Candidate face planes from CGAL's hull: one per group of adjacent
+// coplanar triangles, the largest triangle giving the plane. Used for exact
+// points, where the triangulation is the true one.
+template <class NT>
+std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, double scale) {
+    using K = typename KernelOf<NT>::type;
+    using P = typename K::Point_3;
+    using Mesh = CGAL::Surface_mesh<P>;
+    std::vector<P> cp;
+    cp.reserve(pts.size());
+    for (const auto& p : pts) cp.emplace_back(p[0], p[1], p[2]);
+    Mesh mesh;
+    CGAL::convex_hull_3(cp.begin(), cp.end(), mesh);
+    mesh.collect_garbage();  // indices are used as array positions below
+    auto pt = [&](typename Mesh::Vertex_index v) {
+        const P& p = mesh.point(v);
+        return V3<NT>{p.x(), p.y(), p.z()};
+    };
+    const int nf = static_cast<int>(mesh.number_of_faces());
+    std::vector<Halfspace3<NT>> tri_plane(nf);
+    std::vector<double> tri_area(nf);
+    for (auto f : mesh.faces()) {
+        auto he = mesh.halfedge(f);
+        const V3<NT> a = pt(mesh.source(he)), b = pt(mesh.target(he)), c = pt(mesh.target(mesh.next(he)));
+        const V3<NT> n = cross(sub(b, a), sub(c, a));
+        tri_plane[f.idx()] = through(n, a);
+        tri_area[f.idx()] = norm_d(n);
+    }
+    std::vector<int> parent(nf);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (auto e : mesh.edges()) {
+        auto he = mesh.halfedge(e);
+        const int f1 = mesh.face(he).idx(), f2 = mesh.face(mesh.opposite(he)).idx();
+        const V3<NT> apex = pt(mesh.target(mesh.next(mesh.opposite(he))));
+        if (side(tri_plane[f1], apex, scale) == 0) parent[find(f1)] = find(f2);
+    }
+    std::map<int, int> best;
+    for (int f = 0; f < nf; ++f) {
+        auto it = best.find(find(f));
+        if (it == best.end()) best.emplace(find(f), f);
+        else if (tri_area[f] > tri_area[it->second]) it->second = f;
+    }
+    std::vector<Halfspace3<NT>> planes;
+    for (auto& [root, f] : best) planes.push_back(tri_plane[f]);
+    return planes;
+}
+
+// Candidate face planes by trying every triple of points. Used for float
+// points: rounding lifts points that lie on edges and faces off them, and an
+// exact-predicate triangulation then builds slivers whose planes are noise;
+// deciding "on the plane" with one tolerance for every triple is immune to
+// that. The sets here are small (tens of points), so n^3 is cheap.
+template <class NT>
+std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, double scale) {
+    std::vector<Halfspace3<NT>> planes;
+    const std::size_t n = pts.size();
+    std::vector<std::vector<bool>> seen;  // on-sets already covered
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i + 1; j < n; ++j)
+            for (std::size_t k = j + 1; k < n; ++k) {
+                const V3<NT> d1 = sub(pts[j], pts[i]), d2 = sub(pts[k], pts[i]);
+                const V3<NT> c = cross(d1, d2);
+                if (norm_d(c) <= 1e-8 * scale * std::max(norm_d(d1), norm_d(d2))) continue;  // (nearly) collinear
+                Halfspace3<NT> h = through(c, pts[i]);
+                int above = 0, below = 0;
+                std::vector<bool> on(n, false);
+                for (std::size_t q = 0; q < n && !(above && below); ++q) {
+                    const int sd = side(h, pts[q], scale);
+                    if (sd > 0) ++above;
+                    else if (sd < 0) ++below;
+                    else on[q] = true;
+                }
+                if (above && below) continue;
+                if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
+                seen.push_back(on);
+                if (above) h = {neg(h.a), -h.b};
+                planes.push_back(h);
+            }
+    return planes;
+}
+
+template <class NT>
+void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& pts, double scale) {
+    const std::vector<Halfspace3<NT>> cand =
+        (Num<NT>::exact || pts.size() > 150) ? planes_from_cgal(pts, scale) : planes_from_triples(pts, scale);
+    // Faces are the distinct supporting planes whose points span a 2-D
+    // region; vertices are the points on three or more faces. Deciding both
+    // from the planes makes exact and float share the construction.
+    std::vector<Halfspace3<NT>> planes;
+    std::vector<std::vector<int>> on;
+    for (const auto& pl : cand) {
+        std::vector<int> here;
+        bool supporting = true;
+        for (std::size_t i = 0; i < pts.size() && supporting; ++i) {
+            const int sd = side(pl, pts[i], scale);
+            if (sd > 0) supporting = false;
+            if (sd == 0) here.push_back(static_cast<int>(i));
+        }
+        if (!supporting || here.size() < 3) continue;
+        const V3<NT>& a = pts[here[0]];
+        int far = here[1];
+        for (int i : here) if (norm_d(sub(pts[i], a)) > norm_d(sub(pts[far], a))) far = i;
+        const V3<NT> d = sub(pts[far], a);
+        bool spans = false;
+        for (int i : here) {
+            const V3<NT> c = cross(d, sub(pts[i], a));
+            spans = spans || (Num<NT>::exact ? !(c[0] == NT(0) && c[1] == NT(0) && c[2] == NT(0))
+                                             : norm_d(c) > 1e-8 * scale * norm_d(d));
+        }
+        if (!spans) continue;
+        if (std::find(on.begin(), on.end(), here) != on.end()) continue;
+        planes.push_back(pl);
+        on.push_back(here);
+    }
+    std::vector<int> count(pts.size(), 0);
+    for (const auto& o : on) for (int i : o) ++count[i];
+    std::vector<int> index(pts.size(), -1);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (count[i] < 3) continue;
+        index[i] = static_cast<int>(h.vertices.size());
+        h.vertices.push_back(pts[i]);
+    }
+    std::set<std::pair<int, int>> edge_set;
+    for (std::size_t f = 0; f < planes.size(); ++f) {
+        std::vector<int> loop;
+        for (int i : on[f]) if (index[i] >= 0) loop.push_back(index[i]);
+        if (loop.size() < 3) continue;
+        // Angular order about the outward normal with exact comparisons:
+        // half-plane of the reference direction first, then orientation.
+        V3<NT> c{NT(0), NT(0), NT(0)};
+        for (int v : loop) c = add(c, h.vertices[v]);
+        c = scale_v(c, NT(1) / NT(static_cast<int>(loop.size())));
+        const V3<NT>& n = planes[f].a;
+        const V3<NT> r = sub(h.vertices[loop[0]], c);
+        auto half = [&](const V3<NT>& dv) {
+            const NT s = dot(n, cross(r, dv));
+            if (s > NT(0)) return 0;
+            if (s < NT(0)) return 1;
+            return dot(r, dv) > NT(0) ? 0 : 1;
+        };
+        std::sort(loop.begin(), loop.end(), [&](int a, int b) {
+            const V3<NT> da = sub(h.vertices[a], c), db = sub(h.vertices[b], c);
+            const int ha = half(da), hb = half(db);
+            if (ha != hb) return ha < hb;
+            return dot(n, cross(da, db)) > NT(0);
+        });
+        for (std::size_t k = 0; k < loop.size(); ++k) {
+            const int a = loop[k], b = loop[(k + 1) % loop.size()];
+            edge_set.emplace(std::min(a, b), std::max(a, b));
+        }
+        h.faces.push_back(loop);
+        h.facets.push_back(planes[f]);
+    }
+    h.halfspaces = h.facets;
+    h.edges.assign(edge_set.begin(), edge_set.end());
+}
+
+}  // namespace
+
+template <class NT>
+std::vector<V3<NT>> unique_points(const std::vector<V3<NT>>& points) {
+    std::vector<V3<NT>> pts = points;
+    std::sort(pts.begin(), pts.end());
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    if (Num<NT>::exact || pts.size() < 2) return pts;
+    const double tol = Num<double>::eps * scale_of(pts);
+    std::vector<V3<NT>> kept;
+    for (const auto& p : pts) {
+        bool dup = false;
+        for (const auto& q : kept) {
+            if (Num<NT>::magnitude(p[0] - q[0]) <= tol && Num<NT>::magnitude(p[1] - q[1]) <= tol &&
+                Num<NT>::magnitude(p[2] - q[2]) <= tol) { dup = true; break; }
+        }
+        if (!dup) kept.push_back(p);
+    }
+    return kept;
+}
+
+template <class NT>
+Hull3<NT> hull3(const std::vector<V3<NT>>& points) {
+    Hull3<NT> h;
+    const std::vector<V3<NT>> pts = unique_points(points);
+    const double scale = scale_of(pts);
+    const V3<NT>& p0 = pts[0];
+    if (pts.size() == 1) {
+        h.dimension = 0;
+        h.vertices = pts;
+        for (int k = 0; k < 3; ++k) {
+            V3<NT> e{NT(0), NT(0), NT(0)};
+            e[k] = NT(1);
+            h.halfspaces.push_back(through(e, p0));
+            h.halfspaces.push_back(through(neg(e), p0));
+        }
+        return h;
+    }
+    // Affine basis chosen by largest (double) magnitude, decided in NT.
+    std::size_t i1 = 1;
+    double best = 0;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+        const double m = norm_d(sub(pts[i], p0));
+        if (m > best) { best = m; i1 = i; }
+    }
+    const V3<NT> d1 = sub(pts[i1], p0);
+    std::size_t i2 = 0;
+    best = 0;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+        const double m = norm_d(cross(d1, sub(pts[i], p0)));
+        if (m > best) { best = m; i2 = i; }
+    }
+    const bool planar_ok = i2 != 0 && (Num<NT>::exact ? best > 0 : best > Num<double>::eps * scale * norm_d(d1));
+    if (!planar_ok) {
+        h.dimension = 1;
+        NT lo = dot(d1, p0), hi = lo;
+        std::size_t ilo = 0, ihi = 0;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const NT t = dot(d1, pts[i]);
+            if (t < lo) { lo = t; ilo = i; }
+            if (t > hi) { hi = t; ihi = i; }
+        }
+        h.vertices = {pts[ilo], pts[ihi]};
+        h.edges = {{0, 1}};
+        const auto dd = to_double(d1);
+        int k = 0;
+        for (int j = 1; j < 3; ++j) if (std::fabs(dd[j]) < std::fabs(dd[k])) k = j;
+        V3<NT> e{NT(0), NT(0), NT(0)};
+        e[k] = NT(1);
+        const V3<NT> u1 = cross(d1, e), u2 = cross(d1, u1);
+        for (const V3<NT>& u : {u1, u2}) {
+            h.halfspaces.push_back(through(u, p0));
+            h.halfspaces.push_back(through(neg(u), p0));
+        }
+        h.halfspaces.push_back({d1, hi});
+        h.halfspaces.push_back({neg(d1), -lo});
+        return h;
+    }
+    const V3<NT> nrm = cross(d1, sub(pts[i2], p0));
+    bool solid = false;
+    const double nn = norm_d(nrm);
+    for (std::size_t i = 1; i < pts.size() && !solid; ++i) {
+        const NT v = dot(nrm, sub(pts[i], p0));
+        solid = Num<NT>::sign(v, nn * scale) != 0;
+    }
+    if (!solid) {
+        h.dimension = 2;
+        flat_hull(h, pts, nrm, scale);
+        return h;
+    }
+    h.dimension = 3;
+    solid_hull(h, pts, scale);
+    return h;
+}
+
+template <class NT>
+bool contains(const Hull3<NT>& h, const V3<NT>& p) {
+    if (h.dimension < 0) return false;
+    double scale = magnitude(p);
+    for (const auto& v : h.vertices) scale = std::max(scale, magnitude(v));
+    if (scale == 0) scale = 1;
+    for (const auto& hs : h.halfspaces)
+        if (side(hs, p, scale) > 0) return false;
+    return true;
+}
+
+template Hull3<double> hull3(const std::vector<V3<double>>&);
+template Hull3<Exact> hull3(const std::vector<V3<Exact>>&);
+template bool contains(const Hull3<double>&, const V3<double>&);
+template bool contains(const Hull3<Exact>&, const V3<Exact>&);
+template std::vector<V3<double>> unique_points(const std::vector<V3<double>>&);
+template std::vector<V3<Exact>> unique_points(const std::vector<V3<Exact>>&);
+
+}  // namespace tgq::detail

@@ -1,0 +1,331 @@
+// Incremental convex hull in R^6 driven by support queries (private).
+//
+// The grasp wrench set K is the Minkowski sum of the contacts' wrench sets;
+// its support function is the sum of theirs, h_K(u) = sum_i max_j u.w_ij, so
+// a support point of K costs O(sum of m_i) instead of O(prod m_i). Hull6
+// keeps an inner polytope Q = conv(support points of K) as a simplicial
+// complex (beneath-beyond insertion with neighbour links) and refines it
+// only where asked: the quality loop refines the facet nearest the origin
+// (an expanding-polytope iteration), the full enumeration refines every
+// facet until each one supports K. Templated on the number type: with exact
+// rationals every visibility and stopping decision is exact.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <queue>
+#include <stdexcept>
+#include <vector>
+
+#include "linalg.hpp"
+#include "number.hpp"
+#include "tgq/errors.hpp"
+
+namespace tgq::detail {
+
+/// A support point of K with its provenance: the index of the chosen
+/// wrench in every contact's set.
+template <class NT>
+struct SupportPoint {
+    V6<NT> p;
+    std::vector<int> parts;
+};
+
+/// h(u) = sum over contacts of max_j u . w_ij, with ties broken towards the
+/// lexicographically largest wrench so that support points are vertices.
+template <class NT>
+class SupportFunction {
+public:
+    explicit SupportFunction(const std::vector<std::vector<V6<NT>>>& sets) : sets_(sets) {
+        for (const auto& s : sets)
+            for (const auto& w : s) scale_ = std::max(scale_, magnitude(w));
+        scale_ *= static_cast<double>(std::max<std::size_t>(sets.size(), 1));
+        if (scale_ == 0) scale_ = 1;
+    }
+    /// Upper bound of |coordinate| over K: the scale of float tolerances.
+    double scale() const { return scale_; }
+    std::size_t queries() const { return queries_; }
+
+    SupportPoint<NT> operator()(const V6<NT>& u) {
+        ++queries_;
+        SupportPoint<NT> out;
+        out.p.fill(NT(0));
+        out.parts.resize(sets_.size());
+        double un = 0;
+        if constexpr (!Num<NT>::exact) un = std::sqrt(dot(u, u));
+        for (std::size_t i = 0; i < sets_.size(); ++i) {
+            const auto& s = sets_[i];
+            int best = 0;
+            NT best_v = dot(u, s[0]);
+            for (int j = 1; j < static_cast<int>(s.size()); ++j) {
+                const NT v = dot(u, s[j]);
+                const int c = Num<NT>::sign(v - best_v, un * scale_);
+                if (c > 0 || (c == 0 && s[best] < s[j])) {
+                    if (c > 0 || v > best_v || Num<NT>::exact) best_v = v;
+                    best = j;
+                }
+            }
+            out.parts[i] = best;
+            out.p = add(out.p, s[best]);
+        }
+        return out;
+    }
+
+private:
+    const std::vector<std::vector<V6<NT>>>& sets_;
+    double scale_ = 0;
+    std::size_t queries_ = 0;
+};
+
+template <class NT>
+class Hull6 {
+public:
+    struct Facet {
+        std::array<int, 6> v{};   ///< point ids
+        std::array<int, 6> nb{};  ///< nb[k]: facet across the ridge without v[k]
+        V6<NT> u;                 ///< outward normal (not unit)
+        NT b;                     ///< u . x <= b on Q
+        bool alive = false;
+        bool verified = false;    ///< its hyperplane supports K
+        unsigned mark = 0;
+        unsigned gen = 0;         ///< bumped on reuse, so queued ids can go stale
+    };
+
+    std::vector<SupportPoint<NT>> points;
+    std::vector<Facet> facets;
+    V6<NT> interior;  ///< strictly inside Q (centroid of the first simplex)
+    double scale = 1;  ///< size of K, for float tolerances
+
+    int add_point(SupportPoint<NT> p) {
+        known_.emplace(p.parts, static_cast<int>(points.size()));
+        points.push_back(std::move(p));
+        return static_cast<int>(points.size()) - 1;
+    }
+
+    void forget_last() {
+        known_.erase(points.back().parts);
+        points.pop_back();
+    }
+
+    /// True when a support point with the same provenance is already held.
+    /// On the float path a facet whose normal carries rounding error can see
+    /// one of Q's own vertices as "beyond"; inserting it again would create
+    /// zero-volume simplices, so callers treat such a facet as supporting.
+    bool holds(const SupportPoint<NT>& p) const { return known_.count(p.parts) > 0; }
+
+    /// Signed test of point q against facet f: >0 beyond, 0 on, <0 beneath.
+    int side(int f, const V6<NT>& q) const {
+        const Facet& F = facets[f];
+        return Num<NT>::sign_within(dot(F.u, q) - F.b, unorm(F) * scale * tol());
+    }
+
+    double unorm(const Facet& F) const {
+        if constexpr (Num<NT>::exact) return 0.0;
+        else return std::sqrt(dot(F.u, F.u));
+    }
+
+    /// Builds the first simplex from 7 affinely independent point ids.
+    void init_simplex(const std::array<int, 7>& ids) {
+        interior.fill(NT(0));
+        for (int id : ids) interior = add(interior, points[id].p);
+        interior = scale_v(interior, NT(1) / NT(7));
+        std::array<int, 7> fid{};
+        for (int i = 0; i < 7; ++i) {
+            std::array<int, 6> v{};
+            int k = 0;
+            for (int j = 0; j < 7; ++j) if (j != i) v[k++] = ids[j];
+            fid[i] = new_facet(v);
+        }
+        for (int i = 0; i < 7; ++i) {
+            Facet& F = facets[fid[i]];
+            for (int k = 0; k < 6; ++k) {
+                const int j = static_cast<int>(std::find(ids.begin(), ids.end(), F.v[k]) - ids.begin());
+                F.nb[k] = fid[j];
+            }
+        }
+    }
+
+    /// Inserts point id q, which must be strictly beyond facet `start`.
+    /// Returns the ids of the new facets.
+    std::vector<int> insert(int q, int start) {
+        const V6<NT>& p = points[q].p;
+        ++epoch_;
+        std::vector<int> visible{start}, stack{start};
+        facets[start].mark = epoch_;
+        while (!stack.empty()) {
+            const int f = stack.back();
+            stack.pop_back();
+            for (int g : facets[f].nb) {
+                if (facets[g].mark == epoch_ || facets[g].mark == epoch_ + 1) continue;
+                if (side(g, p) > 0) {
+                    facets[g].mark = epoch_;
+                    visible.push_back(g);
+                    stack.push_back(g);
+                } else {
+                    facets[g].mark = epoch_ + 1;  // seen, not visible
+                }
+            }
+        }
+        std::vector<int> created;
+        std::map<std::array<int, 5>, std::pair<int, int>> open;  // sub-ridge -> (facet, slot)
+        for (int f : visible) {
+            for (int k = 0; k < 6; ++k) {
+                const int g = facets[f].nb[k];
+                if (facets[g].mark == epoch_) continue;  // interior ridge
+                std::array<int, 6> v{};
+                int m = 0;
+                for (int j = 0; j < 6; ++j) if (j != k) v[m++] = facets[f].v[j];
+                v[5] = q;
+                const int nf = new_facet(v);
+                Facet& N = facets[nf];
+                N.nb[5] = g;
+                for (int& s : facets[g].nb) if (s == f) s = nf;
+                for (int j = 0; j < 5; ++j) {
+                    std::array<int, 5> key{};
+                    int t = 0;
+                    for (int i = 0; i < 6; ++i) if (i != j) key[t++] = N.v[i];
+                    std::sort(key.begin(), key.end());
+                    auto it = open.find(key);
+                    if (it == open.end()) {
+                        open.emplace(key, std::make_pair(nf, j));
+                    } else {
+                        facets[nf].nb[j] = it->second.first;
+                        facets[it->second.first].nb[it->second.second] = nf;
+                        open.erase(it);
+                    }
+                }
+                created.push_back(nf);
+            }
+        }
+        for (int f : visible) {
+            facets[f].alive = false;
+            free_.push_back(f);
+        }
+        epoch_ += 2;
+        if (!open.empty())
+            throw NumericalFailure("6-D hull update left " + std::to_string(open.size()) +
+                                   " unmatched ridges (inconsistent float visibility); use exact=True");
+        return created;
+    }
+
+    /// Relative tolerance of the float path's 6-D sign decisions.
+    static constexpr double kRelTol = 1e-13;
+    static constexpr double tol() { return kRelTol; }
+
+private:
+    unsigned epoch_ = 1;
+    std::vector<int> free_;
+    std::map<std::vector<int>, int> known_;
+
+    int new_facet(const std::array<int, 6>& v) {
+        int id;
+        if (!free_.empty()) { id = free_.back(); free_.pop_back(); }
+        else { id = static_cast<int>(facets.size()); facets.emplace_back(); }
+        Facet& F = facets[id];
+        F.v = v;
+        F.nb.fill(-1);
+        F.alive = true;
+        F.verified = false;
+        F.mark = 0;
+        ++F.gen;
+        F.u = normal_of(v);
+        const V6<NT>& p0 = points[v[0]].p;
+        if (dot(F.u, sub(interior, p0)) > NT(0))
+            for (auto& x : F.u) x = -x;
+        F.b = dot(F.u, p0);
+        return id;
+    }
+
+    V6<NT> normal_of(const std::array<int, 6>& v) const {
+        const V6<NT>& p0 = points[v[0]].p;
+        V6<NT> u;
+        if constexpr (Num<NT>::exact) {
+            Matrix<NT> m(5, 6);
+            for (int i = 0; i < 5; ++i) {
+                const V6<NT> d = sub(points[v[i + 1]].p, p0);
+                for (int j = 0; j < 6; ++j) m(i, j) = d[j];
+            }
+            const auto ns = null_space(m);
+            if (ns.size() != 1) throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
+            for (int j = 0; j < 6; ++j) u[j] = ns[0][j];
+        } else {
+            // Householder QR of the 6x5 edge matrix: its last Q column is the
+            // normal, accurate even for thin simplices.
+            Eigen::Matrix<double, 6, 5> m;
+            for (int i = 0; i < 5; ++i)
+                for (int j = 0; j < 6; ++j) m(j, i) = points[v[i + 1]].p[j] - p0[j];
+            Eigen::HouseholderQR<Eigen::Matrix<double, 6, 5>> qr(m);
+            const Eigen::Matrix<double, 6, 6> q = qr.householderQ();
+            for (int j = 0; j < 6; ++j) u[j] = q(j, 5);
+        }
+        return u;
+    }
+};
+
+/// Outcome of building the first simplex of support points.
+enum class Start { Ok, Flat, Empty };
+
+/// Seeds `hull` with 7 affinely independent support points of K: the
+/// supports along +-e_i first, then along directions orthogonal to the
+/// points found so far. K is flat (no interior, so no force closure) exactly
+/// when such a direction v has h(v) = -h(-v).
+template <class NT>
+Start start_hull(Hull6<NT>& hull, SupportFunction<NT>& support, const std::vector<std::vector<V6<NT>>>& sets) {
+    for (const auto& s : sets)
+        if (s.empty()) return Start::Empty;
+    hull.scale = support.scale();
+    std::vector<int> chosen;
+    auto diffs = [&](const std::vector<int>& ids) {
+        Matrix<NT> m(static_cast<int>(ids.size()) - 1, 6);
+        for (std::size_t i = 1; i < ids.size(); ++i) {
+            const V6<NT> d = sub(hull.points[ids[i]].p, hull.points[ids[0]].p);
+            for (int j = 0; j < 6; ++j) m(static_cast<int>(i) - 1, j) = d[j];
+        }
+        return m;
+    };
+    auto try_add = [&](SupportPoint<NT> sp) {
+        if (hull.holds(sp)) return false;
+        const int id = hull.add_point(std::move(sp));
+        if (chosen.empty()) { chosen.push_back(id); return true; }
+        std::vector<int> ids = chosen;
+        ids.push_back(id);
+        if (rank(diffs(ids)) == static_cast<int>(chosen.size())) { chosen.push_back(id); return true; }
+        hull.forget_last();
+        return false;
+    };
+    for (int i = 0; i < 6 && chosen.size() < 7; ++i)
+        for (int sgn : {1, -1}) {
+            if (chosen.size() >= 7) break;
+            V6<NT> u;
+            u.fill(NT(0));
+            u[i] = NT(sgn);
+            try_add(support(u));
+        }
+    while (chosen.size() < 7) {
+        const auto ns = chosen.size() > 1 ? null_space(diffs(chosen)) : std::vector<std::vector<NT>>{};
+        if (ns.empty()) return Start::Flat;  // float path: rank decided with tolerance
+        V6<NT> v;
+        for (int j = 0; j < 6; ++j) v[j] = ns[0][j];
+        const V6<NT>& p0 = hull.points[chosen[0]].p;
+        const double vn = std::sqrt(dot(to_double(v), to_double(v)));
+        bool added = false;
+        for (int sgn : {1, -1}) {
+            const V6<NT> d = sgn > 0 ? v : scale_v(v, NT(-1));
+            SupportPoint<NT> sp = support(d);
+            if (Num<NT>::sign_within(dot(d, sp.p) - dot(d, p0), vn * hull.scale * Hull6<NT>::tol()) > 0) {
+                added = try_add(std::move(sp));
+                if (added) break;
+            }
+        }
+        if (!added) return Start::Flat;
+    }
+    std::array<int, 7> ids{};
+    std::copy(chosen.begin(), chosen.end(), ids.begin());
+    hull.init_simplex(ids);
+    return Start::Ok;
+}
+
+}  // namespace tgq::detail

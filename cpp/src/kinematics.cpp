@@ -1,0 +1,53 @@
+#include "tgq/kinematics.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "tgq/errors.hpp"
+
+namespace tgq {
+
+FingerKinematics finger_kinematics(const Finger& finger, const std::string& field) {
+    const int n = finger.joints();
+    Eigen::Matrix4d t = finger.base;
+    std::vector<Eigen::Vector3d> axes(n), origins(n);
+    for (int i = 0; i < n; ++i) {
+        // Joint i turns about z of frame i-1.
+        axes[i] = t.block<3, 1>(0, 2);
+        origins[i] = t.block<3, 1>(0, 3);
+        const double a = finger.dh(i, 0), alpha = finger.dh(i, 1), d = finger.dh(i, 2);
+        const double theta = finger.posture(i) + finger.dh(i, 3);
+        const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
+        Eigen::Matrix4d step;
+        step << ct, -st * ca, st * sa, a * ct,
+                st, ct * ca, -ct * sa, a * st,
+                0, sa, ca, d,
+                0, 0, 0, 1;
+        t = t * step;
+    }
+    FingerKinematics k;
+    k.fingertip = t.block<3, 1>(0, 3);
+    k.joint_jacobian.resize(3, n);
+    for (int i = 0; i < n; ++i) k.joint_jacobian.col(i) = axes[i].cross(k.fingertip - origins[i]);
+    if (finger.coupling.size() > 0) {
+        k.jacobian = k.joint_jacobian * finger.coupling;
+        k.moment_arms = finger.coupling.transpose() * finger.moment_arms;
+    } else {
+        k.jacobian = k.joint_jacobian;
+        k.moment_arms = finger.moment_arms;
+    }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(k.jacobian);
+    const auto& s = svd.singularValues();
+    const int rank = static_cast<int>((s.array() > 1e-9 * std::max(s(0), 1e-300)).count());
+    if (s.size() < 3 || rank < 3 || s(0) == 0.0) {
+        std::ostringstream msg;
+        msg << "the fingertip Jacobian must have rank 3 at the posture (strong-sense force set), got rank "
+            << (s(0) == 0.0 ? 0 : rank) << " (singular values";
+        for (int i = 0; i < s.size(); ++i) msg << (i ? ", " : " ") << s(i);
+        msg << ")";
+        throw DegenerateInput(field + ".posture", msg.str());
+    }
+    return k;
+}
+
+}  // namespace tgq

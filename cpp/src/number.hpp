@@ -1,0 +1,114 @@
+// The arithmetic axis of tgq (private). Every geometric stage is a template
+// over a number type NT, instantiated for `double` (fast, tolerances) and
+// `Exact` (GMP rationals, no tolerances). Num<NT> is the one place where the
+// two differ: how a quantity is compared with zero.
+#pragma once
+
+#include <CGAL/Gmpq.h>
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace tgq::detail {
+
+using Exact = CGAL::Gmpq;
+
+template <class NT>
+struct Num;
+
+template <>
+struct Num<double> {
+    static constexpr bool exact = false;
+    /// Relative tolerance of the float path's sign decisions. The paper's sets
+    /// are built from quantities of order 1e-3..1e3; 1e-10 relative keeps
+    /// near-coincident vertices merged while being far above double rounding.
+    static constexpr double eps = 1e-10;
+    static double from(double x) { return x; }
+    static double to_double(double x) { return x; }
+    /// Sign of x where |x| <= eps * scale counts as zero.
+    static int sign(double x, double scale) {
+        const double t = eps * scale;
+        return x > t ? 1 : (x < -t ? -1 : 0);
+    }
+    /// Sign of x where |x| <= tol counts as zero (absolute tolerance).
+    static int sign_within(double x, double tol) { return x > tol ? 1 : (x < -tol ? -1 : 0); }
+    static double abs(double x) { return std::fabs(x); }
+    static double magnitude(double x) { return std::fabs(x); }
+};
+
+template <>
+struct Num<Exact> {
+    static constexpr bool exact = true;
+    static Exact from(double x) { return Exact(x); }
+    static double to_double(const Exact& x) { return CGAL::to_double(x); }
+    static int sign(const Exact& x, double /*scale*/) { return CGAL::sign(x); }
+    static int sign_within(const Exact& x, double /*tol*/) { return CGAL::sign(x); }
+    static Exact abs(const Exact& x) { return x < 0 ? Exact(-x) : x; }
+    static double magnitude(const Exact& x) { return std::fabs(CGAL::to_double(x)); }
+};
+
+template <class NT>
+using V3 = std::array<NT, 3>;
+template <class NT>
+using V6 = std::array<NT, 6>;
+
+template <class NT, std::size_t D>
+NT dot(const std::array<NT, D>& a, const std::array<NT, D>& b) {
+    NT s = a[0] * b[0];
+    for (std::size_t i = 1; i < D; ++i) s += a[i] * b[i];
+    return s;
+}
+
+template <class NT, std::size_t D>
+std::array<NT, D> sub(const std::array<NT, D>& a, const std::array<NT, D>& b) {
+    std::array<NT, D> r;
+    for (std::size_t i = 0; i < D; ++i) r[i] = a[i] - b[i];
+    return r;
+}
+
+template <class NT, std::size_t D>
+std::array<NT, D> add(const std::array<NT, D>& a, const std::array<NT, D>& b) {
+    std::array<NT, D> r;
+    for (std::size_t i = 0; i < D; ++i) r[i] = a[i] + b[i];
+    return r;
+}
+
+template <class NT, std::size_t D>
+std::array<NT, D> scale_v(const std::array<NT, D>& a, const NT& s) {
+    std::array<NT, D> r;
+    for (std::size_t i = 0; i < D; ++i) r[i] = a[i] * s;
+    return r;
+}
+
+template <class NT>
+V3<NT> cross(const V3<NT>& a, const V3<NT>& b) {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+/// Largest |coordinate| as a double: the scale of the float tolerances.
+template <class NT, std::size_t D>
+double magnitude(const std::array<NT, D>& a) {
+    double m = 0;
+    for (const auto& x : a) m = std::max(m, Num<NT>::magnitude(x));
+    return m;
+}
+
+template <class NT, std::size_t D>
+std::array<double, D> to_double(const std::array<NT, D>& a) {
+    std::array<double, D> r;
+    for (std::size_t i = 0; i < D; ++i) r[i] = Num<NT>::to_double(a[i]);
+    return r;
+}
+
+/// "p/q" in lowest terms ("p" when q = 1).
+std::string to_string(const Exact& x);
+
+/// The double nearest to sqrt(x) (ties to even), for x >= 0.
+double sqrt_correctly_rounded(const Exact& x);
+
+/// The double nearest to x (ties to even).
+double to_double_correctly_rounded(const Exact& x);
+
+}  // namespace tgq::detail

@@ -1,0 +1,80 @@
+#include "tgq/object_force_set.hpp"
+
+#include "stages.hpp"
+#include "tgq/errors.hpp"
+
+namespace tgq::detail {
+
+template <class NT>
+Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
+    // Every vertex of the intersection of two 3-D polytopes is a vertex of
+    // one inside the other, or where an edge of one crosses a face plane of
+    // the other; the cone's only vertex is the origin, its edges are rays.
+    // This is output-sensitive and needs no interior point, so flat and
+    // empty cuts are ordinary cases.
+    if (fingertip.dimension < 0) return {};
+    const int k = static_cast<int>(cone.edges.size());
+    std::vector<V3<NT>> edges(k);
+    for (int j = 0; j < k; ++j)
+        for (int i = 0; i < 3; ++i) edges[j][i] = Num<NT>::from(cone.edges[j][i]);
+    std::vector<V3<NT>> planes(k);  // inside: planes[j] . x >= 0
+    std::vector<double> plane_norm(k);
+    for (int j = 0; j < k; ++j) {
+        planes[j] = cross(edges[j], edges[(j + 1) % k]);
+        const auto d = to_double(planes[j]);
+        plane_norm[j] = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    }
+    double scale = 0;
+    for (const auto& v : fingertip.vertices) scale = std::max(scale, magnitude(v));
+    if (scale == 0) scale = 1;
+    auto in_cone = [&](const V3<NT>& p) {
+        for (int j = 0; j < k; ++j)
+            if (Num<NT>::sign(dot(planes[j], p), plane_norm[j] * scale) < 0) return false;
+        return true;
+    };
+
+    std::vector<V3<NT>> cand;
+    for (const auto& v : fingertip.vertices)
+        if (in_cone(v)) cand.push_back(v);
+    const V3<NT> zero{NT(0), NT(0), NT(0)};
+    if (contains(fingertip, zero)) cand.push_back(zero);
+    for (const auto& [ia, ib] : fingertip.edges) {
+        const V3<NT>& a = fingertip.vertices[ia];
+        const V3<NT>& b = fingertip.vertices[ib];
+        for (int j = 0; j < k; ++j) {
+            const NT da = dot(planes[j], a), db = dot(planes[j], b);
+            const int sa = Num<NT>::sign(da, plane_norm[j] * scale), sb = Num<NT>::sign(db, plane_norm[j] * scale);
+            if (sa * sb >= 0) continue;  // no strict crossing (touching ends are vertices)
+            const NT t = da / (da - db);
+            const V3<NT> p = add(a, scale_v(sub(b, a), t));
+            if (in_cone(p)) cand.push_back(p);
+        }
+    }
+    for (const auto& e : edges) {
+        for (const auto& h : fingertip.halfspaces) {
+            const NT ae = dot(h.a, e);
+            if (ae == NT(0)) continue;
+            const NT t = h.b / ae;
+            if (t < NT(0)) continue;
+            const V3<NT> p = scale_v(e, t);
+            if (contains(fingertip, p)) cand.push_back(p);
+        }
+    }
+    return hull3(cand);
+}
+
+template Hull3<double> object_set(const Hull3<double>&, const Cone&);
+template Hull3<Exact> object_set(const Hull3<Exact>&, const Cone&);
+
+}  // namespace tgq::detail
+
+namespace tgq {
+
+Polytope3 object_force_set(const Grasp& grasp, int contact, Arithmetic arithmetic) {
+    if (contact < 0 || contact >= static_cast<int>(grasp.contacts.size()))
+        throw InvalidInput("contact", "an index in [0, " + std::to_string(grasp.contacts.size()) + ")", std::to_string(contact));
+    if (arithmetic == Arithmetic::Exact) return detail::to_public(detail::contact_sets<detail::Exact>(grasp)[contact].object);
+    return detail::to_public(detail::contact_sets<double>(grasp)[contact].object);
+}
+
+}  // namespace tgq

@@ -1,0 +1,56 @@
+// The templated stages of the pipeline (private), one implementation for
+// both number types; each is defined and explicitly instantiated in the
+// source file of its concept.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hull3.hpp"
+#include "number.hpp"
+#include "tgq/grasp.hpp"
+#include "tgq/kinematics.hpp"
+#include "tgq/polytope.hpp"
+
+namespace tgq::detail {
+
+/// fingertip_force_set.cpp: the strong-sense fingertip force set of a finger.
+template <class NT>
+Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const std::string& field);
+
+/// friction_cone.cpp: unit normal and the k edge directions (doubles: they
+/// need a square root and trigonometry, so they are rounded once).
+struct Cone {
+    V3<double> normal;
+    std::vector<V3<double>> edges;
+};
+Cone friction_cone_of(const Contact& contact);
+
+/// object_force_set.cpp: fingertip set cut by the friction pyramid.
+template <class NT>
+Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone);
+
+/// contact_wrenches.cpp: w = [f; lambda d x f] (+/- lambda gamma (f.n) n).
+template <class NT>
+std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact, const Cone& cone,
+                                const Eigen::Vector3d& contact_point, const Grasp& grasp);
+
+/// Every contact's sets, fingers computed once each.
+template <class NT>
+struct ContactSets {
+    int finger = -1;
+    Hull3<NT> fingertip;
+    Hull3<NT> object;
+    std::vector<V6<NT>> wrenches;
+};
+
+/// pipeline.cpp: validates nothing (the Grasp is valid by construction) and
+/// runs stages 1-4 for every contact.
+template <class NT>
+std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp);
+
+/// Converts an internal hull to the public result type.
+template <class NT>
+Polytope3 to_public(const Hull3<NT>& h);
+
+}  // namespace tgq::detail

@@ -1,0 +1,119 @@
+"""Grasp quality against an independent oracle and analytic facts.
+
+Oracle: scipy's Qhull over the explicit Minkowski sum (tests/oracle.py),
+which shares no code with tgq's C++ support-function iteration.
+"""
+import copy
+import json
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+import oracle
+import strategies
+import tgq
+import tgq.paper as paper
+
+CASES = [(d, n) for d in paper.DESIGNS for n in paper.FINGER_COUNTS]
+
+
+def grasp_of(d):
+    return tgq.parse_grasp(json.dumps(d), "json")
+
+
+@pytest.fixture(scope="module")
+def oracle_baselines():
+    return {c: oracle.evaluate(paper.grasp_dict(*c)) for c in CASES}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_baseline_matches_oracle_and_set_sizes(case, oracle_baselines):
+    ref = oracle_baselines[case]
+    r = tgq.quality(paper.baseline(*case))
+    assert r.force_closure
+    assert r.value == pytest.approx(ref["quality"], rel=1e-9)
+    sizes = [(c["fingertip_vertices"], c["object_vertices"]) for c in r.contacts]
+    assert sizes == [tuple(c) if not isinstance(c, dict) else (c["fingertip_vertices"], c["object_vertices"])
+                     for c in ref["contacts"]]
+
+
+@pytest.mark.parametrize("case,target,tol", [(("2N", 3), 8.66, 1e-3), (("N+1", 3), 5.60, 1e-3),
+                                             (("2N", 2), 2.59, 1e-2), (("N+1", 2), 1.71, 1e-2)])
+def test_table1(case, target, tol):
+    assert tgq.quality(paper.baseline(*case)).value == pytest.approx(target, rel=tol)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_exact_equals_float(case):
+    g = paper.baseline(*case)
+    f = tgq.quality(g)
+    e = tgq.quality(g, exact=True)
+    assert isinstance(e.value_squared, Fraction)
+    assert e.value == pytest.approx(f.value, rel=1e-12)
+    # value is the correctly rounded square root of value_squared
+    assert abs(Fraction(e.value) ** 2 - e.value_squared) <= abs(Fraction(np.nextafter(e.value, 0)) ** 2 - e.value_squared)
+
+
+def test_certified_reports_verification():
+    r = tgq.quality(paper.baseline("N+1", 2), certified=True)
+    assert r.certificate in ("verified", "corrected")
+    assert r.value == pytest.approx(r.float_value, rel=1e-9)
+    assert r.value_squared is not None
+
+
+def test_full_wrench_set_agrees_with_iteration():
+    g = paper.baseline("N+1", 2)
+    ws = tgq.grasp_wrench_set(g)
+    q = tgq.quality(g).value
+    assert ws.force_closure
+    assert ws.quality == pytest.approx(q, rel=1e-9)
+    assert np.allclose(np.linalg.norm(ws.normals, axis=1), 1.0)
+    # every vertex lies inside every facet's halfspace
+    assert (ws.vertices @ ws.normals.T - ws.offsets <= 1e-9 * np.abs(ws.vertices).max()).all()
+    assert ws.volume > 0
+
+
+def test_quality_scales_linearly_with_tensions():
+    base = paper.grasp_dict("N+1", 2)
+    scaled = copy.deepcopy(base)
+    for f in scaled["fingers"]:
+        f["max_tensions"] = [3.0 * t for t in f["max_tensions"]]
+    assert tgq.quality(grasp_of(scaled)).value == pytest.approx(3.0 * tgq.quality(grasp_of(base)).value, rel=1e-9)
+
+
+def test_two_hard_antipodal_contacts_have_zero_quality():
+    d = paper.grasp_dict("2N", 2)
+    for c in d["contacts"]:
+        c.pop("torsional_friction", None)
+    r = tgq.quality(grasp_of(d))
+    assert r.value == 0.0 and not r.force_closure
+    e = tgq.quality(grasp_of(d), exact=True)
+    assert e.value == 0.0 and not e.force_closure
+
+
+def test_rigid_motion_invariance():
+    d = paper.grasp_dict("N+1", 3)
+    c = np.cos(0.7)
+    s = np.sin(0.7)
+    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    moved = strategies.apply_rigid_motion(d, R, np.array([0.1, -0.2, 0.3]))
+    assert tgq.quality(grasp_of(moved)).value == pytest.approx(tgq.quality(grasp_of(d)).value, rel=1e-9)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(strategies.grasp_dicts())
+def test_random_grasps_match_oracle(d):
+    ref = oracle.evaluate(d)
+    r = tgq.quality(grasp_of(d))
+    assert r.force_closure == ref["force_closure"] or abs(ref["quality"]) < 1e-9
+    assert r.value == pytest.approx(ref["quality"], rel=1e-9, abs=1e-9)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(strategies.degenerate_grasp_dicts())
+def test_degenerate_grasps_give_zero(case):
+    kind, d = case
+    r = tgq.quality(grasp_of(d))
+    assert r.value == 0.0 and not r.force_closure, kind

@@ -1,0 +1,97 @@
+"""The SQLite study store: persistence, idempotence, refusal to mix studies."""
+import math
+import sqlite3
+
+import pytest
+
+from tgq.store import StoreMismatchError, StudyStore
+
+NAMES = ["link1", "tension1", "arm1,1"]
+
+
+def open_default(db, **over):
+    kw = dict(case="N+1/2", n=5, seed=7, parameter_names=NAMES, settings={"k": 1},
+              code_version="1.0")
+    kw.update(over)
+    return db.open_study(**kw)
+
+
+def test_results_survive_reopening_bit_for_bit(tmp_path):
+    path = tmp_path / "s.sqlite"
+    params = [0.1 + 0.2, 1 / 3, 2.0 ** -40]  # values without short decimal forms
+    with StudyStore(path) as db:
+        study = open_default(db)
+        db.add_result(study, 3, params, math.pi, True, 0.25)
+        db.add_result(study, 1, params[::-1], math.nan, None, 0.5, "ValueError: degenerate")
+    with StudyStore(path) as db:
+        study = open_default(db)
+        rows = db.results(study)
+        assert [r.index for r in rows] == [1, 3]
+        assert rows[1].params == params and rows[1].quality == math.pi
+        assert rows[1].force_closure is True and rows[1].error is None
+        assert math.isnan(rows[0].quality) and rows[0].error == "ValueError: degenerate"
+        assert db.missing(study) == [0, 2, 4]
+        assert db.count(study) == 2
+        assert db.studies()[0].case == "N+1/2"
+
+
+def test_store_uses_wal_so_readers_do_not_block(tmp_path):
+    path = tmp_path / "s.sqlite"
+    with StudyStore(path) as db:
+        study = open_default(db)
+        db.add_result(study, 0, [1, 2, 3], 1.0, True, 0.0)
+        # A second connection (another process polling progress) sees committed rows.
+        other = sqlite3.connect(path)
+        assert other.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+        assert other.execute("SELECT COUNT(*) FROM results").fetchone()[0] == 1
+        other.close()
+
+
+def test_insert_is_idempotent(tmp_path):
+    with StudyStore(tmp_path / "s.sqlite") as db:
+        study = open_default(db)
+        assert db.add_result(study, 2, [1, 2, 3], 1.5, True, 0.1) is True
+        assert db.add_result(study, 2, [9, 9, 9], 7.0, False, 0.2) is False
+        rows = db.results(study)
+        assert len(rows) == 1 and rows[0].quality == 1.5 and rows[0].params == [1, 2, 3]
+
+
+@pytest.mark.parametrize("field,value", [
+    ("n", 6), ("seed", 8), ("parameter_names", ["link1", "tension1"]),
+    ("settings", {"k": 2}), ("code_version", "2.0"),
+])
+def test_resuming_with_other_settings_is_refused(tmp_path, field, value):
+    with StudyStore(tmp_path / "s.sqlite") as db:
+        open_default(db)
+        with pytest.raises(StoreMismatchError) as err:
+            open_default(db, **{field: value})
+        assert err.value.field == field and err.value.got == value
+        assert isinstance(err.value, ValueError)
+        # Same settings (settings dict in another key order) are accepted.
+        assert open_default(db, settings={"k": 1}).n == 5
+
+
+def test_other_cases_are_independent_and_deletion_is_complete(tmp_path):
+    with StudyStore(tmp_path / "s.sqlite") as db:
+        a = open_default(db)
+        b = open_default(db, case="2N/2", n=3, parameter_names=["x"])
+        db.add_result(a, 0, [1, 2, 3], 1.0, True, 0.0)
+        db.add_result(b, 0, [4], 2.0, True, 0.0)
+        db.delete_study("N+1/2")
+        assert db.get_study("N+1/2") is None
+        assert [r.quality for r in db.results(b)] == [2.0]
+        # Re-created fresh, with new settings allowed.
+        a2 = open_default(db, n=9)
+        assert db.missing(a2) == list(range(9))
+
+
+def test_bad_rows_are_rejected(tmp_path):
+    with StudyStore(tmp_path / "s.sqlite") as db:
+        study = open_default(db)
+        with pytest.raises(ValueError, match="index"):
+            db.add_result(study, 5, [1, 2, 3], 1.0, True, 0.0)
+        with pytest.raises(ValueError, match="params"):
+            db.add_result(study, 0, [1, 2], 1.0, True, 0.0)
+        with pytest.raises(ValueError, match="n"):
+            open_default(db, case="x", n=-1)
+        assert db.count(study) == 0

@@ -1,0 +1,64 @@
+"""tgq: feasible grasp wrench sets and grasp quality of tendon-driven hands.
+
+The method of Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012): from a hand's
+design (DH kinematics, tendon moment arms, tension limits) and a grasp
+(contacts, friction, soft-finger torsion), compute each fingertip's feasible
+force set, cut it by the friction pyramid, map it to object wrenches, and
+return the largest origin-centred ball inside the Minkowski sum over
+contacts. Every stage runs in floating point or, with ``exact=True``, in
+exact rational arithmetic from the once-rounded inputs on.
+
+Quick use::
+
+    import tgq
+    g = tgq.read_grasp("grasp.json")
+    r = tgq.quality(g)            # r.value (N), r.force_closure
+    r = tgq.quality(g, exact=True)  # r.value_squared is a fractions.Fraction
+"""
+from __future__ import annotations
+
+from ._core import (
+    Contact,
+    DegenerateInputError,
+    Finger,
+    Grasp,
+    InvalidInputError,
+    NumericalError,
+    TgqError,
+)
+from .pipeline import (
+    QualityResult,
+    contact_wrenches,
+    fingertip_force_set,
+    finger_kinematics,
+    friction_cone,
+    grasp_wrench_set,
+    object_force_set,
+    parse_grasp,
+    quality,
+    read_grasp,
+    write_grasp,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Contact",
+    "DegenerateInputError",
+    "Finger",
+    "Grasp",
+    "InvalidInputError",
+    "NumericalError",
+    "QualityResult",
+    "TgqError",
+    "contact_wrenches",
+    "finger_kinematics",
+    "fingertip_force_set",
+    "friction_cone",
+    "grasp_wrench_set",
+    "object_force_set",
+    "parse_grasp",
+    "quality",
+    "read_grasp",
+    "write_grasp",
+]

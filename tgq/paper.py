@@ -1,0 +1,417 @@
+"""The four baseline grasps of Inouye, Kutch & Valero-Cuevas (IEEE T-RO 28(4), 2012).
+
+The paper's figures are lost, so the grasps are rebuilt as ``shared/paper/SETUP.md`` describes;
+this module turns that description into ``tgq-grasp/1`` dicts, with every design parameter of
+the Monte Carlo study overridable.
+
+Finger. Four revolute joints in standard DH, rows ``[a, alpha, d, theta_offset]``:
+``[0, 90°, 0, 0]`` (ad-abduction, with the first flexion axis intersecting it) and three
+flexion hinges ``[link_i, 0, 0, 0]``. In the finger frame (x distal, y dorsal, z = x × y) the
+DH frame {0} is x0 = x_f, y0 = -z_f, z0 = y_f, so joint 1 turns about the dorsal axis and
+joints 2-4 about +z_f, where positive rotation is *extension*. Baseline posture
+q = [0°, +45°, -45°, -45°], which puts the fingertip level with joint 2, 48.284 mm distal.
+
+Tendons. SETUP.md writes the routings flexion-positive. The file convention is "positive
+moment arm = positive torque about the joint's DH axis", and that axis is extension-positive
+for joints 2-4, so rows 2-4 are negated here and row 1 is kept. The oracle confirms the
+choice: with the opposite signs the fingers pull instead of push and the qualities are far
+from Table I. The N+1 tensions that hold the posture with no output are proportional to
+[8, 4, 2, 1, 1] either way (a sign flip of a row does not change the null space).
+
+Grasps. A sphere of radius R = 60 mm centred at the object origin, torques about the centre
+scaled by 1/R. Each finger frame is a rotation of the object frame about x: 0° for the top
+finger, 180° for the bottom one, ±30° for the two top fingers of the three-finger grasp;
+its contact is at R·y_f and the inward normal is -y_f (the fingers push palmar-ward).
+
+Where the base sits. The spec defines the contact point as the fingertip, so the base is
+translated such that forward kinematics at the grasp's posture puts the fingertip exactly on
+its contact point, computed with the actual link lengths: a Monte Carlo design with longer or
+shorter links still touches the sphere at the same point with the same finger orientation,
+and only its Jacobian changes. (At the baseline the base is 48.284 mm behind the contact
+along -x_f.)
+
+Soft-finger constant. The paper says the rotational coefficient is "2.5 times the linear
+coefficient (in millimetre)", literally gamma = 1.25 mm at R = 60 mm. That reading gives two-
+finger qualities of exactly half the published ones; the published numbers come back with
+lambda·gamma = 1/24, i.e. gamma = 2.5 mm at R = 60 mm (equivalently 1.25 mm on a sphere of
+*diameter* 60 mm, as the lab's later paper states). The default is therefore
+``gamma=0.0025``; pass ``gamma=LITERAL_GAMMA`` for the literal reading. Two-finger grasps are
+soft contacts, three-finger grasps hard contacts, so only the former depend on gamma.
+
+The friction pyramid keeps the spec's default ``cone_reference``; SETUP.md notes its rotation
+about the normal changes none of the four baseline qualities.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+DESIGNS = ("2N", "N+1")
+FINGER_COUNTS = (2, 3)
+
+#: Baseline design values: link length (m), tension sum (N), moment-arm magnitude (m).
+BASELINE_LINK = 0.02
+BASELINE_TENSION_SUM = 1000.0
+BASELINE_ARM = 0.005
+#: Sphere radius (m), friction coefficient and pyramid edges of the paper's grasps.
+BASELINE_RADIUS = 0.06
+BASELINE_FRICTION = 0.5
+BASELINE_CONE_EDGES = 8
+#: gamma that reproduces the published two-finger values, and the paper's literal wording.
+RECONSTRUCTED_GAMMA = 0.0025
+LITERAL_GAMMA = 0.00125
+#: Baseline posture (rad): 0° ad-abduction, 45° extension, 45° flexion, 45° flexion.
+BASELINE_POSTURE = (0.0, math.radians(45.0), math.radians(-45.0), math.radians(-45.0))
+
+# Routing signs as SETUP.md prints them: flexion-positive, rows = joints, columns = tendons.
+_FLEXION_PATTERNS = {
+    "2N": (
+        (+1, -1, 0, 0, 0, 0, 0, 0),
+        (0, 0, +1, -1, +1, -1, +1, -1),
+        (0, 0, 0, 0, +1, -1, +1, -1),
+        (0, 0, 0, 0, 0, 0, +1, -1),
+    ),
+    "N+1": (
+        (-1, +1, +1, +1, +1),
+        (0, -1, +1, +1, +1),
+        (0, 0, -1, +1, +1),
+        (0, 0, 0, -1, +1),
+    ),
+}
+
+# Joints 2-4 turn about +z_f, which is extension: a flexor produces negative torque there.
+_JOINT_SIGN = (1, -1, -1, -1)
+
+# ----------------------------------------------------------------------- reported numbers
+
+#: Table I, baseline qualities (N), keyed by (design, fingers).
+PAPER_TABLE1 = {("2N", 2): 2.59, ("N+1", 2): 1.71, ("2N", 3): 8.66, ("N+1", 3): 5.60}
+#: Table IV prints the N+1 two-finger baseline with one more digit.
+PAPER_NP1_2FINGER_BASELINE = 1.709
+#: Table II: mean and SD seconds per Monte Carlo evaluation (object force sets simplified to
+#: 12 vertices; MATLAB + Qhull/LRS/QSlim binaries on a 2 x 2.66 GHz Xeon), keyed as Table I.
+PAPER_TABLE2_SECONDS = {
+    ("2N", 2): (1.46, 0.30),
+    ("N+1", 2): (1.29, 0.42),
+    ("2N", 3): (9.79, 1.98),
+    ("N+1", 3): (9.77, 2.66),
+}
+#: Unsimplified vs simplified baseline times (s) quoted in Section III-B.
+PAPER_SIMPLIFICATION_SECONDS = {("N+1", 3): (23.7, 12.7), ("2N", 3): (39.9, 9.10)}
+PAPER_SIMPLIFIED_VERTICES = 12
+PAPER_SIMPLIFICATION_MAX_ERROR = 0.02
+#: Table III: significant elasticities of the N+1 two-finger quality (stepwise regression),
+#: keyed by parameter_names("N+1"); all other parameters were not significant.
+PAPER_TABLE3 = {
+    "link2": -0.436,
+    "link1": -0.333,
+    "link3": -0.290,
+    "tension1": 0.995,
+    "arm1,1": 1.01,
+    "arm1,5": -0.593,
+    "arm2,5": 0.553,
+    "arm2,4": 0.272,
+    "arm1,4": -0.259,
+    "arm2,3": 0.159,
+    "arm1,3": -0.143,
+}
+#: 95 % confidence intervals of Table III ("tension1" is printed (0.265, 1.03), almost surely
+#: a typo for about (0.965, 1.03)).
+PAPER_TABLE3_CI = {
+    "link2": (-0.466, -0.406),
+    "link1": (-0.363, -0.302),
+    "link3": (-0.320, -0.260),
+    "tension1": (0.265, 1.03),
+    "arm1,1": (0.975, 1.04),
+    "arm1,5": (-0.623, -0.564),
+    "arm2,5": (0.522, 0.583),
+    "arm2,4": (0.243, 0.302),
+    "arm1,4": (-0.289, -0.228),
+    "arm2,3": (0.128, 0.190),
+    "arm1,3": (-0.174, -0.112),
+}
+PAPER_TABLE3_R2 = 0.930
+#: Table IV (N+1, two fingers): parameter -> (relative change, quality, actual increase).
+PAPER_TABLE4 = {
+    "arm1,1": (+0.10, 1.880, 0.100),
+    "arm1,5": (-0.10, 1.812, 0.0603),
+    "arm2,5": (+0.10, 1.809, 0.0588),
+    "arm2,4": (+0.10, 1.756, 0.0279),
+    "arm1,4": (-0.10, 1.758, 0.0286),
+    "arm2,3": (+0.10, 1.733, 0.0140),
+    "arm1,3": (-0.10, 1.734, 0.0147),
+}
+#: Monte Carlo study: designs per case, uniform perturbation range, N+1 two-finger designs
+#: that beat the 2N two-finger baseline, and the best of them (N).
+PAPER_MC_ITERATIONS = 1000
+PAPER_MC_RANGE = (0.8, 1.2)
+PAPER_NP1_BEATING_2N = 19
+PAPER_NP1_BEST_QUALITY = 3.31
+
+
+# ----------------------------------------------------------------------- parameters
+
+
+def _check_design(design):
+    if design not in DESIGNS:
+        raise ValueError(f"design: expected one of {DESIGNS}, got {design!r}")
+
+
+def routing_pattern(design) -> np.ndarray:
+    """Signs of the moment arms in the file's (DH-axis-positive) convention, 4 x l."""
+    _check_design(design)
+    return np.array(_FLEXION_PATTERNS[design], dtype=float) * np.array(_JOINT_SIGN)[:, None]
+
+
+def _arm_names(design):
+    pattern = routing_pattern(design)
+    return [
+        (f"arm{i + 1},{j + 1}", i, j)
+        for i in range(pattern.shape[0])
+        for j in range(pattern.shape[1])
+        if pattern[i, j] != 0
+    ]
+
+
+def parameter_names(design) -> list[str]:
+    """The Monte Carlo parameters of a design, in a fixed order: ``link1..3``,
+    ``tension1..l``, then ``arm{joint},{tendon}`` for each nonzero moment arm, row-major."""
+    tendons = routing_pattern(design).shape[1]
+    return (
+        [f"link{i}" for i in (1, 2, 3)]
+        + [f"tension{j}" for j in range(1, tendons + 1)]
+        + [name for name, _, _ in _arm_names(design)]
+    )
+
+
+def baseline_parameters(design) -> dict[str, float]:
+    """Baseline values of parameter_names(design): links 0.02 m, tensions 1000/l N, moment-arm
+    magnitudes 0.005 m (signs come from the routing)."""
+    names = parameter_names(design)
+    tendons = routing_pattern(design).shape[1]
+    values = {}
+    for name in names:
+        if name.startswith("link"):
+            values[name] = BASELINE_LINK
+        elif name.startswith("tension"):
+            values[name] = BASELINE_TENSION_SUM / tendons
+        else:
+            values[name] = BASELINE_ARM
+    return values
+
+
+def _resolve_parameters(design, params):
+    values = baseline_parameters(design)
+    for name, value in (params or {}).items():
+        if name not in values:
+            raise ValueError(
+                f"params: unknown parameter {name!r} for design {design}; "
+                f"expected one of {list(values)}"
+            )
+        value = float(value)
+        if not math.isfinite(value) or value < 0:
+            raise ValueError(f"params[{name!r}]: expected a finite magnitude >= 0, got {value}")
+        values[name] = value
+    return values
+
+
+# ----------------------------------------------------------------------- geometry
+
+
+def _rot_x(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+# Columns: the DH frame {0} axes in finger coordinates (x0 = x_f, y0 = -z_f, z0 = y_f).
+_DH0_IN_FINGER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
+def _dh_table(values):
+    return [
+        [0.0, math.pi / 2, 0.0, 0.0],
+        [values["link1"], 0.0, 0.0, 0.0],
+        [values["link2"], 0.0, 0.0, 0.0],
+        [values["link3"], 0.0, 0.0, 0.0],
+    ]
+
+
+def _fingertip_in_dh0(dh, posture):
+    """Fingertip position in DH frame {0}; the same DH formula the spec prescribes."""
+    T = np.eye(4)
+    for (a, alpha, d, offset), q in zip(dh, posture):
+        th = q + offset
+        ct, st, ca, sa = math.cos(th), math.sin(th), math.cos(alpha), math.sin(alpha)
+        T = T @ np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0.0, sa, ca, d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
+    return T[:3, 3]
+
+
+def _finger_rotations(fingers):
+    """(name, rotation of the finger frame in the object frame) for each finger of a grasp."""
+    if fingers == 2:
+        return [("top", _rot_x(0.0)), ("bottom", _rot_x(math.pi))]
+    if fingers == 3:
+        return [
+            ("bottom", _rot_x(math.pi)),
+            ("top_plus", _rot_x(math.radians(30.0))),
+            ("top_minus", _rot_x(math.radians(-30.0))),
+        ]
+    raise ValueError(f"fingers: expected one of {FINGER_COUNTS}, got {fingers!r}")
+
+
+def _clean(x):
+    # rot_x(pi) has 1.2e-16 where 0 is meant; exact zeros keep the files readable and make
+    # the symmetric grasps exactly symmetric.
+    return 0.0 if abs(x) < 1e-15 else float(x)
+
+
+def grasp_dict(
+    design,
+    fingers,
+    params=None,
+    *,
+    gamma=RECONSTRUCTED_GAMMA,
+    friction=BASELINE_FRICTION,
+    cone_edges=BASELINE_CONE_EDGES,
+    radius=BASELINE_RADIUS,
+    posture=None,
+) -> dict:
+    """A complete ``tgq-grasp/1`` dict of one of the paper's grasps.
+
+    ``params`` overrides any subset of parameter_names(design) (magnitudes; signs come from
+    the routing); every finger of the hand gets the same design. ``gamma`` is the soft-finger
+    torsional coefficient of the two-finger grasps (three-finger grasps are hard contacts).
+    ``posture`` (4 angles, rad) defaults to the paper's; each base is placed so that the
+    fingertip at that posture lies exactly on its contact point.
+    """
+    _check_design(design)
+    values = _resolve_parameters(design, params)
+    pattern = routing_pattern(design)
+    arms = np.zeros_like(pattern)
+    for name, i, j in _arm_names(design):
+        arms[i, j] = pattern[i, j] * values[name]
+    tensions = [values[f"tension{j}"] for j in range(1, pattern.shape[1] + 1)]
+    q = [float(x) for x in (BASELINE_POSTURE if posture is None else posture)]
+    if len(q) != 4:
+        raise ValueError(f"posture: expected 4 joint angles, got {len(q)}")
+    if not radius > 0:
+        raise ValueError(f"radius: expected a number > 0, got {radius}")
+    dh = _dh_table(values)
+    tip0 = _fingertip_in_dh0(dh, q)
+
+    finger_list, contacts = [], []
+    for name, rot in _finger_rotations(fingers):
+        base_rot = rot @ _DH0_IN_FINGER
+        contact = radius * rot[:, 1]
+        base = np.eye(4)
+        base[:3, :3] = base_rot
+        base[:3, 3] = contact - base_rot @ tip0
+        finger_list.append(
+            {
+                "name": name,
+                "base": [[_clean(x) for x in row] for row in base],
+                "dh": dh,
+                "posture": q,
+                "moment_arms": [[_clean(x) for x in row] for row in arms],
+                "max_tensions": tensions,
+            }
+        )
+        contact_entry = {
+            "finger": name,
+            "normal": [_clean(-x) for x in rot[:, 1]],
+            "friction": float(friction),
+            "cone_edges": int(cone_edges),
+        }
+        if fingers == 2:
+            contact_entry["torsional_friction"] = float(gamma)
+        contacts.append(contact_entry)
+    return {
+        "format": "tgq-grasp/1",
+        "grasp": {"torque_origin": [0.0, 0.0, 0.0], "torque_scale": 1.0 / radius},
+        "fingers": finger_list,
+        "contacts": contacts,
+    }
+
+
+def baseline(design, fingers, **kwargs):
+    """One of the paper's grasps as a ``tgq.Grasp`` (keyword arguments as grasp_dict)."""
+    from tgq import _core
+
+    return _core.parse_grasp(json.dumps(grasp_dict(design, fingers, **kwargs)), "json")
+
+
+# ----------------------------------------------------------------------- files
+
+
+def _toml_value(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        # repr is the shortest round-tripping form and valid TOML for finite values.
+        if not math.isfinite(value):
+            raise ValueError(f"cannot write non-finite number {value} to TOML")
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string accepts JSON's escapes
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+
+
+def to_toml(data: dict) -> str:
+    """TOML text of a grasp dict: scalars and arrays at the top, then tables, then arrays of
+    tables (all the structure tgq-grasp/1 uses; deeper nesting is not supported)."""
+    lines, tables, table_arrays = [], [], []
+    for key, value in data.items():
+        if isinstance(value, dict):
+            tables.append((key, value))
+        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            table_arrays.append((key, value))
+        else:
+            lines.append(f"{key} = {_toml_value(value)}")
+
+    def body(table):
+        for k, v in table.items():
+            if isinstance(v, dict):
+                raise TypeError(f"nested table {k!r} is not supported")
+            lines.append(f"{k} = {_toml_value(v)}")
+
+    for key, table in tables:
+        lines += ["", f"[{key}]"]
+        body(table)
+    for key, items in table_arrays:
+        for table in items:
+            lines += ["", f"[[{key}]]"]
+            body(table)
+    return "\n".join(lines) + "\n"
+
+
+def write_baselines(directory, fmt="json") -> list[Path]:
+    """Write the four baseline grasps to ``directory`` (created if needed) as
+    ``{design}_{fingers}finger.{fmt}``; fmt is "json" or "toml". Returns the paths."""
+    if fmt not in ("json", "toml"):
+        raise ValueError(f"fmt: expected 'json' or 'toml', got {fmt!r}")
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for fingers in FINGER_COUNTS:
+        for design in DESIGNS:
+            data = grasp_dict(design, fingers)
+            path = directory / f"{design}_{fingers}finger.{fmt}"
+            text = json.dumps(data, indent=2) + "\n" if fmt == "json" else to_toml(data)
+            path.write_text(text)
+            paths.append(path)
+    return paths

@@ -1,0 +1,166 @@
+"""The pure-Python face of the C++ pipeline: grasp I/O, the stages and quality.
+
+Every function takes ``exact=False``; with ``exact=True`` the same C++ code
+runs on GMP rationals (see the grasp-format spec for what is rounded once).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Optional, Union
+
+import numpy as np
+
+from . import _core
+
+FingerRef = Union[int, str]
+
+
+def _arith(exact: bool) -> str:
+    return "exact" if exact else "float"
+
+
+def read_grasp(path) -> _core.Grasp:
+    """Read a ``tgq-grasp/1`` file (.json or .toml) into a validated Grasp."""
+    return _core.read_grasp(str(path))
+
+
+def parse_grasp(text: str, format: str = "json") -> _core.Grasp:
+    """Parse grasp text in ``format`` ("json" or "toml")."""
+    return _core.parse_grasp(text, format)
+
+
+def write_grasp(grasp: _core.Grasp, path) -> Path:
+    """Write a grasp as JSON or TOML, chosen by the file extension."""
+    path = Path(path)
+    text = grasp.to_json()
+    if path.suffix == ".toml":
+        from .paper import to_toml
+
+        text = to_toml(json.loads(text))
+    elif path.suffix != ".json":
+        raise _core.InvalidInputError(f"path: expected a .json or .toml file name, got {str(path)!r}")
+    path.write_text(text)
+    return path
+
+
+def _finger_index(grasp, finger: FingerRef) -> int:
+    if isinstance(finger, str):
+        i = grasp.finger_index(finger)
+        if i < 0:
+            names = ", ".join(repr(f.name) for f in grasp.fingers)
+            raise _core.InvalidInputError(f"finger: expected one of {names}, got {finger!r}")
+        return i
+    return int(finger)
+
+
+def finger_kinematics(finger: _core.Finger):
+    """Fingertip position and Jacobians (object frame) of one finger."""
+    return _core.finger_kinematics(finger)
+
+
+def fingertip_force_set(grasp, finger: FingerRef, *, exact: bool = False):
+    """Strong-sense fingertip force set of a finger (a ``Polytope3``, N)."""
+    return _core.fingertip_force_set(grasp, _finger_index(grasp, finger), _arith(exact))
+
+
+def friction_cone(grasp, contact: int) -> np.ndarray:
+    """Edge directions (k x 3) of a contact's inscribed friction pyramid."""
+    return _core.friction_cone(grasp, int(contact))
+
+
+def object_force_set(grasp, contact: int, *, exact: bool = False):
+    """Fingertip force set cut by the friction pyramid (a ``Polytope3``, N)."""
+    return _core.object_force_set(grasp, int(contact), _arith(exact))
+
+
+def contact_wrenches(grasp, contact: int, *, exact: bool = False) -> np.ndarray:
+    """Object wrenches (m x 6) of a contact; exact values via ``exact=True``
+    are returned as an object array of ``Fraction``."""
+    w = _core.contact_wrenches(grasp, int(contact), _arith(exact))
+    if not exact:
+        return np.asarray(w.wrenches)
+    return np.array([[Fraction(x) for x in row] for row in w.exact_wrenches], dtype=object).reshape(-1, 6)
+
+
+def grasp_wrench_set(grasp, *, exact: bool = False):
+    """The full grasp wrench set: vertices, true facets (unit normals and
+    offsets), volume and the quality read off its facets."""
+    return _core.grasp_wrench_set(grasp, _arith(exact))
+
+
+@dataclass
+class QualityResult:
+    """Grasp quality and how it was obtained."""
+
+    value: float
+    force_closure: bool
+    arithmetic: str
+    contacts: list
+    value_squared: Optional[Fraction] = None
+    binding_normal: Optional[np.ndarray] = None
+    binding_offset: Optional[float] = None
+    binding_support: list = field(default_factory=list)
+    iterations: int = 0
+    support_queries: int = 0
+    hull_vertices: int = 0
+    certificate: str = ""
+    float_value: Optional[float] = None
+
+    def to_dict(self) -> dict:
+        """The spec's result object (plus a few documented extra keys)."""
+        d = {
+            "quality": self.value,
+            "force_closure": self.force_closure,
+            "contacts": self.contacts,
+            "arithmetic": self.arithmetic,
+            "support_queries": self.support_queries,
+        }
+        if self.value_squared is not None:
+            v = self.value_squared
+            d["quality_squared_exact"] = f"{v.numerator}/{v.denominator}"
+        if self.binding_normal is not None:
+            d["binding_facet"] = {
+                "normal": [float(x) for x in self.binding_normal],
+                "offset": self.binding_offset,
+                "support": self.binding_support,
+            }
+        if self.certificate:
+            d["certificate"] = self.certificate
+            d["float_quality"] = self.float_value
+        return d
+
+
+def quality(grasp, *, exact: bool = False, certified: bool = False, max_iterations: int = 200000) -> QualityResult:
+    """Radius (N) of the largest origin-centred ball inside the feasible grasp
+    wrench set; 0 without force closure.
+
+    ``exact=True`` computes it in exact rational arithmetic
+    (``value_squared`` is a Fraction, ``value`` its correctly rounded square
+    root). ``certified=True`` runs the float path and then checks it exactly,
+    continuing exactly when the check fails; ``certificate`` says which.
+    The GIL is released during the computation.
+    """
+    r = _core.quality(grasp, _arith(exact), certified, max_iterations)
+    contacts = [
+        {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
+        for c in r.contacts
+    ]
+    vs = Fraction(r.value_squared) if r.value_squared else None
+    return QualityResult(
+        value=r.value,
+        force_closure=r.force_closure,
+        arithmetic=r.arithmetic,
+        contacts=contacts,
+        value_squared=vs,
+        binding_normal=np.asarray(r.binding.normal).ravel() if r.has_binding else None,
+        binding_offset=r.binding.offset if r.has_binding else None,
+        binding_support=[list(s) for s in r.binding.support] if r.has_binding else [],
+        iterations=r.iterations,
+        support_queries=r.support_queries,
+        hull_vertices=r.hull_vertices,
+        certificate=r.certificate,
+        float_value=r.float_value if certified else None,
+    )

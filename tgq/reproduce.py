@@ -1,0 +1,564 @@
+"""Reproduce the paper in one command: ``tgq paper --out DIR`` (or :func:`run_paper`).
+
+Writes ``DIR/report.md`` (the paper's numbers, ours and their differences side by side,
+with the figures), ``DIR/results.json`` (the same numbers, machine-readable) and the
+figures; the Monte Carlo designs live in ``DIR/study.sqlite``, so an interrupted run
+resumes where it stopped.
+
+Choices that the paper leaves open, stated once here and in the report:
+
+* gamma = 2.5 mm (see tgq.paper); Table I also shows the literal 1.25 mm reading.
+* The Monte Carlo designs are evaluated without simplifying the object force sets: tgq is
+  fast enough that the paper's reason to simplify (speed) is gone, so the study measures the
+  true quality. Simplification to 12 vertices is reported separately, as its error and speed.
+* Table IV's "expected" uses our regression coefficient; its direction is our coefficient's
+  sign, or the paper's when our model left the parameter out.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import math
+import os
+import sys
+import time
+from typing import Callable, Dict, List, Optional
+
+import numpy as np
+
+from . import montecarlo as mc
+from .montecarlo import FeatureUnavailable, TgqEvaluator, _outcome, case_name
+from .oat import one_at_a_time
+from .regression import normalized_stepwise
+
+__all__ = ["CASES", "run_paper", "main"]
+
+#: The four cases in the paper's order.
+CASES = (("2N", 2), ("N+1", 2), ("2N", 3), ("N+1", 3))
+QUICK_N = 40
+SIMPLIFY_K = 12
+#: Fig. 4b of the paper shows a set simplified to 10 vertices.
+FIG4B_K = 10
+
+
+def _say(msg: str) -> None:
+    print(f"[tgq paper] {msg}", file=sys.stderr, flush=True)
+
+
+def _jsonable(x):
+    """Plain JSON: NaN/inf become null (JSON has no NaN), numpy scalars become numbers."""
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def _timed(evaluate, params, repeat: int = 1):
+    """(quality, median seconds over ``repeat`` calls)."""
+    times, q = [], math.nan
+    for _ in range(max(1, repeat)):
+        start = time.perf_counter()
+        q = _outcome(evaluate(dict(params)))[0]
+        times.append(time.perf_counter() - start)
+    return q, float(np.median(times))
+
+
+def _mean_sd(values) -> dict:
+    v = np.asarray(values, dtype=float)
+    return {"mean": float(v.mean()) if v.size else None,
+            "sd": float(v.std(ddof=1)) if v.size > 1 else None, "n": int(v.size)}
+
+
+# --- the steps ---------------------------------------------------------------------------
+
+def _table1(make, paper) -> dict:
+    out = {}
+    for design, fingers in CASES:
+        base = paper.baseline_parameters(design)
+        row = {"paper": paper.PAPER_TABLE1[(design, fingers)],
+               "float": _outcome(make(design, fingers)(base))[0]}
+        # The secondary columns must not sink the whole reproduction: a missing option or
+        # a failure of that one evaluation is reported in place of the number.
+        columns = [("exact", {"exact": True})]
+        if fingers == 2:
+            columns.append(("float_literal_gamma", {"gamma": paper.LITERAL_GAMMA}))
+        for col, kw in columns:
+            try:
+                row[col] = _outcome(make(design, fingers, **kw)(base))[0]
+            except FeatureUnavailable as exc:
+                row[col], row[col + "_unavailable"] = None, str(exc)
+            except (ValueError, ArithmeticError) as exc:
+                row[col], row[col + "_error"] = None, f"{type(exc).__name__}: {exc}"
+        out[case_name(design, fingers)] = row
+        _say(f"Table I {case_name(design, fingers)}: paper {row['paper']:.3g} N, "
+             f"ours {row['float']:.4g} N")
+    return out
+
+
+def _table2(make, paper, studies, m_float: int, m_exact: int) -> dict:
+    out = {}
+    for design, fingers in CASES:
+        res = studies[(design, fingers)]
+        mean, sd = paper.PAPER_TABLE2_SECONDS[(design, fingers)]
+        row = {"paper": {"mean": mean, "sd": sd, "simplified_vertices": SIMPLIFY_K},
+               "float": _mean_sd(res.seconds[res.ok])}
+        rows = [res.params_dict(k) for k in np.flatnonzero(res.ok)[:max(m_float, m_exact)]]
+        for key, kw, m in (("float_simplified", {"simplify": SIMPLIFY_K}, m_float),
+                           ("exact", {"exact": True}, m_exact),
+                           ("exact_simplified", {"exact": True, "simplify": SIMPLIFY_K}, m_exact)):
+            ev, times, failed = make(design, fingers, **kw), [], 0
+            try:
+                for p in rows[:m]:
+                    try:
+                        times.append(_timed(ev, p)[1])
+                    except (ValueError, ArithmeticError):
+                        failed += 1
+            except FeatureUnavailable as exc:
+                row[key] = {"mean": None, "sd": None, "n": 0, "unavailable": str(exc)}
+                continue
+            row[key] = {**_mean_sd(times), "failed": failed}
+        out[case_name(design, fingers)] = row
+    return out
+
+
+def _montecarlo(paper, studies, table1) -> dict:
+    from scipy import stats
+
+    out = {}
+    for design, fingers in CASES:
+        res = studies[(design, fingers)]
+        q = res.quality[res.ok]
+        s = mc.summarize(q)
+        conv = mc.convergence(q)
+        row = {"n": s["n"], "mean": s["mean"], "sd": s["sd"], "converged": conv["converged"],
+               "mean_change": conv["mean_change"], "cv_change": conv["cv_change"],
+               "failed": int((~res.ok).sum())}
+        out[case_name(design, fingers)] = row
+    threshold = table1["2N/2"]["float"]
+    res = studies[("N+1", 2)]
+    best = mc.best_design(res)
+    q2n, qn1 = studies[("2N", 2)].quality, res.quality
+    out["N+1/2"].update({
+        "beats_2N": mc.count_above(qn1, threshold),
+        "beats_2N_threshold": threshold,
+        "best": {"quality": best["quality"], "index": best["index"], "params": best["params"],
+                 "relative": best["relative"]},
+        "paper": {"beats_2N": paper.PAPER_NP1_BEATING_2N, "best_quality": paper.PAPER_NP1_BEST_QUALITY},
+        # The paper: the two-finger means differ at p < 0.00001.
+        "p_mean_differs_from_2N": float(stats.ttest_ind(q2n[np.isfinite(q2n)], qn1[np.isfinite(qn1)],
+                                                        equal_var=False).pvalue),
+    })
+    return out
+
+
+def _table3(paper, studies) -> dict:
+    out = {}
+    for design, fingers in CASES:
+        res = studies[(design, fingers)]
+        fit = normalized_stepwise(res.params, res.quality, res.names, res.baseline)
+        row = {
+            "r2": fit.r2,
+            "coefficients": {n: fit.coefficients.get(n) for n in res.names},
+            "ci": {n: (list(fit.conf_int[n]) if n in fit.conf_int else None) for n in res.names},
+            "pvalues": {n: fit.pvalues.get(n) for n in res.names},
+            "selected": fit.selected,
+        }
+        if (design, fingers) == ("N+1", 2):
+            row["paper"] = {n: paper.PAPER_TABLE3.get(n) for n in res.names}
+            row["paper_ci"] = {n: (list(paper.PAPER_TABLE3_CI[n]) if n in paper.PAPER_TABLE3_CI
+                                   else None) for n in res.names}
+            row["paper_r2"] = paper.PAPER_TABLE3_R2
+        out[case_name(design, fingers)] = row
+        _say(f"regression {case_name(design, fingers)}: R^2 = {fit.r2:.3f}, "
+             f"{len(fit.selected)} of {len(res.names)} parameters significant")
+    return out
+
+
+def _table4(make, paper, table3) -> dict:
+    coefs = table3["N+1/2"]["coefficients"]
+    names = list(paper.PAPER_TABLE4)
+    oat = one_at_a_time("N+1", 2, names, coefs, step=0.10, evaluate=make("N+1", 2),
+                        fallback_signs={k: v[0] for k, v in paper.PAPER_TABLE4.items()})
+    rows = []
+    for r in oat["rows"]:
+        change, p_quality, p_actual = paper.PAPER_TABLE4[r["parameter"]]
+        p_coef = paper.PAPER_TABLE3[r["parameter"]]
+        rows.append({**r, "change": r["sign"] * oat["step"], "paper_change": change,
+                     "paper_quality": p_quality, "paper_coefficient": p_coef,
+                     "paper_expected": abs(p_coef) * abs(change), "paper_actual": p_actual})
+    return {"baseline": {"paper": paper.PAPER_NP1_2FINGER_BASELINE, "ours": oat["baseline"]},
+            "step": oat["step"], "rows": rows}
+
+
+def _simplification(make, paper, repeat: int) -> dict:
+    out = {}
+    for design, fingers in CASES:
+        base = paper.baseline_parameters(design)
+        key = case_name(design, fingers)
+        q_full, t_full = _timed(make(design, fingers), base, repeat)
+        try:
+            q_s, t_s = _timed(make(design, fingers, simplify=SIMPLIFY_K), base, repeat)
+        except FeatureUnavailable as exc:
+            out[key] = {"available": False, "reason": str(exc), "k": SIMPLIFY_K}
+            continue
+        row = {"available": True, "k": SIMPLIFY_K, "quality": q_full, "quality_simplified": q_s,
+               "error": q_s / q_full - 1 if q_full else None,
+               "seconds": t_full, "seconds_simplified": t_s,
+               "time_saved": 1 - t_s / t_full if t_full > 0 else None}
+        if (design, fingers) in paper.PAPER_SIMPLIFICATION_SECONDS:
+            pf, ps = paper.PAPER_SIMPLIFICATION_SECONDS[(design, fingers)]
+            row["paper"] = {"seconds": pf, "seconds_simplified": ps, "time_saved": 1 - ps / pf,
+                            "max_error": paper.PAPER_SIMPLIFICATION_MAX_ERROR}
+        out[key] = row
+    return out
+
+
+def _cone_edges(contact: dict) -> np.ndarray:
+    """Edge directions of a contact's friction pyramid as the grasp format defines them."""
+    n = np.asarray(contact["normal"], dtype=float)
+    n /= np.linalg.norm(n)
+    ref = np.asarray(contact.get("cone_reference", [1.0, 0.0, 0.0]), dtype=float)
+    if "cone_reference" not in contact and abs(n @ ref) > 1 - 1e-12:
+        ref = np.array([0.0, 1.0, 0.0])
+    t = ref - (ref @ n) * n
+    t /= np.linalg.norm(t)
+    k, mu = int(contact.get("cone_edges", 8)), float(contact["friction"])
+    ang = 2 * np.pi * np.arange(k) / k
+    return n + mu * (np.cos(ang)[:, None] * t + np.sin(ang)[:, None] * np.cross(n, t))
+
+
+def _figures(out_dir, paper, studies, table1) -> Dict[str, Optional[str]]:
+    """Write the figures; value None plus a reason under "<name>_unavailable" if impossible."""
+    from . import figures
+
+    out: Dict[str, Optional[str]] = {}
+    q2n, qn1 = studies[("2N", 2)].quality, studies[("N+1", 2)].quality
+    out["fig8"] = os.path.basename(figures.fig8_histograms(
+        q2n, qn1, table1["2N/2"]["float"], os.path.join(out_dir, "fig8_histograms.png")))
+    try:
+        import tgq
+
+        grasp = TgqEvaluator("2N", 2).grasp()
+        tip = tgq.fingertip_force_set(grasp, 0)
+        cut = tgq.object_force_set(grasp, 0)
+        edges = _cone_edges(paper.grasp_dict("2N", 2)["contacts"][0])
+        out["fig3"] = os.path.basename(figures.fig3_force_sets(
+            tip, cut, os.path.join(out_dir, "fig3_force_sets.png"), cone_edges=edges,
+            title="2N baseline, top finger: fingertip force set and its friction-cone cut"))
+    except (ImportError, AttributeError) as exc:
+        out["fig3"], out["fig3_unavailable"] = None, f"tgq core not available ({exc})"
+    try:
+        import tgq
+
+        # The paper's Fig. 4b shows a set with more vertices than its target; take the
+        # baseline contact with the most object-set vertices.
+        best = None
+        for design, fingers in CASES:
+            grasp = TgqEvaluator(design, fingers).grasp()
+            for i in range(fingers):
+                s = tgq.object_force_set(grasp, i)
+                if best is None or len(s.vertices) > len(best[2].vertices):
+                    best = (design, fingers, s, grasp, i)
+        design, fingers, before, grasp, i = best
+        try:
+            after = tgq.object_force_set(grasp, i, simplify=FIG4B_K)
+        except TypeError as exc:
+            raise FeatureUnavailable(f"tgq.object_force_set has no 'simplify' option ({exc})")
+        out["fig4b"] = os.path.basename(figures.fig4b_simplification(
+            before, after, os.path.join(out_dir, "fig4b_simplification.png"),
+            title=f"Object force set of {design}, {fingers} fingers, contact {i + 1}"))
+    except (ImportError, AttributeError, FeatureUnavailable) as exc:
+        out["fig4b"], out["fig4b_unavailable"] = None, str(exc)
+    return out
+
+
+# --- report ------------------------------------------------------------------------------
+
+def _f(x, digits=4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return f"{x:.{digits}g}"
+
+
+def _pct(x, digits=3) -> str:
+    return "–" if x is None else f"{100 * x:+.{digits}g} %"
+
+
+def _share(x) -> str:
+    return "–" if x is None else f"{100 * x:.2g} %"
+
+
+def _rel(ours, paper) -> Optional[float]:
+    return None if ours is None or paper in (None, 0) else ours / paper - 1
+
+
+def _report(info, results, figs) -> str:
+    t1, t2, t3, t4 = (results[k] for k in ("table1", "table2", "table3", "table4"))
+    mcr, simp = results["montecarlo"], results["simplification"]
+    L: List[str] = []
+    add = L.append
+    add("# Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012), reproduced with tgq\n")
+    add(f"Generated {info['date']} by tgq {info['code_version']}; {info['n']} Monte Carlo designs "
+        f"per case, seed {info['seed']}, store `{info['store']}`. Soft-finger constant "
+        f"gamma = 2.5 mm (the value that reproduces the published two-finger numbers; the "
+        f"paper's literal 1.25 mm is shown alongside). Monte Carlo designs are evaluated "
+        f"without simplification (the paper simplified to 12 vertices for speed).\n")
+    if info.get("evaluator"):
+        add(f"Evaluator: `{info['evaluator']}`.\n")
+
+    add("## Table I: baseline grasp quality (N)\n")
+    add("| case | paper | ours (float) | ours (exact) | float vs paper | "
+        "gamma = 1.25 mm (literal) |")
+    add("|---|---|---|---|---|---|")
+    notes = []
+
+    def cell(r, col):
+        if r.get(col) is not None:
+            return _f(r[col], 6)
+        for kind in ("unavailable", "error"):
+            if f"{col}_{kind}" in r:
+                notes.append(f"{r['key']} {col}: {r[f'{col}_{kind}']}")
+                return "not available" if kind == "unavailable" else f"failed ({len(notes)})"
+        return "–"
+
+    for key, r in t1.items():
+        r = {**r, "key": key}
+        add(f"| {key} | {r['paper']} | {_f(r['float'], 6)} | {cell(r, 'exact')} | "
+            f"{_pct(_rel(r['float'], r['paper']))} | {cell(r, 'float_literal_gamma')} |")
+    add("")
+    for k, note in enumerate(notes, 1):
+        add(f"({k}) {note}  ")
+    if notes:
+        add("")
+
+    add("## Table II: time per evaluation, mean (SD)\n")
+    add("The paper's times are MATLAB calling Qhull/LRS/QSlim on a 2 x 2.66 GHz Xeon, with "
+        "object force sets simplified to 12 vertices; ours are per design, including building "
+        "and parsing the grasp, on this machine.\n")
+    add("| case | paper (s, k = 12) | ours (ms): float | float, k = 12 | exact | exact, k = 12 |")
+    add("|---|---|---|---|---|---|")
+
+    def ms(d):
+        if d.get("mean") is None:
+            return "not available" if "unavailable" in d else "–"
+        sd = "–" if d.get("sd") is None else f"{1e3 * d['sd']:.3g}"
+        return f"{1e3 * d['mean']:.3g} ({sd}), n = {d['n']}"
+
+    for key, r in t2.items():
+        add(f"| {key} | {r['paper']['mean']} ({r['paper']['sd']}) | {ms(r['float'])} | "
+            f"{ms(r['float_simplified'])} | {ms(r['exact'])} | {ms(r['exact_simplified'])} |")
+    add("")
+
+    add("## Monte Carlo study\n")
+    add("Every parameter uniform in [0.8, 1.2] x baseline, independently. Converged: the "
+        "running mean and coefficient of variation each vary by less than 2 % over the last "
+        "20 % of designs (the paper's criterion; variation measured as the range over that "
+        "tail relative to the final value).\n")
+    add("| case | n | mean (N) | SD (N) | mean varies | CV varies | converged | failed |")
+    add("|---|---|---|---|---|---|---|---|")
+    for key, r in mcr.items():
+        add(f"| {key} | {r['n']} | {_f(r['mean'])} | {_f(r['sd'])} | "
+            f"{_share(r['mean_change'])} | {_share(r['cv_change'])} | "
+            f"{'yes' if r['converged'] else 'no'} | {r['failed']} |")
+    add("")
+    r = mcr["N+1/2"]
+    rel = r["best"]["relative"]
+    add("| N+1, two fingers | paper | ours |")
+    add("|---|---|---|")
+    add(f"| designs above the 2N baseline | {r['paper']['beats_2N']} of 1000 | "
+        f"{r['beats_2N']} of {r['n']} (threshold {_f(r['beats_2N_threshold'])} N) |")
+    add(f"| best design (N) | {r['paper']['best_quality']} | {_f(r['best']['quality'])} "
+        f"(design {r['best']['index']}) |")
+    add(f"| best: tension 1 vs baseline | +15 % | {_pct(rel.get('tension1', 1) - 1, 2)} |")
+    add(f"| best: moment arm 1,1 vs baseline | +16 % | {_pct(rel.get('arm1,1', 1) - 1, 2)} |")
+    add(f"| p, 2N and N+1 means equal (Welch) | < 0.00001 | {r['p_mean_differs_from_2N']:.2g} |")
+    add("")
+    add("![Fig. 8: two-finger Monte Carlo histograms](" + figs["fig8"] + ")\n")
+
+    add("## Table III: stepwise regression, N+1, two fingers (elasticities)\n")
+    add("Stepwise OLS, empty start model, entry at p < 0.05, removal at p > 0.10 "
+        "(MATLAB's stepwisefit rule); parameters / baseline, quality / mean.\n")
+    r = t3["N+1/2"]
+    add(f"R^2: paper {r['paper_r2']}, ours {r['r2']:.3f}.\n")
+    add("| parameter | paper | paper 95 % CI | ours | our 95 % CI | ours − paper |")
+    add("|---|---|---|---|---|---|")
+
+    def ci(c):
+        return "–" if c is None else f"({c[0]:.3g}, {c[1]:.3g})"
+
+    for name in r["coefficients"]:
+        p, o = r["paper"][name], r["coefficients"][name]
+        diff = "–" if p is None or o is None else f"{o - p:+.3f}"
+        add(f"| {name} | {_f(p, 3)} | {ci(r['paper_ci'][name])} | {_f(o, 3)} | "
+            f"{ci(r['ci'][name])} | {diff} |")
+    add("\n(The paper prints (0.265, 1.03) for tension 1, almost surely a typo for about "
+        "(0.965, 1.03).)\n")
+    add("Other cases (not in the paper):\n")
+    add("| case | R^2 | significant elasticities, in order of entry |")
+    add("|---|---|---|")
+    for key, rr in t3.items():
+        if key == "N+1/2":
+            continue
+        terms = ", ".join(f"{n} {rr['coefficients'][n]:+.3f}" for n in rr["selected"]) or "none"
+        add(f"| {key} | {rr['r2']:.3f} | {terms} |")
+    add("")
+
+    add("## Table IV: one parameter at a time, N+1, two fingers\n")
+    b = t4["baseline"]
+    add(f"Baseline quality: paper {b['paper']} N, ours {_f(b['ours'], 5)} N. Expected = "
+        "|coefficient| x 10 %; actual = re-evaluated quality / baseline − 1.\n")
+    add("| change | paper quality | ours | paper coef. | our coef. | paper expected | "
+        "our expected | paper actual | our actual |")
+    add("|---|---|---|---|---|---|---|---|---|")
+    for row in t4["rows"]:
+        add(f"| {row['parameter']} {row['change']:+.0%} | {row['paper_quality']} | "
+            f"{_f(row['quality'], 4)} | {row['paper_coefficient']} | {_f(row['coefficient'], 3)} | "
+            f"{_pct(row['paper_expected'])} | {_pct(row['expected'])} | "
+            f"{_pct(row['paper_actual'])} | {_pct(row['actual'])} |")
+    diffs = [row for row in t4["rows"] if row["paper_change"] != row["change"]]
+    if diffs:
+        add("\nDirection differs from the paper for: " + ", ".join(d["parameter"] for d in diffs))
+    add("")
+
+    add(f"## Simplification of the object force sets to {SIMPLIFY_K} vertices\n")
+    add("Paper: < 2 % quality error; time saved 46 % (N+1, 3 fingers: 23.7 → 12.7 s) to "
+        "77 % (2N, 3 fingers: 39.9 → 9.10 s).\n")
+    if not any(s.get("available") for s in simp.values()):
+        reason = next(iter(simp.values())).get("reason", "")
+        add(f"Simplification: not available in this tgq build ({reason}).\n")
+    else:
+        add("| baseline | quality (N) | k = 12 (N) | error | ms | k = 12 ms | "
+            "time saved | paper time saved |")
+        add("|---|---|---|---|---|---|---|---|")
+        for key, s in simp.items():
+            if not s.get("available"):
+                add(f"| {key} | not available | | | | | | |")
+                continue
+            paper_saved = f"{s['paper']['time_saved']:.0%}" if "paper" in s else "–"
+            add(f"| {key} | {_f(s['quality'], 5)} | {_f(s['quality_simplified'], 5)} | "
+                f"{_pct(s['error'])} | {1e3 * s['seconds']:.3g} | "
+                f"{1e3 * s['seconds_simplified']:.3g} | {s['time_saved']:.0%} | {paper_saved} |")
+    add("")
+
+    add("## Figures 3 and 4b\n")
+    for key, caption in (("fig3", "Fig. 3: a fingertip force set and its cut by the friction cone"),
+                         ("fig4b", "Fig. 4b: an object force set before and after simplification")):
+        if figs.get(key):
+            add(f"![{caption}]({figs[key]})\n")
+        else:
+            add(f"{caption}: not available ({figs.get(key + '_unavailable', '')}).\n")
+    return "\n".join(L) + "\n"
+
+
+# --- entry points ------------------------------------------------------------------------
+
+def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int] = None,
+              dask=None, resume: bool = True, progress: bool = True, quick: bool = False,
+              evaluator: Optional[Callable] = None) -> dict:
+    """Reproduce every table and figure of the paper into ``out_dir``.
+
+    ``n`` designs per case (``quick`` caps it at 40 and shortens the timing samples);
+    ``workers``/``dask`` as in :func:`tgq.montecarlo.run_study`; ``resume=False`` discards
+    the stored designs of ``out_dir/study.sqlite``. ``evaluator`` is a factory with
+    :class:`tgq.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
+    simplify=None, gamma=0.0025) -> picklable callable params -> quality`` (default
+    TgqEvaluator: the real tgq core). Returns the dict written to ``results.json``.
+    """
+    from . import paper
+
+    make = evaluator or TgqEvaluator
+    if quick:
+        n = min(int(n), QUICK_N)
+    os.makedirs(out_dir, exist_ok=True)
+    store = os.path.join(out_dir, "study.sqlite")
+    info = {"date": _dt.datetime.now().isoformat(timespec="seconds"), "n": n, "seed": seed,
+            "code_version": mc.code_version(), "store": os.path.basename(store),
+            "evaluator": None if evaluator is None else getattr(evaluator, "__qualname__", repr(evaluator))}
+
+    _say(f"writing to {out_dir}; Table I baselines")
+    table1 = _table1(make, paper)
+
+    studies = {}
+    client = None
+    if isinstance(dask, str):
+        from distributed import Client
+
+        client = dask = Client(dask)  # one connection for all four studies
+    try:
+        for design, fingers in CASES:
+            _say(f"Monte Carlo {case_name(design, fingers)}: {n} designs "
+                 f"({'resuming from' if resume else 'fresh in'} {store})")
+            studies[(design, fingers)] = mc.run_study(
+                design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
+                progress=progress, evaluate=make(design, fingers), resume=resume)
+    finally:
+        if client is not None:
+            client.close()
+
+    _say("regressions (Table III)")
+    table3 = _table3(paper, studies)
+    _say("one-at-a-time checks (Table IV)")
+    table4 = _table4(make, paper, table3)
+    _say("timings (Table II) and simplification")
+    table2 = _table2(make, paper, studies, 3 if quick else 20, 2 if quick else 5)
+    simplification = _simplification(make, paper, 2 if quick else 5)
+    montecarlo = _montecarlo(paper, studies, table1)
+
+    results = _jsonable({"table1": table1, "table2": table2, "table3": table3,
+                         "table4": table4, "montecarlo": montecarlo,
+                         "simplification": simplification})
+    _say("figures")
+    figs = _figures(out_dir, paper, studies, table1)
+    with open(os.path.join(out_dir, "results.json"), "w") as fh:
+        json.dump(results, fh, indent=2)
+        fh.write("\n")
+    with open(os.path.join(out_dir, "report.md"), "w") as fh:
+        fh.write(_report(info, results, figs))
+    _say(f"done: {os.path.join(out_dir, 'report.md')}")
+    return results
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="tgq paper",
+        description="Reproduce Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012): tables, "
+                    "Monte Carlo study, regression and figures.")
+    p.add_argument("--out", default="paper-results",
+                   help="output directory (report.md, results.json, figures, study.sqlite)")
+    p.add_argument("--n", type=int, default=1000, help="Monte Carlo designs per case (default 1000)")
+    p.add_argument("--seed", type=int, default=2012, help="study seed (default 2012)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: all cores)")
+    p.add_argument("--dask", default=None, metavar="ADDRESS",
+                   help="run the Monte Carlo designs on this Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--no-resume", action="store_true",
+                   help="discard designs already stored in OUT/study.sqlite")
+    p.add_argument("--quick", action="store_true",
+                   help=f"a fast smoke run ({QUICK_N} designs per case)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    return p
+
+
+def main(argv=None) -> int:
+    """CLI entry point (``tgq paper ...``). Returns the process exit status."""
+    args = _parser().parse_args(argv)
+    if args.n < 1:
+        _parser().error(f"--n: expected a positive count, got {args.n}")
+    if args.workers is not None and args.workers < 1:
+        _parser().error(f"--workers: expected a positive count, got {args.workers}")
+    run_paper(args.out, n=args.n, seed=args.seed, workers=args.workers, dask=args.dask,
+              resume=not args.no_resume, progress=not args.no_progress, quick=args.quick)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
