@@ -166,7 +166,7 @@ def test_killed_run_resumes_to_exactly_the_uninterrupted_result(tmp_path):
                   evaluate=SlowQuality({delay}, sd=0.01), progress=False)
     """)
     # Own session, so the kill reaches the pool workers too (a real crash takes them all).
-    proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True,
+    proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True, cwd=tmp_path,
                             stderr=subprocess.PIPE)
     try:
         deadline = time.monotonic() + 60

@@ -191,8 +191,23 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
     return planes;
 }
 
+// The points CGAL keeps as hull vertices: every true vertex, plus (on float
+// input) points that rounding lifted just outside a face.
 template <class NT>
-void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& pts, double scale) {
+std::vector<V3<NT>> extreme_points(const std::vector<V3<NT>>& pts) {
+    using K = typename KernelOf<NT>::type;
+    using P = typename K::Point_3;
+    std::vector<P> cp, out;
+    for (const auto& p : pts) cp.emplace_back(p[0], p[1], p[2]);
+    CGAL::extreme_points_3(cp, std::back_inserter(out));
+    std::vector<V3<NT>> r;
+    for (const auto& p : out) r.push_back({p.x(), p.y(), p.z()});
+    return r;
+}
+
+template <class NT>
+void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
+    const std::vector<V3<NT>> pts = Num<NT>::exact ? all : extreme_points(all);
     const std::vector<Halfspace3<NT>> cand =
         (Num<NT>::exact || pts.size() > 150) ? planes_from_cgal(pts, scale) : planes_from_triples(pts, scale);
     // Faces are the distinct supporting planes whose points span a 2-D

@@ -1,0 +1,58 @@
+// Quality of the paper's baselines from their grasp files, float and exact,
+// and the degenerate cases (no force closure, a finger that cannot push).
+#include <catch2/catch.hpp>
+
+#include "tgq/grasp_io.hpp"
+#include "tgq/quality.hpp"
+
+namespace {
+std::string paper_file(const std::string& name) { return std::string(TGQ_DATA_DIR) + "/grasps/paper/" + name; }
+}  // namespace
+
+TEST_CASE("paper baselines reproduce the independent oracle", "[quality]") {
+    // Oracle values: scipy Qhull over the explicit Minkowski sum (tests/oracle.py).
+    const std::pair<const char*, double> cases[] = {{"2N_2finger.json", 2.60191}, {"N+1_2finger.json", 1.72141},
+                                                    {"2N_3finger.json", 8.65940}, {"N+1_3finger.json", 5.60239}};
+    for (const auto& [file, q] : cases) {
+        const tgq::Grasp g = tgq::read_grasp(paper_file(file));
+        const tgq::QualityResult r = tgq::quality(g);
+        CHECK(r.force_closure);
+        CHECK(r.value == Approx(q).epsilon(1e-5));
+        CHECK(r.has_binding);
+        CHECK(r.binding.offset == Approx(r.value).epsilon(1e-12));
+    }
+}
+
+TEST_CASE("exact quality agrees with float and is a rational square", "[quality][exact]") {
+    const tgq::Grasp g = tgq::read_grasp(paper_file("N+1_2finger.json"));
+    tgq::QualityOptions o;
+    o.arithmetic = tgq::Arithmetic::Exact;
+    const auto e = tgq::quality(g, o);
+    const auto f = tgq::quality(g);
+    CHECK(e.value == Approx(f.value).epsilon(1e-12));
+    CHECK(e.value_squared.find('/') != std::string::npos);
+    CHECK(e.arithmetic == "exact");
+}
+
+TEST_CASE("two hard antipodal contacts have no force closure", "[quality][degenerate]") {
+    tgq::Grasp g = tgq::read_grasp(paper_file("2N_2finger.json"));
+    for (auto& c : g.contacts) c.torsional_friction = 0.0;
+    const auto r = tgq::quality(g);
+    CHECK_FALSE(r.force_closure);
+    CHECK(r.value == 0.0);
+    tgq::QualityOptions o;
+    o.arithmetic = tgq::Arithmetic::Exact;
+    const auto e = tgq::quality(g, o);
+    CHECK_FALSE(e.force_closure);
+    CHECK(e.value == 0.0);
+}
+
+TEST_CASE("a finger with no tension contributes only the zero force", "[quality][degenerate]") {
+    tgq::Grasp g = tgq::read_grasp(paper_file("N+1_2finger.json"));
+    g.fingers[0].max_tensions.setZero();
+    const auto r = tgq::quality(g);
+    CHECK(r.contacts[0].fingertip_vertices == 1);
+    CHECK(r.contacts[0].object_vertices == 1);
+    CHECK_FALSE(r.force_closure);
+    CHECK(r.value == 0.0);
+}
