@@ -31,8 +31,11 @@ void bind_quality(py::module_& m) {
         .def_readonly("certificate", &R::certificate)
         .def_readonly("float_value", &R::float_value);
     m.def("quality",
-          [](const tgq::Grasp& g, const std::string& arithmetic, bool certified, int max_iterations) {
+          [](const tgq::Grasp& g, const std::string& arithmetic, bool certified, int max_iterations, int simplify,
+             bool conservative) {
               tgq::QualityOptions o;
+              o.simplify = simplify;
+              o.conservative = conservative;
               o.arithmetic = parse_arithmetic(arithmetic);
               o.certified = certified;
               o.max_iterations = max_iterations;
@@ -40,5 +43,5 @@ void bind_quality(py::module_& m) {
               return tgq::quality(g, o);
           },
           py::arg("grasp"), py::arg("arithmetic") = "float", py::arg("certified") = false,
-          py::arg("max_iterations") = 200000);
+          py::arg("max_iterations") = 200000, py::arg("simplify") = 0, py::arg("conservative") = false);
 }

@@ -32,7 +32,8 @@ std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact,
 }
 
 template <class NT>
-std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp) {
+std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options) {
+    (void)options;  // simplification: see simplify.cpp (not yet wired)
     const int nf = static_cast<int>(grasp.fingers.size());
     std::vector<FingerKinematics> kin(nf);
     std::vector<Hull3<NT>> tips(nf);
@@ -86,8 +87,8 @@ Polytope3 to_public(const Hull3<NT>& h) {
     return p;
 }
 
-template std::vector<ContactSets<double>> contact_sets(const Grasp&);
-template std::vector<ContactSets<Exact>> contact_sets(const Grasp&);
+template std::vector<ContactSets<double>> contact_sets(const Grasp&, const StageOptions&);
+template std::vector<ContactSets<Exact>> contact_sets(const Grasp&, const StageOptions&);
 template Polytope3 to_public(const Hull3<double>&);
 template Polytope3 to_public(const Hull3<Exact>&);
 

@@ -130,6 +130,15 @@ Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& s
 
 namespace tgq {
 
+namespace {
+detail::StageOptions stage_options(const QualityOptions& o) {
+    detail::StageOptions s;
+    s.simplify = o.simplify;
+    s.conservative = o.conservative;
+    return s;
+}
+}  // namespace
+
 QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     using namespace detail;
     QualityResult r;
@@ -137,7 +146,7 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     r.arithmetic = options.certified ? "certified" : (exact ? "exact" : "float");
     std::vector<V6<double>> seeds;
     if (!exact || options.certified) {
-        const auto sets = contact_sets<double>(grasp);
+        const auto sets = contact_sets<double>(grasp, stage_options(options));
         for (const auto& s : sets)
             r.contacts.push_back({static_cast<int>(s.fingertip.vertices.size()), static_cast<int>(s.object.vertices.size()),
                                   static_cast<int>(s.wrenches.size())});
@@ -151,7 +160,7 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
             if (f.alive) seeds.push_back(f.u);
         r.iterations = 0;
     }
-    const auto sets = contact_sets<Exact>(grasp);
+    const auto sets = contact_sets<Exact>(grasp, stage_options(options));
     r.contacts.clear();
     for (const auto& s : sets)
         r.contacts.push_back({static_cast<int>(s.fingertip.vertices.size()), static_cast<int>(s.object.vertices.size()),

@@ -44,10 +44,16 @@ struct ContactSets {
     std::vector<V6<NT>> wrenches;
 };
 
-/// pipeline.cpp: validates nothing (the Grasp is valid by construction) and
-/// runs stages 1-4 for every contact.
+/// Options of stages 1-4 that change the sets (not the arithmetic).
+struct StageOptions {
+    int simplify = 0;           ///< max object-set vertices after simplification (0: none)
+    bool conservative = false;  ///< simplified set contained in the original
+};
+
+/// contact_wrenches.cpp: runs stages 1-4 for every contact (the Grasp is
+/// valid by construction), each finger's force set computed once.
 template <class NT>
-std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp);
+std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options = {});
 
 /// Converts an internal hull to the public result type.
 template <class NT>

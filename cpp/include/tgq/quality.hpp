@@ -21,6 +21,12 @@ struct QualityOptions {
     /// Safety cap on hull refinements (float path); exceeding it throws
     /// tgq::NumericalFailure rather than looping.
     int max_iterations = 200000;
+    /// Simplify every object force set to at most this many vertices before
+    /// forming wrenches (0: no simplification), by quadric-error edge
+    /// collapse; with `conservative` the simplified set is contained in the
+    /// original, so the quality is a certified lower bound.
+    int simplify = 0;
+    bool conservative = false;
 };
 
 /// Per-contact sizes (the spec's `contacts` result entry).
