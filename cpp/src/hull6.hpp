@@ -22,9 +22,32 @@
 
 #include "linalg.hpp"
 #include "number.hpp"
+
+#include <CGAL/Gmpz.h>
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {
+
+/// Determinant of an integer matrix by Bareiss' fraction-free elimination.
+template <std::size_t N>
+CGAL::Gmpz bareiss_det(std::array<std::array<CGAL::Gmpz, N>, N> a) {
+    int sgn = 1;
+    CGAL::Gmpz prev(1);
+    for (std::size_t k = 0; k + 1 < N; ++k) {
+        if (a[k][k] == 0) {
+            std::size_t r = k + 1;
+            while (r < N && a[r][k] == 0) ++r;
+            if (r == N) return CGAL::Gmpz(0);
+            std::swap(a[k], a[r]);
+            sgn = -sgn;
+        }
+        for (std::size_t i = k + 1; i < N; ++i)
+            for (std::size_t j = k + 1; j < N; ++j)
+                a[i][j] = CGAL::integral_division(a[i][j] * a[k][k] - a[i][k] * a[k][j], prev);
+        prev = a[k][k];
+    }
+    return sgn > 0 ? a[N - 1][N - 1] : CGAL::Gmpz(-a[N - 1][N - 1]);
+}
 
 /// A support point of K with its provenance: the index of the chosen
 /// wrench in every contact's set.
@@ -243,14 +266,30 @@ private:
         const V6<NT>& p0 = points[v[0]].p;
         V6<NT> u;
         if constexpr (Num<NT>::exact) {
-            Matrix<NT> m(5, 6);
+            // Scaling an edge row does not turn the normal, so each row is
+            // made integral by its own denominator; the normal is then the
+            // vector of signed 5x5 minors, computed fraction-free (Bareiss),
+            // which avoids the gcd work of rational elimination.
+            std::array<std::array<CGAL::Gmpz, 6>, 5> m;
             for (int i = 0; i < 5; ++i) {
                 const V6<NT> d = sub(points[v[i + 1]].p, p0);
-                for (int j = 0; j < 6; ++j) m(i, j) = d[j];
+                CGAL::Gmpz l(1);
+                for (const auto& x : d) l = l / CGAL::gcd(l, x.denominator()) * x.denominator();
+                for (int j = 0; j < 6; ++j) m[i][j] = CGAL::integral_division(d[j].numerator() * l, d[j].denominator());
             }
-            const auto ns = null_space(m);
-            if (ns.size() != 1) throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
-            for (int j = 0; j < 6; ++j) u[j] = ns[0][j];
+            std::array<CGAL::Gmpz, 6> w;
+            CGAL::Gmpz g(0);
+            for (int j = 0; j < 6; ++j) {
+                std::array<std::array<CGAL::Gmpz, 5>, 5> minor;
+                for (int i = 0; i < 5; ++i)
+                    for (int c = 0, k = 0; c < 6; ++c)
+                        if (c != j) minor[i][k++] = m[i][c];
+                w[j] = bareiss_det(minor);
+                if (j % 2) w[j] = -w[j];
+                g = CGAL::gcd(g, w[j]);
+            }
+            if (g == 0) throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
+            for (int j = 0; j < 6; ++j) u[j] = NT(CGAL::integral_division(w[j], g));
         } else {
             // Householder QR of the 6x5 edge matrix: its last Q column is the
             // normal, accurate even for thin simplices.
