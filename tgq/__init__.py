@@ -37,6 +37,7 @@ from .pipeline import (
     parse_grasp,
     quality,
     read_grasp,
+    simplify_force_set,
     write_grasp,
 )
 
@@ -60,5 +61,6 @@ __all__ = [
     "parse_grasp",
     "quality",
     "read_grasp",
+    "simplify_force_set",
     "write_grasp",
 ]

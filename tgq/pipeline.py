@@ -71,9 +71,27 @@ def friction_cone(grasp, contact: int) -> np.ndarray:
     return _core.friction_cone(grasp, int(contact))
 
 
-def object_force_set(grasp, contact: int, *, exact: bool = False):
-    """Fingertip force set cut by the friction pyramid (a ``Polytope3``, N)."""
-    return _core.object_force_set(grasp, int(contact), _arith(exact))
+def object_force_set(grasp, contact: int, *, exact: bool = False, simplify: Optional[int] = None,
+                     conservative: bool = False):
+    """Fingertip force set cut by the friction pyramid (a ``Polytope3``, N).
+
+    ``simplify=k`` returns it simplified to at most k >= 4 vertices, as
+    ``quality(..., simplify=k)`` uses it (see ``simplify_force_set``).
+    """
+    if simplify is None:
+        return _core.object_force_set(grasp, int(contact), _arith(exact))
+    return _core.simplified_object_force_set(grasp, int(contact), int(simplify), bool(conservative), _arith(exact))
+
+
+def simplify_force_set(polytope, max_vertices: int, *, conservative: bool = False, exact: bool = False):
+    """A ``Polytope3`` with at most ``max_vertices`` (>= 4) vertices approximating
+    ``polytope``: Garland-Heckbert (QSlim) quadric-error edge collapse of its
+    boundary, then the convex hull. The plain result may poke slightly
+    outside; ``conservative=True`` pulls such points back onto the boundary,
+    so the result is contained in ``polytope`` (exactly with ``exact=True``,
+    which uses the exact vertices when present). Sets of dimension < 3 or
+    already small enough are returned unchanged."""
+    return _core.simplify_force_set(polytope, int(max_vertices), bool(conservative), _arith(exact))
 
 
 def contact_wrenches(grasp, contact: int, *, exact: bool = False) -> np.ndarray:
@@ -133,7 +151,16 @@ class QualityResult:
         return d
 
 
-def quality(grasp, *, exact: bool = False, certified: bool = False, max_iterations: int = 200000) -> QualityResult:
+def _simplify_count(k) -> int:
+    # The core reads 0 as "unsimplified"; an explicit request must not be.
+    k = int(k)
+    if k < 4:
+        raise _core.InvalidInputError(f"simplify: expected at least 4 vertices, got {k}")
+    return k
+
+
+def quality(grasp, *, exact: bool = False, certified: bool = False, max_iterations: int = 200000,
+            simplify: Optional[int] = None, conservative: bool = False) -> QualityResult:
     """Radius (N) of the largest origin-centred ball inside the feasible grasp
     wrench set; 0 without force closure.
 
@@ -141,9 +168,14 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
     (``value_squared`` is a Fraction, ``value`` its correctly rounded square
     root). ``certified=True`` runs the float path and then checks it exactly,
     continuing exactly when the check fails; ``certificate`` says which.
+    ``simplify=k`` first simplifies every object force set to at most k >= 4
+    vertices, as the paper does for speed (see ``simplify_force_set``); with
+    ``conservative=True`` the simplified sets lie inside the originals, so
+    the value is a lower bound of the unsimplified quality.
     The GIL is released during the computation.
     """
-    r = _core.quality(grasp, _arith(exact), certified, max_iterations)
+    r = _core.quality(grasp, _arith(exact), certified, max_iterations,
+                      0 if simplify is None else _simplify_count(simplify), conservative)
     contacts = [
         {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
         for c in r.contacts

@@ -15,6 +15,7 @@ void bind_object_force_set(py::module_& m);
 void bind_contact_wrenches(py::module_& m);
 void bind_grasp_wrench_set(py::module_& m);
 void bind_quality(py::module_& m);
+void bind_simplify(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "tgq C++ core (private: use the tgq package)";
@@ -28,4 +29,5 @@ PYBIND11_MODULE(_core, m) {
     bind_contact_wrenches(m);
     bind_grasp_wrench_set(m);
     bind_quality(m);
+    bind_simplify(m);
 }

@@ -33,7 +33,6 @@ std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact,
 
 template <class NT>
 std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options) {
-    (void)options;  // simplification: see simplify.cpp (not yet wired)
     const int nf = static_cast<int>(grasp.fingers.size());
     std::vector<FingerKinematics> kin(nf);
     std::vector<Hull3<NT>> tips(nf);
@@ -54,6 +53,7 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
         out[c].finger = fi;
         out[c].fingertip = tips[fi];
         out[c].object = object_set(tips[fi], cone);
+        if (options.simplify != 0) out[c].object = simplify_set(out[c].object, options.simplify, options.conservative);
         out[c].wrenches = wrenches_of(out[c].object, contact, cone, kin[fi].fingertip, grasp);
     }
     return out;

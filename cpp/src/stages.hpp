@@ -30,6 +30,14 @@ Cone friction_cone_of(const Contact& contact);
 template <class NT>
 Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone);
 
+/// simplify.cpp: at most k vertices approximating a solid set by
+/// Garland-Heckbert edge collapse (run on doubles), re-hulled; with
+/// `conservative` the result lies inside `set` (exactly for Exact). Sets of
+/// dimension < 3 or with <= k vertices come back unchanged; k < 4 throws
+/// InvalidInput.
+template <class NT>
+Hull3<NT> simplify_set(const Hull3<NT>& set, int k, bool conservative);
+
 /// contact_wrenches.cpp: w = [f; lambda d x f] (+/- lambda gamma (f.n) n).
 template <class NT>
 std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact, const Cone& cone,
