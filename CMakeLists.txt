@@ -32,7 +32,12 @@ add_library(tgq::tgq ALIAS tgq)
 target_include_directories(tgq
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
-target_link_libraries(tgq PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json toml11::toml11)
+# The JSON/TOML parsers are header-only and fully compiled into libtgq.a, so
+# consumers of the installed package need not have them (BUILD_INTERFACE).
+# CGAL stays: it is exported as a link-only dependency (tgqConfig.cmake finds
+# CGAL for it) and brings the GMP/MPFR libraries the archive needs.
+target_link_libraries(tgq PUBLIC Eigen3::Eigen
+  PRIVATE CGAL::CGAL $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:toml11::toml11>)
 target_compile_options(tgq PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 # CGAL asserts cost a lot inside hull loops; tgq checks its own invariants.
 target_compile_definitions(tgq PRIVATE CGAL_NDEBUG)
@@ -65,3 +70,22 @@ if(TGQ_BUILD_PYTHON OR SKBUILD)
   target_link_libraries(_core PRIVATE tgq)
   install(TARGETS _core LIBRARY DESTINATION tgq COMPONENT python)
 endif()
+
+# C++ package: headers, libtgq.a and a CMake config giving tgq::tgq. All of it
+# is COMPONENT development so the wheel (install.components = ["python"])
+# still ships only the module; `cmake --install build --component development`.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(TGQ_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/tgq)
+# Headers go to include/, where tgq's INSTALL_INTERFACE include path points.
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include/tgq
+        DESTINATION include COMPONENT development FILES_MATCHING PATTERN "*.hpp")
+install(TARGETS tgq EXPORT tgqTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
+install(EXPORT tgqTargets NAMESPACE tgq:: DESTINATION ${TGQ_INSTALL_CMAKEDIR} COMPONENT development)
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/tgqConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/tgqConfig.cmake INSTALL_DESTINATION ${TGQ_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tgqConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tgqConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tgqConfigVersion.cmake
+        DESTINATION ${TGQ_INSTALL_CMAKEDIR} COMPONENT development)

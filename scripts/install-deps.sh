@@ -4,7 +4,7 @@
 # eigen, gmp, mpfr, nlohmann_json, toml11 and catch2 packages.
 set -euo pipefail
 pkgs=(build-essential cmake libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev libboost-dev
-      nlohmann-json3-dev libtoml11-dev catch2 lrslib)
+      nlohmann-json3-dev libtoml11-dev catch2 lrslib libcdd-dev)
 missing=()
 for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -gt 0 ]; then

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Sets up everything and runs every test: the C++ tests (ctest) and the
-# Python tests (pytest + hypothesis) against the installed package.
+# Sets up everything and runs every test: the C++ tests (ctest, then under
+# ASan + UBSan), the installed C++ package through examples/consumer, and the
+# Python tests (pytest + hypothesis) against the installed Python package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -9,6 +10,75 @@ python3 -m pip install -q ".[test]"
 cmake -S . -B build/ctest -DTGQ_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
 cmake --build build/ctest -j"$(nproc)" --target tgq_tests
 (cd build/ctest && ctest --output-on-failure)
+
+# Public headers need only the standard library and Eigen, and the umbrella
+# tgq/tgq.hpp includes every one of them.
+for h in cpp/include/tgq/*.hpp; do
+  other=$(grep -E '^[[:space:]]*#[[:space:]]*include' "$h" \
+    | grep -vE '#[[:space:]]*include[[:space:]]*(<[a-z_]+>|<Eigen/[A-Za-z]+>|"tgq/[a-z0-9_]+\.hpp")' || true)
+  if [[ -n $other ]]; then
+    echo "$h may include only the standard library, Eigen and tgq/: $other" >&2; exit 1
+  fi
+  if [[ $h != */tgq.hpp ]] && ! grep -q "^#include \"tgq/${h##*/}\"" cpp/include/tgq/tgq.hpp; then
+    echo "cpp/include/tgq/tgq.hpp does not include $h" >&2; exit 1
+  fi
+done
+
+# The C++ tests again under AddressSanitizer (with leak checks) and UBSan.
+# -g1 (line tables) is all the sanitizers' stack traces need and compiles a
+# quarter faster than -g. This build is the slowest step, so it compiles on
+# one core in the background while the consumer and Python tests run.
+cmake -S . -B build/asan -DTGQ_BUILD_TESTS=ON -DTGQ_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" > build/asan-configure.log
+cmake --build build/asan -j1 --target tgq_tests > build/asan-build.log 2>&1 &
+asan_build=$!
+
+# The installed C++ package: a separate project finds it through
+# CMAKE_PREFIX_PATH alone and must give Python's answers.
+rm -rf build/prefix build/consumer
+cmake --install build/ctest --prefix "$PWD/build/prefix" --component development
+cmake -S examples/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/prefix"
+cmake --build build/consumer -j"$(nproc)"
+python3 -P - build/consumer/tgq_consumer tests/data/grasps/paper/*.json <<'PY'
+import json, subprocess, sys
+from fractions import Fraction
+
+consumer, files = sys.argv[1], sys.argv[2:]
+
+def run(cmd):
+    return subprocess.run(cmd, capture_output=True, text=True)
+
+def tgq_cli(*args):
+    return run([sys.executable, "-P", "-m", "tgq.cli", "quality", *args])
+
+assert len(files) == 4, files
+for path in files:
+    # Exact only on the two-finger grasps: the three-finger ones take a minute.
+    for flags in ([], ["--exact"]) if "2finger" in path else ([],):
+        out = run([consumer, path, *flags])
+        assert out.returncode == 0, out.stderr
+        got = dict(line.split(" ", 1) for line in out.stdout.splitlines())
+        ref = json.loads(tgq_cli(path, "--json", *flags).stdout)
+        q = float(got["quality"])
+        assert abs(q - ref["quality"]) <= 1e-12 * abs(ref["quality"]), (path, flags, q, ref["quality"])
+        assert got["force_closure"] == str(ref["force_closure"]).lower(), (path, got, ref["force_closure"])
+        if flags:
+            assert Fraction(got["quality_squared_exact"]) == Fraction(ref["quality_squared_exact"]), path
+        print(f"consumer {' '.join([path, *flags])}: quality {q!r}, as Python")
+
+# Bad input: the same one-line message and exit status 2.
+bad = "build/consumer/bad.json"
+with open(bad, "w") as f:
+    json.dump({"format": "tgq-grasp/1", "grasp": {"torque_scale": 1}, "fingers": [], "contacts": []}, f)
+out, ref = run([consumer, bad]), tgq_cli(bad)
+assert out.returncode == ref.returncode == 2, (out.returncode, ref.returncode)
+assert out.stderr == ref.stderr and out.stderr.count("\n") == 1, (out.stderr, ref.stderr)
+print(f"consumer {bad}: {out.stderr.strip()}")
+PY
+
 # -P: do not put the source tree first on sys.path, so the tests import the
 # installed package (with its compiled core), not ./tgq.
 python3 -P -m pytest -q tests
+
+wait "$asan_build" || { tail -50 build/asan-build.log; exit 1; }
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 build/asan/tgq_tests

@@ -1,0 +1,124 @@
+// Forward kinematics and fingertip Jacobians: the paper's finger against the
+// values of its reconstructed setup, the Jacobian against finite differences,
+// coupling, and the singular posture.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "tgq/errors.hpp"
+#include "tgq/grasp_io.hpp"
+#include "tgq/kinematics.hpp"
+
+namespace {
+
+const double kPi = std::acos(-1.0);
+
+// The paper's finger in its own frame (../shared/paper/SETUP.md): DH frame
+// {0} has x0 = x_f, y0 = -z_f, z0 = y_f, posture [0, +45, -45, -45] degrees.
+tgq::Finger paper_finger() {
+    tgq::Finger f;
+    f.name = "paper";
+    f.base.topLeftCorner<3, 3>() << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+    f.dh.resize(4, 4);
+    f.dh << 0, kPi / 2, 0, 0, 0.02, 0, 0, 0, 0.02, 0, 0, 0, 0.02, 0, 0, 0;
+    f.posture = Eigen::Vector4d(0, kPi / 4, -kPi / 4, -kPi / 4);
+    f.moment_arms = Eigen::MatrixXd::Constant(4, 5, 0.005);
+    f.max_tensions = Eigen::VectorXd::Constant(5, 200);
+    return f;
+}
+
+Eigen::Vector3d tip(tgq::Finger f, const Eigen::VectorXd& q) {
+    f.posture = q;
+    return tgq::finger_kinematics(f).fingertip;
+}
+
+// Central differences of the fingertip along q = posture + h * direction.
+Eigen::Vector3d numeric_derivative(const tgq::Finger& f, const Eigen::VectorXd& direction) {
+    const double h = 1e-6;
+    return (tip(f, f.posture + h * direction) - tip(f, f.posture - h * direction)) / (2 * h);
+}
+
+}  // namespace
+
+TEST_CASE("the paper finger's fingertip and Jacobian match the setup", "[kinematics]") {
+    const auto k = tgq::finger_kinematics(paper_finger());
+    // SETUP.md: tip (48.284 mm, 0, 0), J = [[0, 0, 0.014142, 0.014142],
+    // [0, 0.048284, 0.034142, 0.014142], [-0.048284, 0, 0, 0]]; the closed
+    // forms are 0.02 (1 + sqrt 2), 0.01 sqrt 2 and 0.02 + 0.01 sqrt 2.
+    const double reach = 0.02 * (1 + std::sqrt(2.0)), s = 0.01 * std::sqrt(2.0);
+    CHECK((k.fingertip - Eigen::Vector3d(reach, 0, 0)).norm() < 1e-15);
+    Eigen::Matrix<double, 3, 4> expected;
+    expected << 0, 0, s, s, 0, reach, 0.02 + s, s, -reach, 0, 0, 0;
+    REQUIRE(k.joint_jacobian.rows() == 3);
+    REQUIRE(k.joint_jacobian.cols() == 4);
+    CHECK((k.joint_jacobian - expected).cwiseAbs().maxCoeff() < 1e-15);
+    CHECK((k.jacobian - expected).cwiseAbs().maxCoeff() < 1e-15);
+    CHECK(k.moment_arms == paper_finger().moment_arms);
+    // The printed values themselves, to their 5 significant digits.
+    CHECK(k.fingertip(0) == Approx(0.048284).margin(5e-7));
+    CHECK(k.joint_jacobian(1, 2) == Approx(0.034142).margin(5e-7));
+}
+
+TEST_CASE("the base pose places the paper fingers at their contacts", "[kinematics]") {
+    const tgq::Grasp g = tgq::read_grasp(std::string(TGQ_DATA_DIR) + "/grasps/paper/N+1_2finger.json");
+    REQUIRE(g.fingers.size() == 2);
+    CHECK((tgq::finger_kinematics(g.fingers[0]).fingertip - Eigen::Vector3d(0, 0.06, 0)).norm() < 1e-15);
+    CHECK((tgq::finger_kinematics(g.fingers[1]).fingertip - Eigen::Vector3d(0, -0.06, 0)).norm() < 1e-15);
+}
+
+TEST_CASE("the Jacobian is the derivative of the fingertip", "[kinematics]") {
+    tgq::Finger f = paper_finger();
+    f.base(0, 3) = 0.3;  // a translated, tilted base must not change the derivative's form
+    f.posture = Eigen::Vector4d(0.2, -0.4, 0.9, 0.35);
+    f.dh(1, 2) = 0.004;
+    f.dh(2, 3) = 0.1;
+    const auto k = tgq::finger_kinematics(f);
+    for (int j = 0; j < 4; ++j) {
+        const Eigen::Vector3d fd = numeric_derivative(f, Eigen::Vector4d::Unit(j));
+        CHECK((k.joint_jacobian.col(j) - fd).norm() < 1e-9);
+    }
+}
+
+TEST_CASE("coupling maps the Jacobian and the moment arms to independent joints", "[kinematics][coupling]") {
+    tgq::Finger f = paper_finger();
+    f.posture = Eigen::Vector4d(0.1, 0.5, -0.6, -0.3);
+    f.moment_arms.resize(4, 5);
+    f.moment_arms << -5, 5, 5, 5, 5, 0, 5, -5, -5, -5, 0, 0, 5, -5, -5, 0, 0, 0, 5, -5;
+    f.moment_arms *= 1e-3;
+    // Joint 4 follows joint 3 at 0.7: q = C [q1, q2, q3].
+    f.coupling.resize(4, 3);
+    f.coupling << 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.7;
+    const auto k = tgq::finger_kinematics(f);
+    REQUIRE(k.jacobian.rows() == 3);
+    REQUIRE(k.jacobian.cols() == 3);
+    REQUIRE(k.moment_arms.rows() == 3);
+    REQUIRE(k.moment_arms.cols() == 5);
+    for (int j = 0; j < 3; ++j) {
+        const Eigen::Vector3d fd = numeric_derivative(f, f.coupling.col(j));
+        CHECK((k.jacobian.col(j) - fd).norm() < 1e-9);
+    }
+    // Tendon torques on the coupled joint pair add with the coupling ratio.
+    CHECK((k.moment_arms.row(2) - (f.moment_arms.row(2) + 0.7 * f.moment_arms.row(3))).norm() < 1e-15);
+    CHECK((k.moment_arms.topRows(2) - f.moment_arms.topRows(2)).norm() == 0.0);
+    // joint_jacobian stays the uncoupled 3 x n one.
+    CHECK(k.joint_jacobian.cols() == 4);
+}
+
+TEST_CASE("a singular posture is a DegenerateInput naming the posture", "[kinematics][degenerate]") {
+    tgq::Finger f = paper_finger();
+    f.posture.setZero();  // straight finger: every flexion moves the tip along the same line
+    try {
+        tgq::finger_kinematics(f, "fingers[1]");
+        FAIL("finger_kinematics accepted a rank-2 Jacobian");
+    } catch (const tgq::DegenerateInput& e) {
+        CHECK(e.field() == "fingers[1].posture");
+        CHECK_THAT(e.what(), Catch::Contains("fingers[1].posture: ") && Catch::Contains("rank 2"));
+    }
+    // Coupling can make a regular posture singular: all three flexions locked together
+    // leave two independent joints, so the coupled Jacobian has rank 2.
+    tgq::Finger c = paper_finger();
+    c.coupling.resize(4, 2);
+    c.coupling << 1, 0, 0, 1, 0, 1, 0, 1;
+    CHECK_THROWS_AS(tgq::finger_kinematics(c), tgq::DegenerateInput);
+}

@@ -1,0 +1,131 @@
+"""The golden corpus (tests/data/golden, built by make_golden.py): today's answers against the
+exact ones stored as rationals.
+
+Float tolerance. The float path computes the same geometry from the same once-rounded inputs as
+the exact one (see the grasp-format spec), through a handful of small linear solves and hulls;
+measured on the corpus its quality is within ~1e-13 relative of the exact square root. 1e-9
+relative leaves four orders of magnitude for the near-singular postures and 1e6 scalings of
+the ladder while still catching any real geometric error (a wrong vertex or facet moves the
+quality by far more). A zero exact quality has no relative scale: there the float answer must
+be below 1e-9 times the wrench scale (the largest possible grasp wrench coordinate), the same
+threshold tgq's float path uses to decide force closure.
+
+Exact path: on the cases that ran fast when the corpus was built it must reproduce q^2 exactly
+(string equality of "p/q"); the rest are marked ``slow`` and run only with TGQ_SLOW=1.
+"""
+import json
+import math
+import os
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+import tgq
+
+GOLDEN = Path(__file__).parent / "data" / "golden"
+INDEX = json.loads((GOLDEN / "index.json").read_text())
+CASES = [c for c in INDEX["cases"] if "error" not in c]
+IDS = [c["name"] for c in CASES]
+REL = 1e-9
+
+# Exact runs under this (as measured when the corpus was built, two at a time, so about twice
+# the single-run time) are checked on every run; the budget keeps this file near 60 s on the
+# 2-core development machine.
+FAST_EXACT_SECONDS = 5.0
+FAST_EXACT_BUDGET = 150.0
+
+SLOW = pytest.mark.skipif(os.environ.get("TGQ_SLOW") != "1", reason="slow exact check: set TGQ_SLOW=1")
+
+
+def _fast_subset():
+    chosen, total = [], 0.0
+    for c in sorted(CASES, key=lambda c: c["exact_seconds"]):
+        if c["exact_seconds"] <= FAST_EXACT_SECONDS and total + c["exact_seconds"] <= FAST_EXACT_BUDGET:
+            chosen.append(c["name"])
+            total += c["exact_seconds"]
+    return set(chosen)
+
+
+FAST = _fast_subset()
+
+
+def _grasp(case):
+    return tgq.read_grasp(GOLDEN / case["file"])
+
+
+def test_corpus_is_complete_and_small():
+    families = {c["family"] for c in CASES}
+    assert len(CASES) >= 100
+    assert {"paper", "montecarlo", "random", "degenerate"} <= families
+    tags = {t for c in CASES for t in c["tags"]}
+    for rung in ("coplanar", "collinear", "antipodal", "origin_on_boundary", "zero_moment_arms", "near_singular",
+                 "tiny", "huge", "small_mu", "many_edges"):
+        assert rung in tags, rung
+    size = sum(p.stat().st_size for p in GOLDEN.rglob("*") if p.is_file())
+    assert size < 2 * 1024 * 1024
+    # The ladder's zero rungs really are zero, exactly.
+    for c in CASES:
+        if "zero" in c["tags"]:
+            assert c["quality_squared_exact"] == "0/1" and not c["force_closure"], c["name"]
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_float_matches_stored_exact(case):
+    r = tgq.quality(_grasp(case))
+    exact = math.sqrt(Fraction(case["quality_squared_exact"]))
+    zero = 1e-9 * case["wrench_scale"]
+    if exact <= zero:
+        # Includes collinear_1: ideally q = 0, but exact arithmetic on the rounded inputs finds
+        # force closure with q ~ 1e-16; float rightly calls that 0, so closure may differ here.
+        assert r.value <= zero
+    else:
+        assert r.value == pytest.approx(exact, rel=REL, abs=0)
+        assert r.force_closure == case["force_closure"]
+    assert r.value == pytest.approx(case["quality_float"], rel=REL, abs=1e-9 * case["wrench_scale"])
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_float_vertex_counts(case):
+    r = tgq.quality(_grasp(case))
+    counts = [{"fingertip_vertices": c["fingertip_vertices"], "object_vertices": c["object_vertices"]} for c in r.contacts]
+    assert counts == case["contacts_float"]
+
+
+def test_float_and_exact_counts_differ_only_by_split_vertices():
+    """Where float and exact vertex counts differ, the exact set has extra vertices (one ideal
+    vertex split by the once-rounded Jacobian into a cluster ~1e-31 apart, which float merges),
+    never fewer."""
+    for c in CASES:
+        for e, f in zip(c["contacts"], c["contacts_float"]):
+            assert e["fingertip_vertices"] >= f["fingertip_vertices"], c["name"]
+            assert e["object_vertices"] == f["object_vertices"], c["name"]
+
+
+def test_rejected_cases_still_rejected():
+    """Cases tgq refused when the corpus was built (a 1e-6 rad near-straight finger is
+    declared singular) must still be refused with the same error, not answered silently."""
+    rejected = [c for c in INDEX["cases"] if "error" in c]
+    assert rejected
+    for c in rejected:
+        with pytest.raises(tgq.TgqError) as info:
+            tgq.quality(_grasp(c))
+        assert f"{type(info.value).__name__}: {info.value}" == c["error"]
+
+
+def _exact_params():
+    out = []
+    for c in CASES:
+        marks = [] if c["name"] in FAST else [pytest.mark.slow, SLOW]
+        out.append(pytest.param(c, id=c["name"], marks=marks))
+    return out
+
+
+@pytest.mark.parametrize("case", _exact_params())
+def test_exact_reproduces_stored_rationals(case):
+    r = tgq.quality(_grasp(case), exact=True)
+    vs = r.value_squared or Fraction(0)
+    assert f"{vs.numerator}/{vs.denominator}" == case["quality_squared_exact"]
+    assert r.force_closure == case["force_closure"]
+    counts = [{"fingertip_vertices": c["fingertip_vertices"], "object_vertices": c["object_vertices"]} for c in r.contacts]
+    assert counts == case["contacts"]
