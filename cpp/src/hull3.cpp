@@ -307,6 +307,7 @@ template <class NT>
 Hull3<NT> hull3(const std::vector<V3<NT>>& points) {
     Hull3<NT> h;
     const std::vector<V3<NT>> pts = unique_points(points);
+    if (pts.empty()) return h;  // e.g. a finger that cannot hold its posture
     const double scale = scale_of(pts);
     const V3<NT>& p0 = pts[0];
     if (pts.size() == 1) {

@@ -11,6 +11,7 @@
 #include "tgq/grasp_io.hpp"
 #include "tgq/kinematics.hpp"
 #include "tgq/object_force_set.hpp"
+#include "tgq/quality.hpp"
 
 namespace {
 
@@ -131,4 +132,17 @@ TEST_CASE("float: a fingertip set behind the pyramid leaves the zero force",
     CHECK(behind.dimension == 0);
     REQUIRE(behind.vertices.rows() == 1);
     CHECK(behind.vertices.row(0).norm() == 0.0);
+}
+
+TEST_CASE("a finger that cannot hold its posture has empty sets and no force closure",
+          "[object_force_set][degenerate]") {
+    // Minimal tensions that no balance of the null-space torque allows: the
+    // tension polytope is empty, so is every set downstream.
+    tgq::Grasp g = tgq::read_grasp(std::string(TGQ_DATA_DIR) + "/grasps/paper/N+1_2finger.json");
+    g.fingers[0].min_tensions = g.fingers[0].max_tensions;
+    for (auto arithmetic : {tgq::Arithmetic::Float, tgq::Arithmetic::Exact}) {
+        CHECK(tgq::fingertip_force_set(g, 0, arithmetic).dimension == -1);
+        CHECK(tgq::object_force_set(g, 0, arithmetic).dimension == -1);
+    }
+    CHECK_FALSE(tgq::quality(g).force_closure);
 }
