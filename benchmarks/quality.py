@@ -12,11 +12,11 @@ the Qhull/tgq ratio measured in the same run.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import numpy as np
 from scipy.spatial import ConvexHull
+
+from timing import median_time
 
 import tgq
 import tgq.paper as paper
@@ -34,14 +34,6 @@ def qhull_quality(grasp):
     hull = ConvexHull(explicit_sum(sets), qhull_options="Qx Q12")
     return max(0.0, float(np.min(-hull.equations[:, -1])))
 
-
-def median_time(fn, repeats):
-    times, value = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), value
 
 
 def main(argv=None):

@@ -12,20 +12,12 @@ at k = 12.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
+
+from timing import median_time
 
 import tgq
 import tgq.paper as paper
 
-
-def median_time(fn, repeats):
-    times, value = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), value
 
 
 def main(argv=None):
