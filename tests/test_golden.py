@@ -10,12 +10,14 @@ quality by far more). A zero exact quality has no relative scale: there the floa
 be below 1e-9 times the wrench scale (the largest possible grasp wrench coordinate), the same
 threshold tgq's float path uses to decide force closure.
 
-Exact path: on the cases that ran fast when the corpus was built it must reproduce q^2 exactly
-(string equality of "p/q"); the rest are marked ``slow`` and run only with TGQ_SLOW=1.
+Exact path: on every case it must reproduce q^2 exactly (string equality of "p/q"). The stored
+answers came from the expanding iteration decided step by step in rationals (the ``exact_search``
+route, the only exact route when the corpus was built), so these tests are also the differential
+check of the certificate route against it. Certified mode must return the same rationals, and say
+"corrected" wherever the float answer was not the exact one.
 """
 import json
 import math
-import os
 from fractions import Fraction
 from pathlib import Path
 
@@ -28,27 +30,6 @@ INDEX = json.loads((GOLDEN / "index.json").read_text())
 CASES = [c for c in INDEX["cases"] if "error" not in c]
 IDS = [c["name"] for c in CASES]
 REL = 1e-9
-
-# Exact runs under this (as measured when the corpus was built, two at a time, so about twice
-# the single-run time) are checked on every run; the budget keeps this file near 60 s on the
-# 2-core development machine.
-FAST_EXACT_SECONDS = 5.0
-FAST_EXACT_BUDGET = 150.0
-
-SLOW = pytest.mark.skipif(os.environ.get("TGQ_SLOW") != "1", reason="slow exact check: set TGQ_SLOW=1")
-
-
-def _fast_subset():
-    chosen, total = [], 0.0
-    for c in sorted(CASES, key=lambda c: c["exact_seconds"]):
-        if c["exact_seconds"] <= FAST_EXACT_SECONDS and total + c["exact_seconds"] <= FAST_EXACT_BUDGET:
-            chosen.append(c["name"])
-            total += c["exact_seconds"]
-    return set(chosen)
-
-
-FAST = _fast_subset()
-
 
 def _grasp(case):
     return tgq.read_grasp(GOLDEN / case["file"])
@@ -113,15 +94,7 @@ def test_rejected_cases_still_rejected():
         assert f"{type(info.value).__name__}: {info.value}" == c["error"]
 
 
-def _exact_params():
-    out = []
-    for c in CASES:
-        marks = [] if c["name"] in FAST else [pytest.mark.slow, SLOW]
-        out.append(pytest.param(c, id=c["name"], marks=marks))
-    return out
-
-
-@pytest.mark.parametrize("case", _exact_params())
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_exact_reproduces_stored_rationals(case):
     r = tgq.quality(_grasp(case), exact=True)
     vs = r.value_squared or Fraction(0)
@@ -129,3 +102,15 @@ def test_exact_reproduces_stored_rationals(case):
     assert r.force_closure == case["force_closure"]
     counts = [{"fingertip_vertices": c["fingertip_vertices"], "object_vertices": c["object_vertices"]} for c in r.contacts]
     assert counts == case["contacts"]
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_certified_returns_the_stored_rationals(case):
+    r = tgq.quality(_grasp(case), certified=True)
+    vs = r.value_squared or Fraction(0)
+    assert f"{vs.numerator}/{vs.denominator}" == case["quality_squared_exact"]
+    assert r.certificate in ("verified", "corrected")
+    exact = math.sqrt(Fraction(case["quality_squared_exact"]))
+    if r.certificate == "verified":
+        # A verified float answer is the exact one to float accuracy.
+        assert r.float_value == pytest.approx(exact, rel=1e-12, abs=1e-12 * case["wrench_scale"])

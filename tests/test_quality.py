@@ -56,11 +56,27 @@ def test_exact_equals_float(case):
     assert abs(Fraction(e.value) ** 2 - e.value_squared) <= abs(Fraction(np.nextafter(e.value, 0)) ** 2 - e.value_squared)
 
 
-def test_certified_reports_verification():
-    r = tgq.quality(paper.baseline("N+1", 2), certified=True)
-    assert r.certificate in ("verified", "corrected")
-    assert r.value == pytest.approx(r.float_value, rel=1e-9)
-    assert r.value_squared is not None
+@pytest.mark.parametrize("case", CASES)
+def test_certified_verifies_the_float_answer_on_the_baselines(case):
+    g = paper.baseline(*case)
+    r = tgq.quality(g, certified=True)
+    # The float answer itself is proven, not recomputed (a float/exact tie
+    # the float run cannot resolve would show up here as "corrected").
+    assert r.certificate == "verified"
+    assert r.exact_route == "certificate"
+    assert r.float_value == tgq.quality(g).value
+    assert r.value_squared == tgq.quality(g, exact=True).value_squared
+
+
+@pytest.mark.parametrize("case", [("N+1", 2), ("2N", 2)])
+def test_exact_certificate_equals_exact_search(case):
+    """Differential test; oracle: the expanding iteration decided step by step in rationals."""
+    g = paper.baseline(*case)
+    fast = tgq.quality(g, exact=True)
+    slow = tgq.quality(g, exact=True, exact_search=True)
+    assert (fast.exact_route, slow.exact_route) == ("certificate", "search")
+    assert fast.value_squared == slow.value_squared
+    assert fast.value == slow.value and fast.force_closure == slow.force_closure
 
 
 def test_full_wrench_set_agrees_with_iteration():

@@ -126,6 +126,7 @@ class QualityResult:
     hull_vertices: int = 0
     certificate: str = ""
     float_value: Optional[float] = None
+    exact_route: str = ""
 
     def to_dict(self) -> dict:
         """The spec's result object (plus a few documented extra keys)."""
@@ -148,6 +149,8 @@ class QualityResult:
         if self.certificate:
             d["certificate"] = self.certificate
             d["float_quality"] = self.float_value
+        if self.exact_route:
+            d["exact_route"] = self.exact_route
         return d
 
 
@@ -160,14 +163,20 @@ def _simplify_count(k) -> int:
 
 
 def quality(grasp, *, exact: bool = False, certified: bool = False, max_iterations: int = 200000,
-            simplify: Optional[int] = None, conservative: bool = False) -> QualityResult:
+            simplify: Optional[int] = None, conservative: bool = False,
+            exact_search: bool = False) -> QualityResult:
     """Radius (N) of the largest origin-centred ball inside the feasible grasp
     wrench set; 0 without force closure.
 
     ``exact=True`` computes it in exact rational arithmetic
     (``value_squared`` is a Fraction, ``value`` its correctly rounded square
-    root). ``certified=True`` runs the float path and then checks it exactly,
-    continuing exactly when the check fails; ``certificate`` says which.
+    root). It runs the float iteration on the exact sets and proves its answer
+    exactly (``exact_route == "certificate"``), or, when that proof fails,
+    runs the iteration itself in rationals (``"search"``; forced with
+    ``exact_search=True``, which is slower and serves as an independent check).
+    ``certified=True`` runs the float path and then checks that answer
+    exactly: ``certificate`` is "verified" when the check holds, "corrected"
+    when it failed and the answer was computed exactly instead.
     ``simplify=k`` first simplifies every object force set to at most k >= 4
     vertices, as the paper does for speed (see ``simplify_force_set``); with
     ``conservative=True`` the simplified sets lie inside the originals, so
@@ -175,7 +184,7 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
     The GIL is released during the computation.
     """
     r = _core.quality(grasp, _arith(exact), certified, max_iterations,
-                      0 if simplify is None else _simplify_count(simplify), conservative)
+                      0 if simplify is None else _simplify_count(simplify), conservative, exact_search)
     contacts = [
         {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
         for c in r.contacts
@@ -195,4 +204,5 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
         hull_vertices=r.hull_vertices,
         certificate=r.certificate,
         float_value=r.float_value if certified else None,
+        exact_route=r.exact_route,
     )

@@ -29,19 +29,22 @@ void bind_quality(py::module_& m) {
         .def_readonly("support_queries", &R::support_queries)
         .def_readonly("hull_vertices", &R::hull_vertices)
         .def_readonly("certificate", &R::certificate)
-        .def_readonly("float_value", &R::float_value);
+        .def_readonly("float_value", &R::float_value)
+        .def_readonly("exact_route", &R::exact_route);
     m.def("quality",
           [](const tgq::Grasp& g, const std::string& arithmetic, bool certified, int max_iterations, int simplify,
-             bool conservative) {
+             bool conservative, bool exact_search) {
               tgq::QualityOptions o;
               o.simplify = simplify;
               o.conservative = conservative;
               o.arithmetic = parse_arithmetic(arithmetic);
               o.certified = certified;
               o.max_iterations = max_iterations;
+              o.exact_search = exact_search;
               py::gil_scoped_release release;
               return tgq::quality(g, o);
           },
           py::arg("grasp"), py::arg("arithmetic") = "float", py::arg("certified") = false,
-          py::arg("max_iterations") = 200000, py::arg("simplify") = 0, py::arg("conservative") = false);
+          py::arg("max_iterations") = 200000, py::arg("simplify") = 0, py::arg("conservative") = false,
+          py::arg("exact_search") = false);
 }

@@ -49,6 +49,39 @@ CGAL::Gmpz bareiss_det(std::array<std::array<CGAL::Gmpz, N>, N> a) {
     return sgn > 0 ? a[N - 1][N - 1] : CGAL::Gmpz(-a[N - 1][N - 1]);
 }
 
+/// Normal of the hyperplane through 6 rational points: the vector c of
+/// signed 5x5 minors of the edge matrix E (rows p_i - p_0), so that
+/// det[x; E] = x . c, divided by the gcd of its entries (a positive factor).
+/// Hence det[p_0; ...; p_5] has the sign of p_0 . result. Scaling an edge
+/// row does not turn the normal, so each row is made integral by its own
+/// denominator and the minors are computed fraction-free (Bareiss), which
+/// avoids the gcd work of rational elimination. Throws NumericalFailure
+/// when the points are affinely dependent.
+inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
+    std::array<std::array<CGAL::Gmpz, 6>, 5> m;
+    for (int i = 0; i < 5; ++i) {
+        const V6<Exact> d = sub(*p[i + 1], *p[0]);
+        CGAL::Gmpz l(1);
+        for (const auto& x : d) l = l / CGAL::gcd(l, x.denominator()) * x.denominator();
+        for (int j = 0; j < 6; ++j) m[i][j] = CGAL::integral_division(d[j].numerator() * l, d[j].denominator());
+    }
+    std::array<CGAL::Gmpz, 6> w;
+    CGAL::Gmpz g(0);
+    for (int j = 0; j < 6; ++j) {
+        std::array<std::array<CGAL::Gmpz, 5>, 5> minor;
+        for (int i = 0; i < 5; ++i)
+            for (int c = 0, k = 0; c < 6; ++c)
+                if (c != j) minor[i][k++] = m[i][c];
+        w[j] = bareiss_det(minor);
+        if (j % 2) w[j] = -w[j];
+        g = CGAL::gcd(g, w[j]);
+    }
+    if (g == 0) throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
+    V6<Exact> u;
+    for (int j = 0; j < 6; ++j) u[j] = Exact(CGAL::integral_division(w[j], g));
+    return u;
+}
+
 /// A support point of K with its provenance: the index of the chosen
 /// wrench in every contact's set.
 template <class NT>
@@ -266,30 +299,8 @@ private:
         const V6<NT>& p0 = points[v[0]].p;
         V6<NT> u;
         if constexpr (Num<NT>::exact) {
-            // Scaling an edge row does not turn the normal, so each row is
-            // made integral by its own denominator; the normal is then the
-            // vector of signed 5x5 minors, computed fraction-free (Bareiss),
-            // which avoids the gcd work of rational elimination.
-            std::array<std::array<CGAL::Gmpz, 6>, 5> m;
-            for (int i = 0; i < 5; ++i) {
-                const V6<NT> d = sub(points[v[i + 1]].p, p0);
-                CGAL::Gmpz l(1);
-                for (const auto& x : d) l = l / CGAL::gcd(l, x.denominator()) * x.denominator();
-                for (int j = 0; j < 6; ++j) m[i][j] = CGAL::integral_division(d[j].numerator() * l, d[j].denominator());
-            }
-            std::array<CGAL::Gmpz, 6> w;
-            CGAL::Gmpz g(0);
-            for (int j = 0; j < 6; ++j) {
-                std::array<std::array<CGAL::Gmpz, 5>, 5> minor;
-                for (int i = 0; i < 5; ++i)
-                    for (int c = 0, k = 0; c < 6; ++c)
-                        if (c != j) minor[i][k++] = m[i][c];
-                w[j] = bareiss_det(minor);
-                if (j % 2) w[j] = -w[j];
-                g = CGAL::gcd(g, w[j]);
-            }
-            if (g == 0) throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
-            for (int j = 0; j < 6; ++j) u[j] = NT(CGAL::integral_division(w[j], g));
+            u = exact_normal({&points[v[0]].p, &points[v[1]].p, &points[v[2]].p, &points[v[3]].p, &points[v[4]].p,
+                              &points[v[5]].p});
         } else {
             // Householder QR of the 6x5 edge matrix: its last Q column is the
             // normal, accurate even for thin simplices.

@@ -1,21 +1,16 @@
 #include "tgq/quality.hpp"
 
+#include <algorithm>
+#include <optional>
 #include <queue>
 
+#include "certificate.hpp"
+#include "expanding_polytope.hpp"
 #include "hull6.hpp"
 #include "stages.hpp"
 
 namespace tgq::detail {
 namespace {
-
-template <class NT>
-struct Epa {
-    bool force_closure = false;
-    bool has_binding = false;
-    int binding = -1;
-    int iterations = 0;
-    Hull6<NT> hull;
-};
 
 // Signed squared distance (exact) or signed distance (float) of the origin
 // to the facet's hyperplane: the priority of the expanding iteration.
@@ -43,21 +38,8 @@ struct Entry {
 // neighbourhood and there is no force closure. Each refinement adds a new
 // vertex of K, so the loop ends.
 template <class NT>
-void expand(Epa<NT>& e, SupportFunction<NT>& support, const std::vector<V6<double>>& seeds, int max_iter) {
+void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter) {
     auto& hull = e.hull;
-    // Seeding: support points along given directions (certified mode hands
-    // in the float polytope's facet normals) enlarge Q before the loop.
-    for (const auto& sd : seeds) {
-        V6<NT> u;
-        for (int j = 0; j < 6; ++j) u[j] = Num<NT>::from(sd[j]);
-        SupportPoint<NT> sp = support(u);
-        for (std::size_t f = 0; f < hull.facets.size(); ++f) {
-            if (hull.holds(sp)) break;
-            if (!hull.facets[f].alive || hull.side(static_cast<int>(f), sp.p) <= 0) continue;
-            hull.insert(hull.add_point(std::move(sp)), static_cast<int>(f));
-            break;
-        }
-    }
     std::priority_queue<Entry<NT>> queue;
     for (std::size_t f = 0; f < hull.facets.size(); ++f)
         if (hull.facets[f].alive) queue.push({key_of<NT>(hull.facets[f]), static_cast<int>(f), hull.facets[f].gen});
@@ -116,16 +98,19 @@ void fill_result(QualityResult& r, Epa<NT>& e, const SupportFunction<NT>& suppor
     }
 }
 
+}  // namespace
+
 template <class NT>
-Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support,
-            const std::vector<V6<double>>& seeds, int max_iter) {
+Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter) {
     Epa<NT> e;
     if (start_hull(e.hull, support, sets) != Start::Ok) return e;
-    expand(e, support, seeds, max_iter);
+    expand(e, support, max_iter);
     return e;
 }
 
-}  // namespace
+template Epa<double> run(const std::vector<std::vector<V6<double>>>&, SupportFunction<double>&, int);
+template Epa<Exact> run(const std::vector<std::vector<V6<Exact>>>&, SupportFunction<Exact>&, int);
+
 }  // namespace tgq::detail
 
 namespace tgq {
@@ -137,6 +122,40 @@ detail::StageOptions stage_options(const QualityOptions& o) {
     s.conservative = o.conservative;
     return s;
 }
+
+template <class NT>
+void summarize(QualityResult& r, const std::vector<detail::ContactSets<NT>>& sets) {
+    r.contacts.clear();
+    for (const auto& s : sets)
+        r.contacts.push_back({static_cast<int>(s.fingertip.vertices.size()), static_cast<int>(s.object.vertices.size()),
+                              static_cast<int>(s.wrenches.size())});
+}
+
+// Replaces a float result's value by a certificate's exact one; the
+// binding facet's support is re-indexed into the exact sets.
+void apply(QualityResult& r, const detail::Certificate& c, const std::vector<std::vector<int>>& to_exact) {
+    r.force_closure = c.force_closure;
+    r.value_squared = c.force_closure ? detail::to_string(c.quality_squared) : "0";
+    r.value = c.force_closure ? detail::sqrt_correctly_rounded(c.quality_squared) : 0.0;
+    r.binding.offset = c.force_closure ? r.value : std::min(r.binding.offset, 0.0);
+    for (auto& parts : r.binding.support)
+        for (std::size_t k = 0; k < parts.size(); ++k) parts[k] = to_exact[k][parts[k]];
+    r.exact_route = "certificate";
+}
+
+std::vector<std::vector<int>> identity(const std::vector<std::vector<detail::V6<detail::Exact>>>& sets) {
+    std::vector<std::vector<int>> id(sets.size());
+    for (std::size_t c = 0; c < sets.size(); ++c)
+        for (std::size_t k = 0; k < sets[c].size(); ++k) id[c].push_back(static_cast<int>(k));
+    return id;
+}
+
+double wrench_scale(const std::vector<std::vector<detail::V6<double>>>& sets) {
+    double s = 0;
+    for (const auto& set : sets)
+        for (const auto& w : set) s = std::max(s, detail::magnitude(w));
+    return s > 0 ? s : 1.0;
+}
 }  // namespace
 
 QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
@@ -144,32 +163,99 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     QualityResult r;
     const bool exact = options.certified || options.arithmetic == Arithmetic::Exact;
     r.arithmetic = options.certified ? "certified" : (exact ? "exact" : "float");
-    std::vector<V6<double>> seeds;
-    if (!exact || options.certified) {
+    // The float path's run: the answer in float mode, the answer to check in
+    // certified mode, one more candidate for a certificate in exact mode.
+    std::vector<std::vector<V6<double>>> float_sets;
+    std::optional<Epa<double>> float_run;
+    QualityResult float_result = r;
+    auto run_float = [&] {
         const auto sets = contact_sets<double>(grasp, stage_options(options));
-        for (const auto& s : sets)
-            r.contacts.push_back({static_cast<int>(s.fingertip.vertices.size()), static_cast<int>(s.object.vertices.size()),
-                                  static_cast<int>(s.wrenches.size())});
-        const auto w = wrench_sets(sets);
-        SupportFunction<double> support(w);
-        Epa<double> e = run(w, support, {}, options.max_iterations);
-        fill_result(r, e, support);
-        if (!options.certified) return r;
+        summarize(float_result, sets);
+        float_sets = wrench_sets(sets);
+        SupportFunction<double> support(float_sets);
+        Epa<double> e = run(float_sets, support, options.max_iterations);
+        fill_result(float_result, e, support);
+        float_run = std::move(e);
+    };
+    if (!exact) {
+        run_float();
+        return float_result;
+    }
+    if (options.certified) {
+        run_float();
+        r = float_result;
         r.float_value = r.value;
-        for (const auto& f : e.hull.facets)
-            if (f.alive) seeds.push_back(f.u);
-        r.iterations = 0;
     }
     const auto sets = contact_sets<Exact>(grasp, stage_options(options));
-    r.contacts.clear();
-    for (const auto& s : sets)
-        r.contacts.push_back({static_cast<int>(s.fingertip.vertices.size()), static_cast<int>(s.object.vertices.size()),
-                              static_cast<int>(s.wrenches.size())});
-    const auto w = wrench_sets(sets);
-    SupportFunction<Exact> support(w);
-    Epa<Exact> e = run(w, support, seeds, options.max_iterations);
+    const auto exact_sets = wrench_sets(sets);
+    const auto id = identity(exact_sets);
+    summarize(r, sets);
+
+    // A certificate from the float path's own run (mapped onto the exact
+    // sets) or from a float run over the exact sets rounded once (whose
+    // support points index the exact sets directly). Near-degenerate sets
+    // can defeat either; certified mode tries its own answer first.
+    auto certify_float_path = [&]() -> bool {
+        if (!float_run) {
+            try {
+                run_float();
+            } catch (const NumericalFailure&) {
+                return false;
+            }
+        }
+        if (!float_run->has_binding) return false;
+        const auto to_exact = match_wrenches(float_sets, exact_sets, 1e-7 * wrench_scale(float_sets));
+        const Certificate c = certify(float_run->hull, float_run->binding, exact_sets, to_exact);
+        if (!c.ok) return false;
+        const std::string certificate = r.certificate;
+        const double float_value = r.float_value;
+        r = float_result;
+        r.arithmetic = options.certified ? "certified" : "exact";
+        r.float_value = float_value;
+        r.certificate = certificate;
+        summarize(r, sets);
+        apply(r, c, to_exact);
+        return true;
+    };
+    auto certify_rounded = [&]() -> bool {
+        std::vector<std::vector<V6<double>>> rounded(exact_sets.size());
+        for (std::size_t c = 0; c < exact_sets.size(); ++c)
+            for (const auto& w : exact_sets[c]) rounded[c].push_back(to_double(w));
+        try {
+            SupportFunction<double> support(rounded);
+            Epa<double> e = run(rounded, support, options.max_iterations);
+            if (!e.has_binding) return false;
+            const Certificate c = certify(e.hull, e.binding, exact_sets, id);
+            if (!c.ok) return false;
+            QualityResult f = r;
+            fill_result(f, e, support);
+            apply(f, c, id);
+            r = f;
+            return true;
+        } catch (const NumericalFailure&) {
+            return false;  // the float iteration gave up on these sets
+        }
+    };
+    if (options.certified) {
+        if (certify_float_path()) {
+            r.certificate = "verified";
+            return r;
+        }
+        r.certificate = "corrected";
+        if (certify_rounded()) return r;
+    } else if (!options.exact_search) {
+        if (certify_rounded() || certify_float_path()) return r;
+    }
+
+    // The expanding iteration itself in rationals.
+    SupportFunction<Exact> support(exact_sets);
+    Epa<Exact> e = run(exact_sets, support, options.max_iterations);
+    r.value = 0;  // a float run's answer must not survive a flat or empty exact set
+    r.value_squared = "0";
+    r.has_binding = false;
+    r.binding = BindingFacet{};
     fill_result(r, e, support);
-    if (options.certified) r.certificate = e.iterations == 0 ? "verified" : "corrected";
+    r.exact_route = "search";
     return r;
 }
 

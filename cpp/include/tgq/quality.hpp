@@ -14,10 +14,15 @@ namespace tgq {
 
 struct QualityOptions {
     Arithmetic arithmetic = Arithmetic::Float;
-    /// Float answer, then an exact check seeded with the float polytope;
-    /// the exact iteration continues (and corrects the answer) if the check
-    /// fails. Implies exact arithmetic for the reported value.
+    /// Float answer, then an exact check of that answer (its binding facet
+    /// supports the set exactly and its polytope holds the ball exactly);
+    /// if the check fails the answer is computed exactly instead. Implies
+    /// exact arithmetic for the reported value.
     bool certified = false;
+    /// Exact arithmetic only: decide every step of the expanding iteration in
+    /// rationals instead of certifying a float iteration run on the exact
+    /// sets. Same answer, 10-100x slower; kept as an independent check.
+    bool exact_search = false;
     /// Safety cap on hull refinements (float path); exceeding it throws
     /// tgq::NumericalFailure rather than looping.
     int max_iterations = 200000;
@@ -60,6 +65,10 @@ struct QualityResult {
     /// polytope's answer with no further refinement, "corrected" otherwise.
     std::string certificate;
     double float_value = 0;       ///< certified mode: the float answer checked
+    /// Exact and certified modes: how the exact answer was obtained,
+    /// "certificate" (a float iteration proved exactly, see certified) or
+    /// "search" (the iteration itself run in rationals).
+    std::string exact_route;
 };
 
 /// Grasp quality of a valid grasp.

@@ -1,0 +1,387 @@
+#include "certificate.hpp"
+
+#include <CGAL/FPU.h>
+#include <CGAL/Interval_nt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <utility>
+
+namespace tgq::detail {
+namespace {
+
+// Interval arithmetic that relies on the FPU rounding upwards: every use
+// sits inside a CGAL::Protect_FPU_rounding scope, and conversions from
+// rationals happen outside such scopes.
+using I = CGAL::Interval_nt_advanced;
+using IV6 = std::array<I, 6>;
+using Guard = CGAL::Protect_FPU_rounding<true>;
+
+I to_interval(const Exact& x) { return I(CGAL::to_interval(x)); }
+
+IV6 to_interval(const V6<Exact>& v) {
+    IV6 r;
+    for (int j = 0; j < 6; ++j) r[j] = to_interval(v[j]);
+    return r;
+}
+
+/// An exact hyperplane u.x = b kept as a proven lower bound: every simplex
+/// in the closed halfspace u.x >= b (b > 0) misses the open ball B(0, q*).
+/// Exact normals are integers of thousands of bits, beyond double range, so
+/// the interval copies are of u / 2^s and b / 2^s.
+struct Plane {
+    V6<Exact> u;
+    Exact b;
+    IV6 ui;
+    I bi;
+    std::array<double, 6> dir{};  ///< unit direction, to match facets to planes
+    std::vector<signed char> holds;  ///< per point id: 1 on the far side, -1 not, 0 untested
+
+    Plane(V6<Exact> u_, Exact b_, std::size_t points) : u(std::move(u_)), b(std::move(b_)), holds(points, 0) {
+        long bits = 0;
+        for (const auto& x : u) bits = std::max<long>(bits, static_cast<long>(x.numerator().bit_size()));
+        Exact scale(1);
+        if (bits > 64) {
+            CGAL::Gmpz p(1);
+            p <<= static_cast<unsigned long>(bits - 64);
+            scale = Exact(p);
+        }
+        double norm = 0;
+        for (int j = 0; j < 6; ++j) {
+            const Exact s = u[j] / scale;
+            ui[j] = to_interval(s);
+            dir[j] = CGAL::to_double(s);
+            norm += dir[j] * dir[j];
+        }
+        norm = std::sqrt(norm);
+        for (double& x : dir) x /= norm;
+        bi = to_interval(b / scale);
+    }
+};
+
+/// Sign of det(a) by interval Gaussian elimination, 0 when undecided.
+/// Pivots are chosen among intervals that exclude zero, so the exact
+/// elimination with the same pivots has pivots of the signs seen here.
+int det_sign(std::array<IV6, 6> a) {
+    int sgn = 1;
+    for (int k = 0; k < 6; ++k) {
+        int p = -1;
+        double best = 0;
+        for (int r = k; r < 6; ++r) {
+            const I& x = a[r][k];
+            const double m = x.inf() > 0 ? x.inf() : (x.sup() < 0 ? -x.sup() : 0.0);
+            if (m > best) { best = m; p = r; }
+        }
+        if (p < 0) return 0;
+        if (p != k) { std::swap(a[p], a[k]); sgn = -sgn; }
+        if (a[k][k].sup() < 0) sgn = -sgn;
+        for (int i = k + 1; i < 6; ++i) {
+            const I f = a[i][k] / a[k][k];
+            for (int j = k + 1; j < 6; ++j) a[i][j] -= f * a[k][j];
+        }
+    }
+    return sgn;
+}
+
+/// Parity (+1 even, -1 odd) of the permutation that sorts r, which it sorts.
+int sort_parity(std::array<int, 5>& r) {
+    int par = 1;
+    for (int i = 1; i < 5; ++i)
+        for (int j = i; j > 0 && r[j - 1] > r[j]; --j) {
+            std::swap(r[j - 1], r[j]);
+            par = -par;
+        }
+    return par;
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> match_wrenches(const std::vector<std::vector<V6<double>>>& float_sets,
+                                             const std::vector<std::vector<V6<Exact>>>& exact_sets, double tol) {
+    std::vector<std::vector<int>> out(float_sets.size());
+    for (std::size_t c = 0; c < float_sets.size() && c < exact_sets.size(); ++c) {
+        std::vector<V6<double>> rounded;
+        for (const auto& w : exact_sets[c]) rounded.push_back(to_double(w));
+        for (const auto& w : float_sets[c]) {
+            int best = -1;
+            double best_d = tol;
+            for (std::size_t k = 0; k < rounded.size(); ++k) {
+                double d = 0;
+                for (int j = 0; j < 6; ++j) d = std::max(d, std::fabs(w[j] - rounded[k][j]));
+                if (d <= best_d) { best_d = d; best = static_cast<int>(k); }
+            }
+            out[c].push_back(best);
+        }
+    }
+    return out;
+}
+
+namespace {
+
+// One attempt with `binding` as the candidate; when some facet turns out
+// nearer the origin than it, `nearer` receives that facet.
+Certificate certify_once(const Hull6<double>& hull, int binding, const std::vector<std::vector<V6<Exact>>>& exact_sets,
+                         const std::vector<std::vector<int>>& to_exact, int& nearer) {
+    Certificate cert;
+    nearer = -1;
+    auto fail = [&](const char* why) {
+        cert.ok = false;
+        cert.failure = why;
+        return cert;
+    };
+    const std::size_t nc = exact_sets.size();
+    const std::size_t np = hull.points.size();
+    if (binding < 0 || binding >= static_cast<int>(hull.facets.size()) || !hull.facets[binding].alive)
+        return fail("no binding facet");
+    if (to_exact.size() != nc) return fail("contact count differs between float and exact sets");
+
+    // Exact wrench indices of every point a facet uses.
+    std::vector<int> alive;
+    std::vector<std::vector<int>> idx(np);
+    for (std::size_t f = 0; f < hull.facets.size(); ++f) {
+        if (!hull.facets[f].alive) continue;
+        alive.push_back(static_cast<int>(f));
+        for (int v : hull.facets[f].v) {
+            if (!idx[v].empty()) continue;
+            const auto& parts = hull.points[v].parts;
+            if (parts.size() != nc) return fail("support point with a wrong number of parts");
+            for (std::size_t c = 0; c < nc; ++c) {
+                const int j = parts[c];
+                const int e = j >= 0 && j < static_cast<int>(to_exact[c].size()) ? to_exact[c][j] : -1;
+                if (e < 0 || e >= static_cast<int>(exact_sets[c].size())) {
+                    idx[v].clear();
+                    return fail("a float wrench has no exact counterpart");
+                }
+                idx[v].push_back(e);
+            }
+        }
+    }
+    std::vector<std::vector<IV6>> wi(nc);
+    for (std::size_t c = 0; c < nc; ++c)
+        for (const auto& w : exact_sets[c]) wi[c].push_back(to_interval(w));
+    std::vector<std::optional<V6<Exact>>> exact_points(np);
+    auto point = [&](int v) -> const V6<Exact>& {
+        if (!exact_points[v]) {
+            V6<Exact> s = exact_sets[0][idx[v][0]];
+            for (std::size_t c = 1; c < nc; ++c) s = add(s, exact_sets[c][idx[v][c]]);
+            exact_points[v] = std::move(s);
+        }
+        return *exact_points[v];
+    };
+    auto normal_through = [&](const std::array<int, 6>& v) {
+        return exact_normal({&point(v[0]), &point(v[1]), &point(v[2]), &point(v[3]), &point(v[4]), &point(v[5])});
+    };
+
+    // Upper bound: the binding hyperplane supports K exactly.
+    const auto& F = hull.facets[binding];
+    V6<Exact> u;
+    try {
+        u = normal_through(F.v);
+    } catch (const NumericalFailure&) {
+        return fail("the binding facet is degenerate in exact arithmetic");
+    }
+    Exact b = dot(u, point(F.v[0]));
+    {
+        Plane probe(u, b, 0);
+        double along = 0;
+        for (int j = 0; j < 6; ++j) along += probe.dir[j] * F.u[j];
+        if (along == 0) return fail("the binding facet's exact normal is orthogonal to its float normal");
+        if (along < 0) {
+            for (auto& x : u) x = -x;
+            b = -b;
+        }
+    }
+    Plane top(u, b, np);
+    std::vector<std::pair<std::size_t, int>> ties;
+    {
+        Guard guard;
+        for (std::size_t c = 0; c < nc; ++c) {
+            const int j0 = idx[F.v[0]][c];
+            for (int k = 0; k < static_cast<int>(wi[c].size()); ++k) {
+                if (k == j0) continue;
+                I d(0);
+                for (int j = 0; j < 6; ++j) d += top.ui[j] * (wi[c][k][j] - wi[c][j0][j]);
+                if (d.sup() < 0) continue;
+                if (d.inf() > 0) return fail("the binding hyperplane does not support the grasp wrench set");
+                ties.emplace_back(c, k);
+            }
+        }
+    }
+    for (const auto& [c, k] : ties) {
+        ++cert.exact_tests;
+        if (dot(u, sub(exact_sets[c][k], exact_sets[c][idx[F.v[0]][c]])) > 0)
+            return fail("the binding hyperplane does not support the grasp wrench set");
+    }
+    if (CGAL::sign(b) <= 0) {
+        // K lies in u.x <= b <= 0: the origin is not interior, the quality is 0.
+        cert.ok = true;
+        cert.force_closure = false;
+        cert.quality_squared = 0;
+        return cert;
+    }
+    const Exact q2 = b * b / dot(u, u);
+
+    // Lower bound, interval pass: orientation and distance of every facet.
+    struct Status {
+        int sign = 0;      ///< sign of det[p_0; ...; p_5], 0 undecided
+        bool far = false;  ///< proven to miss the open ball B(0, q*)
+    };
+    std::vector<Status> st(alive.size());
+    const I q2i = to_interval(q2);
+    {
+        Guard guard;
+        std::vector<IV6> pi(np);
+        for (std::size_t v = 0; v < np; ++v) {
+            if (idx[v].empty()) continue;
+            pi[v] = wi[0][idx[v][0]];
+            for (std::size_t c = 1; c < nc; ++c)
+                for (int j = 0; j < 6; ++j) pi[v][j] += wi[c][idx[v][c]][j];
+        }
+        for (std::size_t a = 0; a < alive.size(); ++a) {
+            const auto& G = hull.facets[alive[a]];
+            // Rows p_0 and p_k - p_0, the differences taken contact by
+            // contact so that shared wrenches cancel exactly.
+            std::array<IV6, 6> m;
+            m[0] = pi[G.v[0]];
+            for (int k = 1; k < 6; ++k) {
+                m[k].fill(I(0));
+                for (std::size_t c = 0; c < nc; ++c) {
+                    const int ik = idx[G.v[k]][c], i0 = idx[G.v[0]][c];
+                    if (ik == i0) continue;
+                    for (int j = 0; j < 6; ++j) m[k][j] += wi[c][ik][j] - wi[c][i0][j];
+                }
+            }
+            st[a].sign = det_sign(m);
+            // The simplex lies in the slab min_k u.p_k <= u.x: its points
+            // are at least that far from the origin, over |u|.
+            double tmin = std::numeric_limits<double>::infinity();
+            I uu(0);
+            for (int j = 0; j < 6; ++j) uu += I(G.u[j]) * I(G.u[j]);
+            for (int k = 0; k < 6; ++k) {
+                I t(0);
+                for (int j = 0; j < 6; ++j) t += I(G.u[j]) * pi[G.v[k]][j];
+                tmin = std::min(tmin, t.inf());
+            }
+            if (tmin > 0) st[a].far = (I(tmin) * I(tmin)).inf() > (q2i * uu).sup();
+        }
+    }
+
+    // Exact pass for what the intervals left open.
+    std::vector<Plane> planes;
+    planes.push_back(std::move(top));
+    auto on_far_side = [&](Plane& P, int v) {
+        if (P.holds[v] == 0) {
+            int verdict = 0;
+            {
+                Guard guard;
+                I d = -P.bi;
+                for (std::size_t c = 0; c < nc; ++c)
+                    for (int j = 0; j < 6; ++j) d += P.ui[j] * wi[c][idx[v][c]][j];
+                verdict = d.inf() >= 0 ? 1 : (d.sup() < 0 ? -1 : 0);
+            }
+            if (verdict == 0) {
+                ++cert.exact_tests;
+                verdict = dot(P.u, point(v)) >= P.b ? 1 : -1;
+            }
+            P.holds[v] = static_cast<signed char>(verdict);
+        }
+        return P.holds[v] > 0;
+    };
+    for (std::size_t a = 0; a < alive.size(); ++a) {
+        if (st[a].sign != 0 && st[a].far) continue;
+        const auto& G = hull.facets[alive[a]];
+        std::optional<V6<Exact>> c;
+        Exact d;
+        auto own = [&]() -> bool {
+            if (c) return true;
+            ++cert.exact_tests;
+            try {
+                c = normal_through(G.v);
+            } catch (const NumericalFailure&) {
+                return false;
+            }
+            d = dot(*c, point(G.v[0]));
+            return true;
+        };
+        if (st[a].sign == 0) {
+            if (!own() || CGAL::sign(d) == 0) return fail("a facet of the float polytope is degenerate in exact arithmetic");
+            st[a].sign = CGAL::sign(d) > 0 ? 1 : -1;
+        }
+        if (st[a].far) continue;
+        double gn = 0;
+        for (double x : G.u) gn += x * x;
+        gn = std::sqrt(gn);
+        bool far = false;
+        for (auto& P : planes) {
+            double cosine = 0;
+            for (int j = 0; j < 6; ++j) cosine += P.dir[j] * G.u[j] / gn;
+            if (cosine < 1 - 1e-9) continue;
+            far = std::all_of(G.v.begin(), G.v.end(), [&](int v) { return on_far_side(P, v); });
+            if (far) break;
+        }
+        if (!far) {
+            if (!own()) return fail("a facet of the float polytope is degenerate in exact arithmetic");
+            far = d * d >= q2 * dot(*c, *c);
+            if (!far) {
+                nearer = alive[a];
+                return fail("a facet of the float polytope is nearer the origin than the binding facet");
+            }
+            // Orient the plane so that the simplex is on its far side.
+            if (CGAL::sign(d) < 0) {
+                for (auto& x : *c) x = -x;
+                d = -d;
+            }
+            planes.emplace_back(std::move(*c), d, np);
+        }
+    }
+
+    // The oriented facets must form a cycle: every ridge cancels.
+    std::vector<std::pair<std::array<int, 5>, int>> ridges;
+    ridges.reserve(alive.size() * 6);
+    for (std::size_t a = 0; a < alive.size(); ++a) {
+        const auto& v = hull.facets[alive[a]].v;
+        for (int k = 0; k < 6; ++k) {
+            std::array<int, 5> r{};
+            for (int i = 0, t = 0; i < 6; ++i)
+                if (i != k) r[t++] = v[i];
+            const int par = sort_parity(r);
+            ridges.emplace_back(r, st[a].sign * par * (k % 2 ? -1 : 1));
+        }
+    }
+    std::sort(ridges.begin(), ridges.end());
+    for (std::size_t i = 0; i < ridges.size();) {
+        std::size_t j = i;
+        int sum = 0;
+        while (j < ridges.size() && ridges[j].first == ridges[i].first) sum += ridges[j++].second;
+        if (sum != 0) return fail("the facets of the float polytope do not close up");
+        i = j;
+    }
+    cert.ok = true;
+    cert.force_closure = true;
+    cert.quality_squared = q2;
+    return cert;
+}
+
+}  // namespace
+
+Certificate certify(const Hull6<double>& hull, int binding, const std::vector<std::vector<V6<Exact>>>& exact_sets,
+                    const std::vector<std::vector<int>>& to_exact) {
+    // Near-ties the float iteration cannot resolve (facets a few ulps apart)
+    // are settled here: a facet proven nearer than the candidate becomes the
+    // next candidate. Each step strictly lowers q*, so it ends; the bound
+    // only guards against pathological chains.
+    int exact_tests = 0;
+    for (int round = 0; round < 16; ++round) {
+        int nearer = -1;
+        Certificate c = certify_once(hull, binding, exact_sets, to_exact, nearer);
+        exact_tests += c.exact_tests;
+        c.exact_tests = exact_tests;
+        if (c.ok || nearer < 0 || round == 15) return c;
+        binding = nearer;
+    }
+    return {};
+}
+
+}  // namespace tgq::detail

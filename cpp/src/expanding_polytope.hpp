@@ -1,0 +1,27 @@
+// The expanding-polytope iteration of the quality stage (private; defined
+// in quality.cpp for both number types), declared here so that the
+// certificate's tests can build the float polytopes it checks.
+#pragma once
+
+#include <vector>
+
+#include "hull6.hpp"
+
+namespace tgq::detail {
+
+/// Outcome of the iteration: the inner polytope and its binding facet.
+template <class NT>
+struct Epa {
+    bool force_closure = false;
+    bool has_binding = false;  ///< false when K is flat or empty
+    int binding = -1;          ///< facet of `hull` nearest the origin, supporting K
+    int iterations = 0;
+    Hull6<NT> hull;
+};
+
+/// Refines the facet nearest the origin until it supports K = sum of
+/// `sets`; throws NumericalFailure after `max_iter` refinements.
+template <class NT>
+Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter);
+
+}  // namespace tgq::detail
