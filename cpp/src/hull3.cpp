@@ -167,19 +167,23 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
     std::vector<Halfspace3<NT>> planes;
     const std::size_t n = pts.size();
     std::vector<std::vector<bool>> seen;  // on-sets already covered
+    std::vector<bool> on(n);
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i + 1; j < n; ++j)
             for (std::size_t k = j + 1; k < n; ++k) {
                 const V3<NT> d1 = sub(pts[j], pts[i]), d2 = sub(pts[k], pts[i]);
                 const V3<NT> c = cross(d1, d2);
-                if (norm_d(c) <= 1e-8 * scale * std::max(norm_d(d1), norm_d(d2))) continue;  // (nearly) collinear
+                const double cn = norm_d(c);
+                if (cn <= 1e-8 * scale * std::max(norm_d(d1), norm_d(d2))) continue;  // (nearly) collinear
                 Halfspace3<NT> h = through(c, pts[i]);
+                // side() with its tolerance computed once per plane
+                const double tol = Num<double>::eps * cn * scale;
                 int above = 0, below = 0;
-                std::vector<bool> on(n, false);
+                std::fill(on.begin(), on.end(), false);
                 for (std::size_t q = 0; q < n && !(above && below); ++q) {
-                    const int sd = side(h, pts[q], scale);
-                    if (sd > 0) ++above;
-                    else if (sd < 0) ++below;
+                    const double v = Num<NT>::to_double(dot(h.a, pts[q]) - h.b);
+                    if (v > tol) ++above;
+                    else if (v < -tol) ++below;
                     else on[q] = true;
                 }
                 if (above && below) continue;
@@ -205,9 +209,17 @@ std::vector<V3<NT>> extreme_points(const std::vector<V3<NT>>& pts) {
     return r;
 }
 
+// Up to this many (deduplicated) float points skip CGAL's extreme_points.
+constexpr std::size_t kDirectTriples = 48;
+
 template <class NT>
 void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
-    const std::vector<V3<NT>> pts = Num<NT>::exact ? all : extreme_points(all);
+    // Float: a few tens of points (the usual case here) go straight to the
+    // triple test, which tolerates the points on faces and edges that
+    // extreme_points would drop; CGAL's filtered predicates fall back to
+    // rationals on exactly such (coplanar) points, which cost 10x more than
+    // the triple test itself.
+    const std::vector<V3<NT>> pts = Num<NT>::exact || all.size() <= kDirectTriples ? all : extreme_points(all);
     const std::vector<Halfspace3<NT>> cand =
         (Num<NT>::exact || pts.size() > 150) ? planes_from_cgal(pts, scale) : planes_from_triples(pts, scale);
     // Faces are the distinct supporting planes whose points span a 2-D
@@ -218,8 +230,9 @@ void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
     for (const auto& pl : cand) {
         std::vector<int> here;
         bool supporting = true;
+        const double plane_tol = norm_d(pl.a) * scale;
         for (std::size_t i = 0; i < pts.size() && supporting; ++i) {
-            const int sd = side(pl, pts[i], scale);
+            const int sd = Num<NT>::sign(dot(pl.a, pts[i]) - pl.b, plane_tol);
             if (sd > 0) supporting = false;
             if (sd == 0) here.push_back(static_cast<int>(i));
         }

@@ -226,7 +226,15 @@ public:
             }
         }
         std::vector<int> created;
-        std::map<std::array<int, 5>, std::pair<int, int>> open;  // sub-ridge -> (facet, slot)
+        // New facets meet each other across ridges through q; each such
+        // ridge is listed once per side, then pairs are matched by sorting
+        // (a flat vector: this is the hot loop of the float path).
+        struct Open {
+            std::array<int, 5> key;
+            int facet, slot;
+            bool operator<(const Open& o) const { return key < o.key; }
+        };
+        std::vector<Open> open;
         for (int f : visible) {
             for (int k = 0; k < 6; ++k) {
                 const int g = facets[f].nb[k];
@@ -244,25 +252,32 @@ public:
                     int t = 0;
                     for (int i = 0; i < 6; ++i) if (i != j) key[t++] = N.v[i];
                     std::sort(key.begin(), key.end());
-                    auto it = open.find(key);
-                    if (it == open.end()) {
-                        open.emplace(key, std::make_pair(nf, j));
-                    } else {
-                        facets[nf].nb[j] = it->second.first;
-                        facets[it->second.first].nb[it->second.second] = nf;
-                        open.erase(it);
-                    }
+                    open.push_back({key, nf, j});
                 }
                 created.push_back(nf);
             }
+        }
+        // Stable, so that a ridge listed more than twice (a pinched horizon,
+        // possible under float tolerances) pairs in creation order.
+        std::stable_sort(open.begin(), open.end());
+        std::size_t unmatched = 0;
+        for (std::size_t i = 0; i < open.size();) {
+            std::size_t j = i;
+            while (j < open.size() && open[j].key == open[i].key) ++j;
+            for (; i + 1 < j; i += 2) {
+                facets[open[i].facet].nb[open[i].slot] = open[i + 1].facet;
+                facets[open[i + 1].facet].nb[open[i + 1].slot] = open[i].facet;
+            }
+            if (i < j) ++unmatched;
+            i = j;
         }
         for (int f : visible) {
             facets[f].alive = false;
             free_.push_back(f);
         }
         epoch_ += 2;
-        if (!open.empty())
-            throw NumericalFailure("6-D hull update left " + std::to_string(open.size()) +
+        if (unmatched)
+            throw NumericalFailure("6-D hull update left " + std::to_string(unmatched) +
                                    " unmatched ridges (inconsistent float visibility); use exact=True");
         return created;
     }
