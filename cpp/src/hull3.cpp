@@ -1,6 +1,9 @@
 #include "hull3.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/FPU.h>
+#include <CGAL/Interval_nt.h>
+#include <CGAL/Lazy_kernel.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
@@ -21,8 +24,15 @@ struct KernelOf<double> {
 };
 template <>
 struct KernelOf<Exact> {
-    using type = CGAL::Simple_cartesian<Exact>;
+    // Lazy: CGAL's hull decides its predicates in interval arithmetic and
+    // evaluates the rationals only when an interval cannot (coplanar points);
+    // a plain rational kernel was 40 % of the exact stages.
+    using type = CGAL::Lazy_kernel<CGAL::Simple_cartesian<Exact>>;
 };
+
+double to_nt(double x, double) { return x; }
+template <class FT>
+Exact to_nt(const FT& x, const Exact&) { return CGAL::exact(x); }
 
 template <class NT>
 double scale_of(const std::vector<V3<NT>>& pts) {
@@ -116,13 +126,14 @@ std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, dou
     using Mesh = CGAL::Surface_mesh<P>;
     std::vector<P> cp;
     cp.reserve(pts.size());
-    for (const auto& p : pts) cp.emplace_back(p[0], p[1], p[2]);
+    using FT = typename K::FT;
+    for (const auto& p : pts) cp.emplace_back(FT(p[0]), FT(p[1]), FT(p[2]));
     Mesh mesh;
     CGAL::convex_hull_3(cp.begin(), cp.end(), mesh);
     mesh.collect_garbage();  // indices are used as array positions below
     auto pt = [&](typename Mesh::Vertex_index v) {
         const P& p = mesh.point(v);
-        return V3<NT>{p.x(), p.y(), p.z()};
+        return V3<NT>{to_nt(p.x(), NT()), to_nt(p.y(), NT()), to_nt(p.z(), NT())};
     };
     const int nf = static_cast<int>(mesh.number_of_faces());
     std::vector<Halfspace3<NT>> tri_plane(nf);
@@ -202,11 +213,48 @@ std::vector<V3<NT>> extreme_points(const std::vector<V3<NT>>& pts) {
     using K = typename KernelOf<NT>::type;
     using P = typename K::Point_3;
     std::vector<P> cp, out;
-    for (const auto& p : pts) cp.emplace_back(p[0], p[1], p[2]);
+    using FT = typename K::FT;
+    for (const auto& p : pts) cp.emplace_back(FT(p[0]), FT(p[1]), FT(p[2]));
     CGAL::extreme_points_3(cp, std::back_inserter(out));
     std::vector<V3<NT>> r;
-    for (const auto& p : out) r.push_back({p.x(), p.y(), p.z()});
+    for (const auto& p : out) r.push_back({to_nt(p.x(), NT()), to_nt(p.y(), NT()), to_nt(p.z(), NT())});
     return r;
+}
+
+// Orders the vertices of a convex face loop counter-clockwise about n, in
+// exact arithmetic. Seen from its first vertex, the others of a strictly
+// convex polygon lie within a half-turn, so the orientation of (v0, a, b)
+// is a total order; it is decided in interval arithmetic and in rationals
+// only when the interval straddles zero. (Sorting about the centroid with
+// rationals was 40 % of the exact stages: the centroid's denominator is the
+// product of all the vertices'.)
+void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vertices, const V3<Exact>& n) {
+    using I = CGAL::Interval_nt_advanced;
+    if (loop.size() < 3) return;
+    const V3<Exact>& r0 = vertices[loop[0]];
+    std::array<I, 3> ni;
+    for (int k = 0; k < 3; ++k) ni[k] = I(CGAL::to_interval(n[k]));
+    const std::array<I, 3> ri = {I(CGAL::to_interval(r0[0])), I(CGAL::to_interval(r0[1])), I(CGAL::to_interval(r0[2]))};
+    std::vector<std::array<std::pair<double, double>, 3>> raw(vertices.size());
+    for (int v : loop)
+        for (int k = 0; k < 3; ++k) raw[v][k] = CGAL::to_interval(vertices[v][k]);
+    auto orient = [&](int a, int b) {
+        int s = 0;
+        {
+            CGAL::Protect_FPU_rounding<true> guard;
+            std::array<I, 3> da, db;
+            for (int k = 0; k < 3; ++k) {
+                da[k] = I(raw[a][k]) - ri[k];
+                db[k] = I(raw[b][k]) - ri[k];
+            }
+            const I v = ni[0] * (da[1] * db[2] - da[2] * db[1]) + ni[1] * (da[2] * db[0] - da[0] * db[2]) +
+                        ni[2] * (da[0] * db[1] - da[1] * db[0]);
+            s = v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0);
+        }
+        if (s == 0) s = CGAL::sign(dot(n, cross(sub(vertices[a], r0), sub(vertices[b], r0))));
+        return s;
+    };
+    std::sort(loop.begin() + 1, loop.end(), [&](int a, int b) { return a != b && orient(a, b) > 0; });
 }
 
 // Up to this many (deduplicated) float points skip CGAL's extreme_points.
@@ -265,25 +313,30 @@ void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
         std::vector<int> loop;
         for (int i : on[f]) if (index[i] >= 0) loop.push_back(index[i]);
         if (loop.size() < 3) continue;
-        // Angular order about the outward normal with exact comparisons:
-        // half-plane of the reference direction first, then orientation.
-        V3<NT> c{NT(0), NT(0), NT(0)};
-        for (int v : loop) c = add(c, h.vertices[v]);
-        c = scale_v(c, NT(1) / NT(static_cast<int>(loop.size())));
-        const V3<NT>& n = planes[f].a;
-        const V3<NT> r = sub(h.vertices[loop[0]], c);
-        auto half = [&](const V3<NT>& dv) {
-            const NT s = dot(n, cross(r, dv));
-            if (s > NT(0)) return 0;
-            if (s < NT(0)) return 1;
-            return dot(r, dv) > NT(0) ? 0 : 1;
-        };
-        std::sort(loop.begin(), loop.end(), [&](int a, int b) {
-            const V3<NT> da = sub(h.vertices[a], c), db = sub(h.vertices[b], c);
-            const int ha = half(da), hb = half(db);
-            if (ha != hb) return ha < hb;
-            return dot(n, cross(da, db)) > NT(0);
-        });
+        if constexpr (Num<NT>::exact) {
+            order_loop_exact(loop, h.vertices, planes[f].a);
+        } else {
+            // Angular order about the outward normal about the centroid:
+            // half-plane of the reference direction first, then orientation
+            // (robust to the float loop's near-collinear vertices).
+            V3<NT> c{NT(0), NT(0), NT(0)};
+            for (int v : loop) c = add(c, h.vertices[v]);
+            c = scale_v(c, NT(1) / NT(static_cast<int>(loop.size())));
+            const V3<NT>& n = planes[f].a;
+            const V3<NT> r = sub(h.vertices[loop[0]], c);
+            auto half = [&](const V3<NT>& dv) {
+                const NT s = dot(n, cross(r, dv));
+                if (s > NT(0)) return 0;
+                if (s < NT(0)) return 1;
+                return dot(r, dv) > NT(0) ? 0 : 1;
+            };
+            std::sort(loop.begin(), loop.end(), [&](int a, int b) {
+                const V3<NT> da = sub(h.vertices[a], c), db = sub(h.vertices[b], c);
+                const int ha = half(da), hb = half(db);
+                if (ha != hb) return ha < hb;
+                return dot(n, cross(da, db)) > NT(0);
+            });
+        }
         for (std::size_t k = 0; k < loop.size(); ++k) {
             const int a = loop[k], b = loop[(k + 1) % loop.size()];
             edge_set.emplace(std::min(a, b), std::max(a, b));
