@@ -122,13 +122,50 @@ def test_quick_run_writes_every_table_and_resumes(tmp_path):
     assert FakeEvaluator.calls == first - 4 * 40
 
 
+def test_simplified_protocol_reported_side_by_side(tmp_path):
+    res = reproduce.run_paper(tmp_path, n=12, quick=True, workers=1, progress=False,
+                              evaluator=FakeEvaluator, simplify=12)
+    sp = res["simplified_protocol"]
+    assert sp["available"] and sp["k"] == 12
+    assert (tmp_path / sp["store"]).is_file() and sp["store"] != "study.sqlite"
+    for key in CASE_KEYS:
+        # The fake loses exactly 1 % with k = 12, on every design.
+        err = sp["error_vs_unsimplified"][key]
+        assert err["n"] == 12 and err["changed"] == 12
+        assert err["mean"] == pytest.approx(-0.01) and err["max_abs"] == pytest.approx(0.01)
+        assert sp["montecarlo"][key]["mean"] == pytest.approx(0.99 * res["montecarlo"][key]["mean"])
+        assert sp["montecarlo"][key]["failed"] == 0
+    # Same designs, quality scaled by 0.99: the elasticities (quality / mean) are unchanged.
+    t3, t3s = res["table3"]["N+1/2"], sp["table3"]["N+1/2"]
+    assert t3s["selected"] == t3["selected"]
+    for name in t3["selected"]:
+        assert t3s["coefficients"][name] == pytest.approx(t3["coefficients"][name])
+    # The threshold stays the unsimplified 2N baseline.
+    assert sp["montecarlo"]["N+1/2"]["beats_2N_threshold"] == res["table1"]["2N/2"]["float"]
+    report = (tmp_path / "report.md").read_text()
+    assert "### The paper's protocol: object force sets simplified to 12 vertices" in report
+    assert "| ours, k = 12 | k = 12 − paper |" in report
+    assert "| N+1, two fingers | paper | ours | ours, k = 12 |" in report
+    assert "| 2N/3 |" in report.split("### The paper's protocol")[1]
+    # Without the option the results and report carry no second protocol.
+    plain = reproduce.run_paper(tmp_path / "plain", n=12, workers=1, progress=False,
+                                evaluator=FakeEvaluator, quick=True)
+    assert "simplified_protocol" not in plain
+    assert "paper's protocol" not in (tmp_path / "plain" / "report.md").read_text()
+    with pytest.raises(ValueError, match="at least 4"):
+        reproduce.run_paper(tmp_path / "bad", n=12, evaluator=FakeEvaluator, simplify=3)
+
+
 def test_missing_simplification_degrades_to_a_clear_line(tmp_path):
     res = reproduce.run_paper(tmp_path, n=12, quick=True, workers=1, progress=False,
-                              evaluator=FakeWithoutSimplify)
+                              evaluator=FakeWithoutSimplify, simplify=12)
+    assert res["simplified_protocol"]["available"] is False
+    assert "simplify" in res["simplified_protocol"]["reason"]
     assert all(v["available"] is False for v in res["simplification"].values())
     assert res["table2"]["2N/2"]["float_simplified"]["mean"] is None
     report = (tmp_path / "report.md").read_text()
     assert "Simplification: not available in this tgq build" in report
+    assert "The paper's protocol (simplified object force sets): not available" in report
     row = res["table1"]["N+1/2"]
     assert row["float_literal_gamma"] is None and "did not converge" in row["float_literal_gamma_error"]
     assert row["float"] == pytest.approx(1.71)
@@ -141,11 +178,18 @@ def test_cli_options_reach_run_paper(monkeypatch, tmp_path):
     seen = {}
     monkeypatch.setattr(reproduce, "run_paper", lambda out, **kw: seen.update(out=out, **kw))
     assert reproduce.main(["--out", str(tmp_path), "--n", "7", "--seed", "3", "--workers", "2",
-                           "--dask", "tcp://h:8786", "--no-resume", "--quick"]) == 0
+                           "--dask", "tcp://h:8786", "--no-resume", "--quick",
+                           "--simplify", "12"]) == 0
     assert seen == {"out": str(tmp_path), "n": 7, "seed": 3, "workers": 2,
-                    "dask": "tcp://h:8786", "resume": False, "progress": True, "quick": True}
+                    "dask": "tcp://h:8786", "resume": False, "progress": True, "quick": True,
+                    "simplify": 12}
+    seen.clear()
+    assert reproduce.main(["--out", str(tmp_path)]) == 0
+    assert seen["simplify"] is None
     with pytest.raises(SystemExit):
         reproduce.main(["--n", "0"])
+    with pytest.raises(SystemExit):
+        reproduce.main(["--simplify", "3"])
 
 
 def test_figures_from_fake_geometry(tmp_path):

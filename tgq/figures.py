@@ -41,7 +41,10 @@ def _draw(ax, obj, color, alpha, label):
     v, faces = _polytope(obj)
     coll = Poly3DCollection([v[face] for face in faces], facecolor=color, alpha=alpha,
                             edgecolor="k", linewidth=0.6)
-    ax.add_collection3d(coll)
+    # _limits sets every axis range explicitly; autoscaling on each added artist only
+    # costs time and, from empty data limits, can overflow inside mplot3d.
+    ax.set_autoscale_on(False)
+    ax.add_collection3d(coll, autolim=False)
     ax.scatter(*v.T, color=color, s=10, depthshade=False)
     from matplotlib.patches import Patch
 
@@ -85,6 +88,10 @@ def fig3_force_sets(fingertip, cut, path, *, cone_edges: Optional[np.ndarray] = 
                             label="friction cone edges" if k == 0 else None)
             if k == 0:
                 handles.append(line)
+    # The origin (zero fingertip force) is the cone's apex; without a marker the eye has
+    # no reference for where the cut starts.
+    handles.append(ax.scatter([0], [0], [0], color="k", marker="x", s=40, depthshade=False,
+                              label="zero force (cone apex)"))
     _limits(ax, v_tip, np.zeros((1, 3)))
     ax.set_title(title)
     ax.legend(handles=handles, loc="upper left")
@@ -105,7 +112,8 @@ def fig4b_simplification(before, after, path, *,
         _limits(ax, v_before, v_after)
         ax.set_title(f"{name}: {len(v)} vertices")
     fig.suptitle(title)
-    return _save(fig, path)
+    # Leave the top strip to the suptitle, or it runs into the panel titles.
+    return _save(fig, path, rect=(0, 0, 1, 0.95))
 
 
 def fig8_histograms(q_2n: Sequence[float], q_np1: Sequence[float], baseline_2n: float, path, *,
@@ -137,14 +145,14 @@ def fig8_histograms(q_2n: Sequence[float], q_np1: Sequence[float], baseline_2n: 
               label=f"2N ({a.size} designs)")
     above = b > baseline_2n
     ax_b.hist(b[~above], bins=edges, color=_ORANGE, edgecolor="k", linewidth=0.5,
-              label=f"N+1 ({b.size} designs)")
+              label=f"N+1, at or below ({int((~above).sum())} of {b.size})")
     ax_b.hist(b[above], bins=edges, color=_GRAY, edgecolor="k", linewidth=0.5,
-              label=f"N+1 above the 2N baseline ({int(above.sum())})")
+              label=f"N+1, above ({int(above.sum())} of {b.size})")
     for ax in (ax_a, ax_b):
         ax.axvline(baseline_2n, color="k", linestyle="--", linewidth=1.5,
-                   label=f"2N baseline ({baseline_2n:.3g} N)")
+                   label=f"2N baseline ({baseline_2n:.4g} N)")
         ax.set_ylabel("number of designs")
-        ax.legend(loc="best", framealpha=0.9)
+        ax.legend(loc="upper right", framealpha=0.9)
         ax.grid(axis="y", alpha=0.3)
     ax_b.set_xlabel("grasp quality (N)")
     ax_a.tick_params(labelbottom=False)
@@ -152,9 +160,9 @@ def fig8_histograms(q_2n: Sequence[float], q_np1: Sequence[float], baseline_2n: 
     return _save(fig, path)
 
 
-def _save(fig, path) -> str:
+def _save(fig, path, rect=None) -> str:
     path = os.fspath(path)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.tight_layout()
+    fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=110)
     return path

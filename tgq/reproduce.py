@@ -11,6 +11,9 @@ Choices that the paper leaves open, stated once here and in the report:
 * The Monte Carlo designs are evaluated without simplifying the object force sets: tgq is
   fast enough that the paper's reason to simplify (speed) is gone, so the study measures the
   true quality. Simplification to 12 vertices is reported separately, as its error and speed.
+  ``--simplify K`` (``run_paper(simplify=K)``) additionally runs the same designs the paper's
+  way, with every object force set simplified to K vertices, and reports that protocol's
+  Monte Carlo summary and regressions next to the unsimplified ones.
 * Table IV's "expected" uses our regression coefficient; its direction is our coefficient's
   sign, or the paper's when our model left the parameter out.
 """
@@ -160,7 +163,7 @@ def _montecarlo(paper, studies, table1) -> dict:
     return out
 
 
-def _table3(paper, studies) -> dict:
+def _table3(paper, studies, label: str = "regression") -> dict:
     out = {}
     for design, fingers in CASES:
         res = studies[(design, fingers)]
@@ -178,7 +181,7 @@ def _table3(paper, studies) -> dict:
                                    else None) for n in res.names}
             row["paper_r2"] = paper.PAPER_TABLE3_R2
         out[case_name(design, fingers)] = row
-        _say(f"regression {case_name(design, fingers)}: R^2 = {fit.r2:.3f}, "
+        _say(f"{label} {case_name(design, fingers)}: R^2 = {fit.r2:.3f}, "
              f"{len(fit.selected)} of {len(res.names)} parameters significant")
     return out
 
@@ -220,6 +223,40 @@ def _simplification(make, paper, repeat: int) -> dict:
                             "max_error": paper.PAPER_SIMPLIFICATION_MAX_ERROR}
         out[key] = row
     return out
+
+
+def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n, seed,
+                         workers, dask, progress, resume) -> dict:
+    """The paper's protocol: the same designs evaluated with object force sets simplified
+    to ``k`` vertices (in their own store, since the evaluation differs), with the Monte
+    Carlo summary and regressions of those qualities and their per-design error against the
+    unsimplified study. The 2N threshold stays Table I's unsimplified baseline."""
+    simplified = {}
+    try:
+        for design, fingers in CASES:
+            _say(f"paper's protocol, k = {k}: Monte Carlo {case_name(design, fingers)}")
+            simplified[(design, fingers)] = mc.run_study(
+                design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
+                progress=progress, evaluate=make(design, fingers, simplify=k), resume=resume)
+    except FeatureUnavailable as exc:
+        return {"k": k, "available": False, "reason": str(exc)}
+    errors = {}
+    for key, res in simplified.items():
+        full = studies[key]
+        if not np.array_equal(full.indices, res.indices) or not np.allclose(full.params, res.params):
+            raise RuntimeError(f"{case_name(*key)}: the simplified study holds other designs "
+                               "than the unsimplified one")
+        rel = res.quality / full.quality - 1
+        rel = rel[np.isfinite(rel)]
+        errors[case_name(*key)] = {
+            "n": int(rel.size),
+            "mean": float(rel.mean()) if rel.size else None,
+            "max_abs": float(np.abs(rel).max()) if rel.size else None,
+            "changed": int(np.sum(np.abs(rel) > 1e-9)),
+        }
+    return {"k": k, "available": True, "store": os.path.basename(store),
+            "table3": _table3(paper, simplified, f"regression, k = {k},"), "montecarlo": _montecarlo(paper, simplified, table1),
+            "error_vs_unsimplified": errors}
 
 
 def _cone_edges(contact: dict) -> np.ndarray:
@@ -275,7 +312,8 @@ def _figures(out_dir, paper, studies, table1) -> Dict[str, Optional[str]]:
             raise FeatureUnavailable(f"tgq.object_force_set has no 'simplify' option ({exc})")
         out["fig4b"] = os.path.basename(figures.fig4b_simplification(
             before, after, os.path.join(out_dir, "fig4b_simplification.png"),
-            title=f"Object force set of {design}, {fingers} fingers, contact {i + 1}"))
+            title=f"{design} baseline, {fingers}-finger grasp, contact {i + 1}: object force "
+                  f"set simplified to {FIG4B_K} vertices by edge collapse"))
     except (ImportError, AttributeError, FeatureUnavailable) as exc:
         out["fig4b"], out["fig4b_unavailable"] = None, str(exc)
     return out
@@ -304,6 +342,10 @@ def _rel(ours, paper) -> Optional[float]:
 def _report(info, results, figs) -> str:
     t1, t2, t3, t4 = (results[k] for k in ("table1", "table2", "table3", "table4"))
     mcr, simp = results["montecarlo"], results["simplification"]
+    sp = results.get("simplified_protocol")
+    sp_reason = None
+    if sp is not None and not sp.get("available"):
+        sp_reason, sp = sp.get("reason", ""), None
     L: List[str] = []
     add = L.append
     add("# Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012), reproduced with tgq\n")
@@ -311,7 +353,9 @@ def _report(info, results, figs) -> str:
         f"per case, seed {info['seed']}, store `{info['store']}`. Soft-finger constant "
         f"gamma = 2.5 mm (the value that reproduces the published two-finger numbers; the "
         f"paper's literal 1.25 mm is shown alongside). Monte Carlo designs are evaluated "
-        f"without simplification (the paper simplified to 12 vertices for speed).\n")
+        f"without simplification (the paper simplified to 12 vertices for speed)"
+        + (f"; the paper's protocol, object force sets simplified to {sp['k']} vertices, is "
+           "shown alongside" if sp else "") + ".\n")
     if info.get("evaluator"):
         add(f"Evaluator: `{info['evaluator']}`.\n")
 
@@ -371,35 +415,68 @@ def _report(info, results, figs) -> str:
             f"{'yes' if r['converged'] else 'no'} | {r['failed']} |")
     add("")
     r = mcr["N+1/2"]
-    rel = r["best"]["relative"]
-    add("| N+1, two fingers | paper | ours |")
-    add("|---|---|---|")
-    add(f"| designs above the 2N baseline | {r['paper']['beats_2N']} of 1000 | "
-        f"{r['beats_2N']} of {r['n']} (threshold {_f(r['beats_2N_threshold'])} N) |")
-    add(f"| best design (N) | {r['paper']['best_quality']} | {_f(r['best']['quality'])} "
-        f"(design {r['best']['index']}) |")
-    add(f"| best: tension 1 vs baseline | +15 % | {_pct(rel.get('tension1', 1) - 1, 2)} |")
-    add(f"| best: moment arm 1,1 vs baseline | +16 % | {_pct(rel.get('arm1,1', 1) - 1, 2)} |")
-    add(f"| p, 2N and N+1 means equal (Welch) | < 0.00001 | {r['p_mean_differs_from_2N']:.2g} |")
+    rs = sp["montecarlo"]["N+1/2"] if sp else None
+
+    def beats_row(label, paper_cell, fmt):
+        add(f"| {label} | {paper_cell} | {fmt(r)} |" + (f" {fmt(rs)} |" if rs else ""))
+
+    add("| N+1, two fingers | paper | ours |" + (f" ours, k = {sp['k']} |" if sp else ""))
+    add("|---|---|---|" + ("---|" if sp else ""))
+    beats_row("designs above the 2N baseline", f"{r['paper']['beats_2N']} of 1000",
+              lambda x: f"{x['beats_2N']} of {x['n']} (threshold {_f(x['beats_2N_threshold'])} N)")
+    beats_row("best design (N)", r["paper"]["best_quality"],
+              lambda x: f"{_f(x['best']['quality'])} (design {x['best']['index']})")
+    beats_row("best: tension 1 vs baseline", "+15 %",
+              lambda x: _pct(x["best"]["relative"].get("tension1", 1) - 1, 2))
+    beats_row("best: moment arm 1,1 vs baseline", "+16 %",
+              lambda x: _pct(x["best"]["relative"].get("arm1,1", 1) - 1, 2))
+    beats_row("p, 2N and N+1 means equal (Welch)", "< 0.00001",
+              lambda x: f"{x['p_mean_differs_from_2N']:.2g}")
     add("")
+    if sp:
+        add(f"### The paper's protocol: object force sets simplified to {sp['k']} vertices\n")
+        add("The same designs, evaluated with every object force set simplified first, as the "
+            "paper did for speed. Error = simplified / unsimplified quality − 1 per design; "
+            "the 2N threshold above stays Table I's unsimplified baseline.\n")
+        add("| case | mean (N) | SD (N) | converged | failed | R^2 | designs changed | "
+            "mean error | largest error |")
+        add("|---|---|---|---|---|---|---|---|---|")
+        for key, m in sp["montecarlo"].items():
+            e, t = sp["error_vs_unsimplified"][key], sp["table3"][key]
+            add(f"| {key} | {_f(m['mean'])} | {_f(m['sd'])} | {'yes' if m['converged'] else 'no'} "
+                f"| {m['failed']} | {t['r2']:.3f} | {e['changed']} of {e['n']} | "
+                f"{_pct(e['mean'], 2)} | {_share(e['max_abs'])} |")
+        add("")
+    elif sp_reason is not None:
+        add(f"The paper's protocol (simplified object force sets): not available ({sp_reason}).\n")
     add("![Fig. 8: two-finger Monte Carlo histograms](" + figs["fig8"] + ")\n")
 
     add("## Table III: stepwise regression, N+1, two fingers (elasticities)\n")
     add("Stepwise OLS, empty start model, entry at p < 0.05, removal at p > 0.10 "
         "(MATLAB's stepwisefit rule); parameters / baseline, quality / mean.\n")
     r = t3["N+1/2"]
-    add(f"R^2: paper {r['paper_r2']}, ours {r['r2']:.3f}.\n")
-    add("| parameter | paper | paper 95 % CI | ours | our 95 % CI | ours − paper |")
-    add("|---|---|---|---|---|---|")
+    rs = sp["table3"]["N+1/2"] if sp else None
+    add(f"R^2: paper {r['paper_r2']}, ours {r['r2']:.3f}"
+        + (f", ours with k = {sp['k']} (the paper's protocol) {rs['r2']:.3f}" if rs else "")
+        + ".\n")
+    extra = f" ours, k = {sp['k']} | k = {sp['k']} − paper |" if rs else ""
+    add("| parameter | paper | paper 95 % CI | ours | our 95 % CI | ours − paper |" + extra)
+    add("|---|---|---|---|---|---|" + ("---|---|" if rs else ""))
 
     def ci(c):
         return "–" if c is None else f"({c[0]:.3g}, {c[1]:.3g})"
 
+    def diff(o, p):
+        return "–" if p is None or o is None else f"{o - p:+.3f}"
+
     for name in r["coefficients"]:
         p, o = r["paper"][name], r["coefficients"][name]
-        diff = "–" if p is None or o is None else f"{o - p:+.3f}"
-        add(f"| {name} | {_f(p, 3)} | {ci(r['paper_ci'][name])} | {_f(o, 3)} | "
-            f"{ci(r['ci'][name])} | {diff} |")
+        line = (f"| {name} | {_f(p, 3)} | {ci(r['paper_ci'][name])} | {_f(o, 3)} | "
+                f"{ci(r['ci'][name])} | {diff(o, p)} |")
+        if rs:
+            o_s = rs["coefficients"][name]
+            line += f" {_f(o_s, 3)} | {diff(o_s, p)} |"
+        add(line)
     add("\n(The paper prints (0.265, 1.03) for tension 1, almost surely a typo for about "
         "(0.965, 1.03).)\n")
     add("Other cases (not in the paper):\n")
@@ -463,7 +540,7 @@ def _report(info, results, figs) -> str:
 
 def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int] = None,
               dask=None, resume: bool = True, progress: bool = True, quick: bool = False,
-              evaluator: Optional[Callable] = None) -> dict:
+              evaluator: Optional[Callable] = None, simplify: Optional[int] = None) -> dict:
     """Reproduce every table and figure of the paper into ``out_dir``.
 
     ``n`` designs per case (``quick`` caps it at 40 and shortens the timing samples);
@@ -471,8 +548,14 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     the stored designs of ``out_dir/study.sqlite``. ``evaluator`` is a factory with
     :class:`tgq.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
     simplify=None, gamma=0.0025) -> picklable callable params -> quality`` (default
-    TgqEvaluator: the real tgq core). Returns the dict written to ``results.json``.
+    TgqEvaluator: the real tgq core). ``simplify=k`` also runs every Monte Carlo design the
+    paper's way, object force sets simplified to k vertices (store
+    ``out_dir/study_simplified<k>.sqlite``), and adds ``results["simplified_protocol"]``:
+    its Monte Carlo summary, regressions and per-design error against the unsimplified
+    study. Returns the dict written to ``results.json``.
     """
+    if simplify is not None and int(simplify) < 4:
+        raise ValueError(f"simplify: expected at least 4 vertices, got {simplify}")
     from . import paper
 
     make = evaluator or TgqEvaluator
@@ -482,7 +565,8 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     store = os.path.join(out_dir, "study.sqlite")
     info = {"date": _dt.datetime.now().isoformat(timespec="seconds"), "n": n, "seed": seed,
             "code_version": mc.code_version(), "store": os.path.basename(store),
-            "evaluator": None if evaluator is None else getattr(evaluator, "__qualname__", repr(evaluator))}
+            "evaluator": None if evaluator is None else getattr(evaluator, "__qualname__", repr(evaluator)),
+            "simplify": simplify}
 
     _say(f"writing to {out_dir}; Table I baselines")
     table1 = _table1(make, paper)
@@ -500,6 +584,12 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
             studies[(design, fingers)] = mc.run_study(
                 design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
                 progress=progress, evaluate=make(design, fingers), resume=resume)
+        protocol = None
+        if simplify is not None:
+            protocol = _simplified_protocol(
+                make, paper, studies, table1, int(simplify),
+                os.path.join(out_dir, f"study_simplified{int(simplify)}.sqlite"), n=n, seed=seed,
+                workers=workers, dask=dask, progress=progress, resume=resume)
     finally:
         if client is not None:
             client.close()
@@ -513,9 +603,11 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     simplification = _simplification(make, paper, 2 if quick else 5)
     montecarlo = _montecarlo(paper, studies, table1)
 
-    results = _jsonable({"table1": table1, "table2": table2, "table3": table3,
-                         "table4": table4, "montecarlo": montecarlo,
-                         "simplification": simplification})
+    results = {"table1": table1, "table2": table2, "table3": table3, "table4": table4,
+               "montecarlo": montecarlo, "simplification": simplification}
+    if protocol is not None:
+        results["simplified_protocol"] = protocol
+    results = _jsonable(results)
     _say("figures")
     figs = _figures(out_dir, paper, studies, table1)
     with open(os.path.join(out_dir, "results.json"), "w") as fh:
@@ -545,6 +637,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help=f"a fast smoke run ({QUICK_N} designs per case)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument("--simplify", type=int, default=None, metavar="K",
+                   help="also evaluate every design the paper's way, object force sets "
+                        f"simplified to K vertices (the paper used {SIMPLIFY_K}), and report "
+                        "both protocols side by side")
     return p
 
 
@@ -555,8 +651,11 @@ def main(argv=None) -> int:
         _parser().error(f"--n: expected a positive count, got {args.n}")
     if args.workers is not None and args.workers < 1:
         _parser().error(f"--workers: expected a positive count, got {args.workers}")
+    if args.simplify is not None and args.simplify < 4:
+        _parser().error(f"--simplify: expected at least 4 vertices, got {args.simplify}")
     run_paper(args.out, n=args.n, seed=args.seed, workers=args.workers, dask=args.dask,
-              resume=not args.no_resume, progress=not args.no_progress, quick=args.quick)
+              resume=not args.no_resume, progress=not args.no_progress, quick=args.quick,
+              simplify=args.simplify)
     return 0
 
 
