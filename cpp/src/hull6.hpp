@@ -323,8 +323,10 @@ private:
             for (int i = 0; i < 5; ++i)
                 for (int j = 0; j < 6; ++j) m(j, i) = points[v[i + 1]].p[j] - p0[j];
             Eigen::HouseholderQR<Eigen::Matrix<double, 6, 5>> qr(m);
-            const Eigen::Matrix<double, 6, 6> q = qr.householderQ();
-            for (int j = 0; j < 6; ++j) u[j] = q(j, 5);
+            // Only Q's last column: the reflectors applied to e_6, without
+            // forming Q.
+            const Eigen::Matrix<double, 6, 1> q = qr.householderQ() * Eigen::Matrix<double, 6, 1>::Unit(5);
+            for (int j = 0; j < 6; ++j) u[j] = q(j);
         }
         return u;
     }
