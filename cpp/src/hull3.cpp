@@ -179,9 +179,19 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
     const std::size_t n = pts.size();
     std::vector<std::vector<bool>> seen;  // on-sets already covered
     std::vector<bool> on(n);
+    // Points that refuted a plane are likely to refute the next one: they
+    // move towards the front of the test order, so most non-supporting
+    // triples are dismissed after two or three dot products.
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), 0);
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i + 1; j < n; ++j)
             for (std::size_t k = j + 1; k < n; ++k) {
+                // Three points of a face already found span that same face.
+                bool known = false;
+                for (const auto& s : seen)
+                    if (s[i] && s[j] && s[k]) { known = true; break; }
+                if (known) continue;
                 const V3<NT> d1 = sub(pts[j], pts[i]), d2 = sub(pts[k], pts[i]);
                 const V3<NT> c = cross(d1, d2);
                 const double cn = norm_d(c);
@@ -190,14 +200,21 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
                 // side() with its tolerance computed once per plane
                 const double tol = Num<double>::eps * cn * scale;
                 int above = 0, below = 0;
-                std::fill(on.begin(), on.end(), false);
-                for (std::size_t q = 0; q < n && !(above && below); ++q) {
-                    const double v = Num<NT>::to_double(dot(h.a, pts[q]) - h.b);
+                std::size_t t = 0;
+                for (; t < n && !(above && below); ++t) {
+                    const double v = Num<NT>::to_double(dot(h.a, pts[order[t]]) - h.b);
                     if (v > tol) ++above;
                     else if (v < -tol) ++below;
-                    else on[q] = true;
                 }
-                if (above && below) continue;
+                if (above && below) {
+                    if (t - 1 > 0) std::swap(order[t - 1], order[(t - 1) / 2]);
+                    continue;
+                }
+                std::fill(on.begin(), on.end(), false);
+                for (std::size_t q = 0; q < n; ++q) {
+                    const double v = Num<NT>::to_double(dot(h.a, pts[q]) - h.b);
+                    on[q] = !(v > tol || v < -tol);
+                }
                 if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
                 seen.push_back(on);
                 if (above) h = {neg(h.a), -h.b};

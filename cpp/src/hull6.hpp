@@ -231,8 +231,8 @@ public:
         // (a flat vector: this is the hot loop of the float path).
         struct Open {
             std::array<int, 5> key;
-            int facet, slot;
-            bool operator<(const Open& o) const { return key < o.key; }
+            int facet, slot, seq;
+            bool operator<(const Open& o) const { return key < o.key || (key == o.key && seq < o.seq); }
         };
         std::vector<Open> open;
         for (int f : visible) {
@@ -252,14 +252,15 @@ public:
                     int t = 0;
                     for (int i = 0; i < 6; ++i) if (i != j) key[t++] = N.v[i];
                     std::sort(key.begin(), key.end());
-                    open.push_back({key, nf, j});
+                    open.push_back({key, nf, j, static_cast<int>(open.size())});
                 }
                 created.push_back(nf);
             }
         }
-        // Stable, so that a ridge listed more than twice (a pinched horizon,
-        // possible under float tolerances) pairs in creation order.
-        std::stable_sort(open.begin(), open.end());
+        // Ties broken by creation order, so that a ridge listed more than
+        // twice (a pinched horizon, possible under float tolerances) pairs
+        // deterministically.
+        std::sort(open.begin(), open.end());
         std::size_t unmatched = 0;
         for (std::size_t i = 0; i < open.size();) {
             std::size_t j = i;
