@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <map>
 #include <queue>
 #include <stdexcept>
@@ -229,8 +230,10 @@ public:
         // New facets meet each other across ridges through q; each such
         // ridge is listed once per side, then pairs are matched by sorting
         // (a flat vector: this is the hot loop of the float path).
+        // Every such ridge contains q, so its other four ids, sorted and
+        // packed into two words, identify it.
         struct Open {
-            std::array<int, 5> key;
+            std::pair<std::uint64_t, std::uint64_t> key;
             int facet, slot, seq;
             bool operator<(const Open& o) const { return key < o.key || (key == o.key && seq < o.seq); }
         };
@@ -248,10 +251,12 @@ public:
                 N.nb[5] = g;
                 for (int& s : facets[g].nb) if (s == f) s = nf;
                 for (int j = 0; j < 5; ++j) {
-                    std::array<int, 5> key{};
+                    std::array<std::uint32_t, 4> ids{};
                     int t = 0;
-                    for (int i = 0; i < 6; ++i) if (i != j) key[t++] = N.v[i];
-                    std::sort(key.begin(), key.end());
+                    for (int i = 0; i < 5; ++i) if (i != j) ids[t++] = static_cast<std::uint32_t>(N.v[i]);
+                    std::sort(ids.begin(), ids.end());
+                    const std::pair<std::uint64_t, std::uint64_t> key{(std::uint64_t(ids[0]) << 32) | ids[1],
+                                                                      (std::uint64_t(ids[2]) << 32) | ids[3]};
                     open.push_back({key, nf, j, static_cast<int>(open.size())});
                 }
                 created.push_back(nf);
@@ -318,14 +323,10 @@ private:
             u = exact_normal({&points[v[0]].p, &points[v[1]].p, &points[v[2]].p, &points[v[3]].p, &points[v[4]].p,
                               &points[v[5]].p});
         } else {
-            // Householder QR of the 6x5 edge matrix: its last Q column is the
-            // normal, accurate even for thin simplices.
             Eigen::Matrix<double, 6, 5> m;
             for (int i = 0; i < 5; ++i)
                 for (int j = 0; j < 6; ++j) m(j, i) = points[v[i + 1]].p[j] - p0[j];
             Eigen::HouseholderQR<Eigen::Matrix<double, 6, 5>> qr(m);
-            // Only Q's last column: the reflectors applied to e_6, without
-            // forming Q.
             const Eigen::Matrix<double, 6, 1> q = qr.householderQ() * Eigen::Matrix<double, 6, 1>::Unit(5);
             for (int j = 0; j < 6; ++j) u[j] = q(j);
         }
