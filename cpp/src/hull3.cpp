@@ -14,6 +14,30 @@
 #include <set>
 
 namespace tgq::detail {
+
+int sign_affine(const V3<double>& a, const V3<double>& p, double b, double tol) {
+    return Num<double>::sign_within(dot(a, p) - b, tol);
+}
+
+int sign_affine(const V3<Exact>& a, const V3<Exact>& p, const Exact& b, double /*tol*/) {
+    // Most tests here are far from zero; a rational dot product of these
+    // multi-hundred-digit coordinates costs ~50x the interval one.
+    using I = CGAL::Interval_nt_advanced;
+    std::pair<double, double> ai[3], pi[3];
+    for (int k = 0; k < 3; ++k) {
+        ai[k] = CGAL::to_interval(a[k]);
+        pi[k] = CGAL::to_interval(p[k]);
+    }
+    const std::pair<double, double> bi = CGAL::to_interval(b);
+    int s = 0;
+    {
+        CGAL::Protect_FPU_rounding<true> guard;
+        const I v = I(ai[0]) * I(pi[0]) + I(ai[1]) * I(pi[1]) + I(ai[2]) * I(pi[2]) - I(bi);
+        s = v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0);
+    }
+    return s != 0 ? s : CGAL::sign(dot(a, p) - b);
+}
+
 namespace {
 
 template <class NT>
@@ -155,7 +179,8 @@ std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, dou
         auto he = mesh.halfedge(e);
         const int f1 = mesh.face(he).idx(), f2 = mesh.face(mesh.opposite(he)).idx();
         const V3<NT> apex = pt(mesh.target(mesh.next(mesh.opposite(he))));
-        if (side(tri_plane[f1], apex, scale) == 0) parent[find(f1)] = find(f2);
+        if (sign_affine(tri_plane[f1].a, apex, tri_plane[f1].b, Num<double>::eps * norm_d(tri_plane[f1].a) * scale) == 0)
+            parent[find(f1)] = find(f2);
     }
     std::map<int, int> best;
     for (int f = 0; f < nf; ++f) {
@@ -297,7 +322,7 @@ void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
         bool supporting = true;
         const double plane_tol = norm_d(pl.a) * scale;
         for (std::size_t i = 0; i < pts.size() && supporting; ++i) {
-            const int sd = Num<NT>::sign(dot(pl.a, pts[i]) - pl.b, plane_tol);
+            const int sd = sign_affine(pl.a, pts[i], pl.b, Num<double>::eps * plane_tol);
             if (sd > 0) supporting = false;
             if (sd == 0) here.push_back(static_cast<int>(i));
         }
@@ -468,7 +493,7 @@ bool contains(const Hull3<NT>& h, const V3<NT>& p) {
     for (const auto& v : h.vertices) scale = std::max(scale, magnitude(v));
     if (scale == 0) scale = 1;
     for (const auto& hs : h.halfspaces)
-        if (side(hs, p, scale) > 0) return false;
+        if (sign_affine(hs.a, p, hs.b, Num<double>::eps * norm_d(hs.a) * scale) > 0) return false;
     return true;
 }
 

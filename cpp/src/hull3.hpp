@@ -35,6 +35,11 @@ struct Hull3 {
 template <class NT>
 Hull3<NT> hull3(const std::vector<V3<NT>>& points);
 
+/// Sign of a.p - b: exact for Exact (interval filter, rationals only when
+/// the interval straddles zero), with |x| <= tol counting as zero for double.
+int sign_affine(const V3<double>& a, const V3<double>& p, double b, double tol);
+int sign_affine(const V3<Exact>& a, const V3<Exact>& p, const Exact& b, double tol);
+
 /// True when p satisfies every halfspace (float path: within eps * scale).
 template <class NT>
 bool contains(const Hull3<NT>& h, const V3<NT>& p);

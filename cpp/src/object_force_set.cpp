@@ -29,7 +29,7 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
     if (scale == 0) scale = 1;
     auto in_cone = [&](const V3<NT>& p) {
         for (int j = 0; j < k; ++j)
-            if (Num<NT>::sign(dot(planes[j], p), plane_norm[j] * scale) < 0) return false;
+            if (sign_affine(planes[j], p, NT(0), Num<double>::eps * plane_norm[j] * scale) < 0) return false;
         return true;
     };
 
@@ -38,13 +38,18 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
         if (in_cone(v)) cand.push_back(v);
     const V3<NT> zero{NT(0), NT(0), NT(0)};
     if (contains(fingertip, zero)) cand.push_back(zero);
+    // Side of every fingertip vertex against every cone plane, once.
+    const std::size_t nv = fingertip.vertices.size();
+    std::vector<int> vside(nv * k);
+    for (std::size_t v = 0; v < nv; ++v)
+        for (int j = 0; j < k; ++j)
+            vside[v * k + j] = sign_affine(planes[j], fingertip.vertices[v], NT(0), Num<double>::eps * plane_norm[j] * scale);
     for (const auto& [ia, ib] : fingertip.edges) {
         const V3<NT>& a = fingertip.vertices[ia];
         const V3<NT>& b = fingertip.vertices[ib];
         for (int j = 0; j < k; ++j) {
+            if (vside[ia * k + j] * vside[ib * k + j] >= 0) continue;  // no strict crossing (touching ends are vertices)
             const NT da = dot(planes[j], a), db = dot(planes[j], b);
-            const int sa = Num<NT>::sign(da, plane_norm[j] * scale), sb = Num<NT>::sign(db, plane_norm[j] * scale);
-            if (sa * sb >= 0) continue;  // no strict crossing (touching ends are vertices)
             const NT t = da / (da - db);
             const V3<NT> p = add(a, scale_v(sub(b, a), t));
             if (in_cone(p)) cand.push_back(p);
