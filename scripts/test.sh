@@ -30,7 +30,8 @@ done
 # one core in the background while the consumer and Python tests run.
 cmake -S . -B build/asan -DTGQ_BUILD_TESTS=ON -DTGQ_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" > build/asan-configure.log
-cmake --build build/asan -j1 --target tgq_tests > build/asan-build.log 2>&1 &
+# setsid: its own process group, so that it can be stopped whole (below).
+setsid cmake --build build/asan -j1 --target tgq_tests > build/asan-build.log 2>&1 &
 asan_build=$!
 
 # The installed C++ package: a separate project finds it through
@@ -80,5 +81,9 @@ PY
 # installed package (with its compiled core), not ./tgq.
 python3 -P -m pytest -q tests
 
-wait "$asan_build" || { tail -50 build/asan-build.log; exit 1; }
+# pytest is done: stop the one-core sanitizer build (make deletes a half-built
+# object) and finish it on both cores; what it compiled so far is kept.
+kill -TERM -- "-$asan_build" 2>/dev/null || true
+wait "$asan_build" 2>/dev/null || true
+cmake --build build/asan -j2 --target tgq_tests >> build/asan-build.log 2>&1 || { tail -50 build/asan-build.log; exit 1; }
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 build/asan/tgq_tests
