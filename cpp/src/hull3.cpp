@@ -299,17 +299,14 @@ void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vert
     std::sort(loop.begin() + 1, loop.end(), [&](int a, int b) { return a != b && orient(a, b) > 0; });
 }
 
-// Up to this many (deduplicated) float points skip CGAL's extreme_points.
-constexpr std::size_t kDirectTriples = 48;
-
 template <class NT>
 void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
-    // Float: a few tens of points (the usual case here) go straight to the
-    // triple test, which tolerates the points on faces and edges that
-    // extreme_points would drop; CGAL's filtered predicates fall back to
-    // rationals on exactly such (coplanar) points, which cost 10x more than
-    // the triple test itself.
-    const std::vector<V3<NT>> pts = Num<NT>::exact || all.size() <= kDirectTriples ? all : extreme_points(all);
+    // Float: only the extreme points go to the triple test. Feeding it every
+    // point is faster (CGAL falls back to rationals on the coplanar points
+    // these sets are full of) but changes which triple defines a face plane,
+    // and the float full enumeration's facet merging is sensitive to those
+    // last bits (N+1 three-finger: 699 facets instead of 670).
+    const std::vector<V3<NT>> pts = Num<NT>::exact ? all : extreme_points(all);
     const std::vector<Halfspace3<NT>> cand =
         (Num<NT>::exact || pts.size() > 150) ? planes_from_cgal(pts, scale) : planes_from_triples(pts, scale);
     // Faces are the distinct supporting planes whose points span a 2-D

@@ -72,3 +72,12 @@ TEST_CASE("two hard antipodal contacts span no 6-D set with the origin inside", 
     CHECK_FALSE(s.force_closure);
     CHECK(s.quality == 0.0);
 }
+
+// Float facet merging is sensitive to the last bits of the 3-D stages (a
+// faster choice of face planes once gave 699 here): the facet counts of the
+// unsimplified baselines, as SETUP.md's Qhull-derived figures (about 88 and
+// 670) have them.
+TEST_CASE("full enumeration finds the baselines' true facet counts", "[grasp_wrench_set][paper]") {
+    CHECK(tgq::grasp_wrench_set(paper("2N_2finger.json")).offsets.size() == 88);
+    CHECK(tgq::grasp_wrench_set(paper("N+1_3finger.json")).offsets.size() == 670);
+}
