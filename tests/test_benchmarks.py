@@ -8,9 +8,8 @@ import pytest
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 sys.path.insert(0, str(BENCHMARKS))
 
+import grasps  # noqa: E402  (benchmarks/grasps.py)
 import tgq  # noqa: E402
-
-grasps = pytest.importorskip("grasps")
 
 
 def _vertices(d):

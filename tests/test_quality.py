@@ -68,6 +68,13 @@ def test_certified_verifies_the_float_answer_on_the_baselines(case):
     assert r.value_squared == tgq.quality(g, exact=True).value_squared
 
 
+@pytest.mark.parametrize("kwargs,got", [({}, "float arithmetic"), ({"certified": True}, "certified mode"),
+                                        ({"exact": True, "certified": True}, "certified mode")])
+def test_exact_search_outside_exact_mode_is_refused(kwargs, got):
+    with pytest.raises(tgq.InvalidInputError, match=f"exact_search.*{got}"):
+        tgq.quality(paper.baseline("N+1", 2), exact_search=True, **kwargs)
+
+
 @pytest.mark.parametrize("case", [("N+1", 2), ("2N", 2)])
 def test_exact_certificate_equals_exact_search(case):
     """Differential test; oracle: the expanding iteration decided step by step in rationals."""

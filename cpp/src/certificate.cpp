@@ -150,10 +150,8 @@ Certificate certify_once(const Hull6<double>& hull, int binding, const std::vect
             for (std::size_t c = 0; c < nc; ++c) {
                 const int j = parts[c];
                 const int e = j >= 0 && j < static_cast<int>(to_exact[c].size()) ? to_exact[c][j] : -1;
-                if (e < 0 || e >= static_cast<int>(exact_sets[c].size())) {
-                    idx[v].clear();
+                if (e < 0 || e >= static_cast<int>(exact_sets[c].size()))
                     return fail("a float wrench has no exact counterpart");
-                }
                 idx[v].push_back(e);
             }
         }

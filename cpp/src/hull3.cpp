@@ -71,10 +71,11 @@ double norm_d(const V3<NT>& v) {
     return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
-// Sign of a.p - b with a tolerance relative to |a| and the set's size.
+// Sign of a.p - b with a tolerance relative to |a| and the set's size
+// (exact: interval-filtered, see sign_affine).
 template <class NT>
 int side(const Halfspace3<NT>& h, const V3<NT>& p, double scale) {
-    return Num<NT>::sign(dot(h.a, p) - h.b, norm_d(h.a) * scale);
+    return sign_affine(h.a, p, h.b, Num<double>::eps * norm_d(h.a) * scale);
 }
 
 template <class NT>
@@ -179,8 +180,7 @@ std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, dou
         auto he = mesh.halfedge(e);
         const int f1 = mesh.face(he).idx(), f2 = mesh.face(mesh.opposite(he)).idx();
         const V3<NT> apex = pt(mesh.target(mesh.next(mesh.opposite(he))));
-        if (sign_affine(tri_plane[f1].a, apex, tri_plane[f1].b, Num<double>::eps * norm_d(tri_plane[f1].a) * scale) == 0)
-            parent[find(f1)] = find(f2);
+        if (side(tri_plane[f1], apex, scale) == 0) parent[find(f1)] = find(f2);
     }
     std::map<int, int> best;
     for (int f = 0; f < nf; ++f) {
@@ -317,9 +317,10 @@ void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
     for (const auto& pl : cand) {
         std::vector<int> here;
         bool supporting = true;
-        const double plane_tol = norm_d(pl.a) * scale;
+        // side() with the plane's tolerance computed once, not per point
+        const double tol = Num<double>::eps * norm_d(pl.a) * scale;
         for (std::size_t i = 0; i < pts.size() && supporting; ++i) {
-            const int sd = sign_affine(pl.a, pts[i], pl.b, Num<double>::eps * plane_tol);
+            const int sd = sign_affine(pl.a, pts[i], pl.b, tol);
             if (sd > 0) supporting = false;
             if (sd == 0) here.push_back(static_cast<int>(i));
         }
@@ -490,7 +491,7 @@ bool contains(const Hull3<NT>& h, const V3<NT>& p) {
     for (const auto& v : h.vertices) scale = std::max(scale, magnitude(v));
     if (scale == 0) scale = 1;
     for (const auto& hs : h.halfspaces)
-        if (sign_affine(hs.a, p, hs.b, Num<double>::eps * norm_d(hs.a) * scale) > 0) return false;
+        if (side(hs, p, scale) > 0) return false;
     return true;
 }
 

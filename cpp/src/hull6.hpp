@@ -323,6 +323,8 @@ private:
             u = exact_normal({&points[v[0]].p, &points[v[1]].p, &points[v[2]].p, &points[v[3]].p, &points[v[4]].p,
                               &points[v[5]].p});
         } else {
+            // Householder QR of the 6x5 edge matrix: its last Q column is the
+            // normal, accurate even for thin simplices; only Q e_6 is formed.
             Eigen::Matrix<double, 6, 5> m;
             for (int i = 0; i < 5; ++i)
                 for (int j = 0; j < 6; ++j) m(j, i) = points[v[i + 1]].p[j] - p0[j];

@@ -34,7 +34,6 @@ struct Num<double> {
     }
     /// Sign of x where |x| <= tol counts as zero (absolute tolerance).
     static int sign_within(double x, double tol) { return x > tol ? 1 : (x < -tol ? -1 : 0); }
-    static double abs(double x) { return std::fabs(x); }
     static double magnitude(double x) { return std::fabs(x); }
 };
 
@@ -45,7 +44,6 @@ struct Num<Exact> {
     static double to_double(const Exact& x) { return CGAL::to_double(x); }
     static int sign(const Exact& x, double /*scale*/) { return CGAL::sign(x); }
     static int sign_within(const Exact& x, double /*tol*/) { return CGAL::sign(x); }
-    static Exact abs(const Exact& x) { return x < 0 ? Exact(-x) : x; }
     static double magnitude(const Exact& x) { return std::fabs(CGAL::to_double(x)); }
 };
 

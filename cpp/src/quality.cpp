@@ -8,6 +8,7 @@
 #include "expanding_polytope.hpp"
 #include "hull6.hpp"
 #include "stages.hpp"
+#include "tgq/errors.hpp"
 
 namespace tgq::detail {
 namespace {
@@ -160,6 +161,9 @@ double wrench_scale(const std::vector<std::vector<detail::V6<double>>>& sets) {
 
 QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     using namespace detail;
+    if (options.exact_search && (options.arithmetic != Arithmetic::Exact || options.certified))
+        throw InvalidInput("exact_search", "exact arithmetic without certified mode",
+                           options.certified ? "certified mode" : "float arithmetic");
     QualityResult r;
     const bool exact = options.certified || options.arithmetic == Arithmetic::Exact;
     r.arithmetic = options.certified ? "certified" : (exact ? "exact" : "float");
@@ -207,12 +211,9 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
         const auto to_exact = match_wrenches(float_sets, exact_sets, 1e-7 * wrench_scale(float_sets));
         const Certificate c = certify(float_run->hull, float_run->binding, exact_sets, to_exact);
         if (!c.ok) return false;
-        const std::string certificate = r.certificate;
-        const double float_value = r.float_value;
+        const double float_value = r.float_value;  // the only field r has that float_result lacks
         r = float_result;
-        r.arithmetic = options.certified ? "certified" : "exact";
         r.float_value = float_value;
-        r.certificate = certificate;
         summarize(r, sets);
         apply(r, c, to_exact);
         return true;
@@ -227,10 +228,8 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
             if (!e.has_binding) return false;
             const Certificate c = certify(e.hull, e.binding, exact_sets, id);
             if (!c.ok) return false;
-            QualityResult f = r;
-            fill_result(f, e, support);
-            apply(f, c, id);
-            r = f;
+            fill_result(r, e, support);
+            apply(r, c, id);
             return true;
         } catch (const NumericalFailure&) {
             return false;  // the float iteration gave up on these sets

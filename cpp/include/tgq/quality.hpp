@@ -19,9 +19,10 @@ struct QualityOptions {
     /// if the check fails the answer is computed exactly instead. Implies
     /// exact arithmetic for the reported value.
     bool certified = false;
-    /// Exact arithmetic only: decide every step of the expanding iteration in
-    /// rationals instead of certifying a float iteration run on the exact
-    /// sets. Same answer, 10-100x slower; kept as an independent check.
+    /// Exact arithmetic only (tgq::InvalidInput otherwise, and with
+    /// certified): decide every step of the expanding iteration in rationals
+    /// instead of certifying a float iteration run on the exact sets. Same
+    /// answer, 10-100x slower; kept as an independent check.
     bool exact_search = false;
     /// Safety cap on hull refinements (float path); exceeding it throws
     /// tgq::NumericalFailure rather than looping.
