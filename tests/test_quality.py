@@ -10,6 +10,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
+from scipy.spatial import QhullError
 
 import oracle
 import strategies
@@ -128,8 +129,16 @@ def test_rigid_motion_invariance():
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(strategies.grasp_dicts())
 def test_random_grasps_match_oracle(d):
-    ref = oracle.evaluate(d)
     r = tgq.quality(grasp_of(d))
+    try:
+        ref = oracle.evaluate(d)
+    except QhullError:
+        # Qhull itself gives up on some of these near-degenerate sums (QH6271
+        # "wide merge", even with Q12); the exact path is the oracle then.
+        e = tgq.quality(grasp_of(d), exact=True)
+        assert r.force_closure == e.force_closure
+        assert r.value == pytest.approx(e.value, rel=1e-9, abs=1e-9)
+        return
     assert r.force_closure == ref["force_closure"] or abs(ref["quality"]) < 1e-9
     assert r.value == pytest.approx(ref["quality"], rel=1e-9, abs=1e-9)
 

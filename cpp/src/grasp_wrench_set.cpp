@@ -1,8 +1,8 @@
 #include "tgq/grasp_wrench_set.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <deque>
-#include <map>
-#include <numeric>
 
 #include "hull6.hpp"
 #include "stages.hpp"
@@ -48,49 +48,86 @@ GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets) {
         auto& F = hull.facets[id];
         if (!F.alive || F.gen != gen || F.verified) continue;
         SupportPoint<NT> sp = support(F.u);
-        if (hull.side(id, sp.p) <= 0 || hull.holds(sp)) {
+        const int beyond = hull.side(id, sp.p);
+        if (beyond <= 0 || hull.holds(sp)) {
+            if (beyond > 0 && hull.side_within(id, sp.p, Hull6<NT>::kBarely) > 0)
+                throw NumericalFailure("grasp wrench set: the float hull lost convexity on these near-degenerate sets; use exact arithmetic");
             F.verified = true;
             continue;
         }
         for (int nf : hull.insert(hull.add_point(std::move(sp)), id)) todo.emplace_back(nf, hull.facets[nf].gen);
     }
     out.dimension = 6;
-    // Merge adjacent simplices whose planes coincide into true facets.
+    // Merge the boundary simplices into true facets by region growing from
+    // the best-shaped simplex still unassigned: a neighbour joins when all
+    // six of its vertices lie on the seed's plane. On the float path a thin
+    // simplex (six points nearly in a 4-flat, common on these degenerate
+    // sets) has a normal that can tilt far off its facet; pairwise tests
+    // between neighbours then merge two true facets or split one, and a thin
+    // seed would report a wrong normal. Shape = |det| / (height * edge^5),
+    // the simplex's 5-volume against its longest edge.
     const int nf = static_cast<int>(hull.facets.size());
-    std::vector<int> parent(nf);
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&](int x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    };
+    std::vector<NT> dets(nf, NT(0));
+    std::vector<double> shape(nf, -1);
+    std::vector<int> order;
     for (int f = 0; f < nf; ++f) {
         const auto& F = hull.facets[f];
         if (!F.alive) continue;
-        for (int k = 0; k < 6; ++k) {
-            const int g = F.nb[k];
-            if (g < f) continue;
-            const auto& G = hull.facets[g];
-            int apex = -1;
-            for (int v : G.v)
-                if (std::find(F.v.begin(), F.v.end(), v) == F.v.end()) apex = v;
-            if (apex >= 0 && hull.side(f, hull.points[apex].p) == 0) parent[find(f)] = find(g);
+        std::array<V6<NT>, 6> rows;
+        for (int k = 0; k < 6; ++k) rows[k] = sub(hull.points[F.v[k]].p, hull.interior);
+        dets[f] = det6(rows);
+        if constexpr (!Num<NT>::exact) {
+            double edge = 0;
+            for (int i = 0; i < 6; ++i)
+                for (int j = i + 1; j < 6; ++j) {
+                    const auto d = sub(hull.points[F.v[i]].p, hull.points[F.v[j]].p);
+                    edge = std::max(edge, std::sqrt(dot(d, d)));
+                }
+            const double height = (F.b - dot(F.u, hull.interior)) / std::sqrt(dot(F.u, F.u));
+            shape[f] = edge > 0 && height > 0 ? std::fabs(dets[f]) / (height * std::pow(edge, 5)) : 0.0;
+        }
+        order.push_back(f);
+    }
+    // Exact planes are exact: any seed will do, so keep the index order.
+    if constexpr (!Num<NT>::exact)
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return shape[a] > shape[b]; });
+    std::vector<int> group_of(nf, -1);
+    std::vector<std::vector<int>> group_members;
+    std::vector<int> seeds;
+    for (int seed : order) {
+        if (group_of[seed] >= 0) continue;
+        const int id = static_cast<int>(seeds.size());
+        seeds.push_back(seed);
+        group_members.emplace_back();
+        std::vector<int> stack{seed};
+        group_of[seed] = id;
+        while (!stack.empty()) {
+            const int f = stack.back();
+            stack.pop_back();
+            group_members[id].push_back(f);
+            for (int g : hull.facets[f].nb) {
+                if (group_of[g] >= 0) continue;
+                bool on = true;
+                for (int v : hull.facets[g].v) on = on && hull.side(seed, hull.points[v].p) == 0;
+                if (!on) continue;
+                group_of[g] = id;
+                stack.push_back(g);
+            }
         }
     }
-    std::map<int, std::vector<int>> groups;
-    for (int f = 0; f < nf; ++f)
-        if (hull.facets[f].alive) groups[find(f)].push_back(f);
     out.vertices.resize(hull.points.size(), 6);
     for (std::size_t i = 0; i < hull.points.size(); ++i) {
         const auto p = to_double(hull.points[i].p);
         for (int j = 0; j < 6; ++j) out.vertices(i, j) = p[j];
     }
-    out.normals.resize(groups.size(), 6);
-    out.offsets.resize(groups.size());
+    out.normals.resize(seeds.size(), 6);
+    out.offsets.resize(seeds.size());
     NT min_key(0);
     bool first = true, closure = true;
     int row = 0;
-    for (auto& [root, members] : groups) {
-        const auto& F = hull.facets[members[0]];
+    for (std::size_t gi = 0; gi < seeds.size(); ++gi) {
+        const auto& members = group_members[gi];
+        const auto& F = hull.facets[seeds[gi]];
         const auto u = to_double(F.u);
         double un = 0;
         for (double x : u) un += x * x;
@@ -118,13 +155,9 @@ GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets) {
     // Volume: cones from the interior point over the boundary simplices.
     NT vol(0);
     for (int f = 0; f < nf; ++f) {
-        const auto& F = hull.facets[f];
-        if (!F.alive) continue;
+        if (!hull.facets[f].alive) continue;
         ++out.simplices;
-        std::array<V6<NT>, 6> rows;
-        for (int k = 0; k < 6; ++k) rows[k] = sub(hull.points[F.v[k]].p, hull.interior);
-        NT d = det6(rows);
-        vol += d < NT(0) ? NT(-d) : d;
+        vol += dets[f] < NT(0) ? NT(-dets[f]) : dets[f];
     }
     vol = vol / NT(720);
     out.force_closure = closure;

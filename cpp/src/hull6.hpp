@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <queue>
 #include <stdexcept>
@@ -145,6 +146,7 @@ public:
         std::array<int, 6> nb{};  ///< nb[k]: facet across the ridge without v[k]
         V6<NT> u;                 ///< outward normal (not unit)
         NT b;                     ///< u . x <= b on Q
+        double tol = 0;           ///< float: |u.x - b| below this is "on" (see new_facet)
         bool alive = false;
         bool verified = false;    ///< its hyperplane supports K
         unsigned mark = 0;
@@ -176,7 +178,13 @@ public:
     /// Signed test of point q against facet f: >0 beyond, 0 on, <0 beneath.
     int side(int f, const V6<NT>& q) const {
         const Facet& F = facets[f];
-        return Num<NT>::sign_within(dot(F.u, q) - F.b, unorm(F) * scale * tol());
+        return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol);
+    }
+
+    /// side() with the facet's tolerance widened by `factor`.
+    int side_within(int f, const V6<NT>& q, double factor) const {
+        const Facet& F = facets[f];
+        return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol * factor);
     }
 
     double unorm(const Facet& F) const {
@@ -215,15 +223,22 @@ public:
         while (!stack.empty()) {
             const int f = stack.back();
             stack.pop_back();
+            // Float: a point barely beyond f and on the plane of a neighbour g
+            // lies (nearly) in the affine hull of their common ridge; keeping
+            // g would join it to that ridge as a zero-volume simplex whose
+            // normal is noise. Such a g is taken down too (its region is then
+            // re-triangulated through p, which is exact when p is on it).
+            const bool barely = !Num<NT>::exact && side_within(f, p, kBarely) == 0;
             for (int g : facets[f].nb) {
                 if (facets[g].mark == epoch_ || facets[g].mark == epoch_ + 1) continue;
-                if (side(g, p) > 0) {
+                const int sg = side(g, p);
+                if (sg > 0 || (sg == 0 && barely)) {
                     facets[g].mark = epoch_;
                     visible.push_back(g);
                     stack.push_back(g);
-                } else {
+                } else if (sg < 0) {
                     facets[g].mark = epoch_ + 1;  // seen, not visible
-                }
+                }  // on but not (yet) next to a barely-beyond facet: may be reached again
             }
         }
         std::vector<int> created;
@@ -291,6 +306,9 @@ public:
     /// Relative tolerance of the float path's 6-D sign decisions.
     static constexpr double kRelTol = 1e-13;
     static constexpr double tol() { return kRelTol; }
+    /// Float: "barely beyond" a facet is within this many of its tolerances
+    /// (see insert); a held point farther beyond means Q lost convexity.
+    static constexpr double kBarely = 1e3;
 
 private:
     unsigned epoch_ = 1;
@@ -308,15 +326,27 @@ private:
         F.verified = false;
         F.mark = 0;
         ++F.gen;
-        F.u = normal_of(v);
+        double kappa = 1;
+        F.u = normal_of(v, kappa);
         const V6<NT>& p0 = points[v[0]].p;
         if (dot(F.u, sub(interior, p0)) > NT(0))
             for (auto& x : F.u) x = -x;
         F.b = dot(F.u, p0);
+        // The float normal of a thin simplex is only as good as eps times its
+        // condition number; deciding sides finer than that error makes
+        // visibility inconsistent, and a point then joins a horizon ridge
+        // whose affine hull it lies in, creating a zero-volume simplex whose
+        // normal is noise (and a polytope that is no longer convex). Points
+        // within the error count as on the plane, which never creates one.
+        if constexpr (!Num<NT>::exact)
+            F.tol = unorm(F) * scale * std::max(tol(), kNormalErr * kappa);
         return id;
     }
 
-    V6<NT> normal_of(const std::array<int, 6>& v) const {
+    /// Float: error of a unit normal per unit of condition number.
+    static constexpr double kNormalErr = 16 * std::numeric_limits<double>::epsilon();
+
+    V6<NT> normal_of(const std::array<int, 6>& v, double& kappa) const {
         const V6<NT>& p0 = points[v[0]].p;
         V6<NT> u;
         if constexpr (Num<NT>::exact) {
@@ -328,9 +358,12 @@ private:
             Eigen::Matrix<double, 6, 5> m;
             for (int i = 0; i < 5; ++i)
                 for (int j = 0; j < 6; ++j) m(j, i) = points[v[i + 1]].p[j] - p0[j];
-            Eigen::HouseholderQR<Eigen::Matrix<double, 6, 5>> qr(m);
+            Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 6, 5>> qr(m);
             const Eigen::Matrix<double, 6, 1> q = qr.householderQ() * Eigen::Matrix<double, 6, 1>::Unit(5);
             for (int j = 0; j < 6; ++j) u[j] = q(j);
+            // Column pivoting makes R's diagonal reveal the condition number.
+            const double r0 = std::fabs(qr.matrixQR()(0, 0)), r4 = std::fabs(qr.matrixQR()(4, 4));
+            kappa = r4 > 0 ? r0 / r4 : std::numeric_limits<double>::infinity();
         }
         return u;
     }

@@ -1,6 +1,7 @@
 #include "tgq/quality.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <optional>
 #include <queue>
 
@@ -50,7 +51,13 @@ void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter) {
         const auto& F = hull.facets[top.id];
         if (!F.alive || F.gen != top.gen) continue;
         SupportPoint<NT> sp = support(F.u);
-        if (hull.side(top.id, sp.p) <= 0 || hull.holds(sp)) {
+        const int beyond = hull.side(top.id, sp.p);
+        if (beyond <= 0 || hull.holds(sp)) {
+            // A vertex of Q well beyond one of Q's facets: the float hull is
+            // no longer convex and this facet proves nothing. Say so rather
+            // than return a wrong number (certified mode falls back to exact).
+            if (beyond > 0 && hull.side_within(top.id, sp.p, Hull6<NT>::kBarely) > 0)
+                throw NumericalFailure("grasp quality: the float hull lost convexity on these near-degenerate sets; use exact=True or certified=True");
             e.has_binding = true;
             e.binding = top.id;
             e.force_closure = Num<NT>::sign_within(F.b, std::sqrt(Num<NT>::magnitude(dot(F.u, F.u))) * hull.scale * Hull6<NT>::tol()) > 0;
@@ -186,9 +193,13 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
         return float_result;
     }
     if (options.certified) {
-        run_float();
-        r = float_result;
-        r.float_value = r.value;
+        try {
+            run_float();
+            r = float_result;
+            r.float_value = r.value;
+        } catch (const NumericalFailure&) {
+            r.float_value = std::numeric_limits<double>::quiet_NaN();  // nothing to verify: corrected below
+        }
     }
     const auto sets = contact_sets<Exact>(grasp, stage_options(options));
     const auto exact_sets = wrench_sets(sets);

@@ -56,13 +56,14 @@ TEST_CASE("full enumeration of N+1_2finger: facets, vertices, volume and quality
     }
 }
 
-// Known bug (reported): the float volume sums |det| over the boundary
-// simplices and comes out 3e-6 too large here; the exact enumeration and
-// scipy's Qhull over the explicit sum (tests/oracle.py) both give the value
-// below. Drop the [!shouldfail] tag once the float volume is fixed.
-TEST_CASE("float volume of N+1_2finger agrees with Qhull", "[grasp_wrench_set][paper][!shouldfail]") {
-    const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(paper("N+1_2finger.json"));
-    CHECK(s.volume == Approx(39470533.208586894).epsilon(1e-9));
+// The float volume sums |det| over the boundary simplices, so it is right
+// only when the float hull is convex: zero-volume simplices with noise
+// normals once made it 3e-6 (here) to 2e-4 (N+1 three-finger) too large.
+// Oracle: the volumes of scipy's Qhull over the explicit sum (tests/oracle.py),
+// which the exact enumeration also gives for N+1_2finger.
+TEST_CASE("float volumes of the baselines agree with Qhull", "[grasp_wrench_set][paper]") {
+    CHECK(tgq::grasp_wrench_set(paper("N+1_2finger.json")).volume == Approx(39470533.208586894).epsilon(1e-9));
+    CHECK(tgq::grasp_wrench_set(paper("N+1_3finger.json")).volume == Approx(1117962895.0272968).epsilon(1e-9));
 }
 
 TEST_CASE("two hard antipodal contacts span no 6-D set with the origin inside", "[grasp_wrench_set][degenerate]") {
@@ -73,11 +74,13 @@ TEST_CASE("two hard antipodal contacts span no 6-D set with the origin inside", 
     CHECK(s.quality == 0.0);
 }
 
-// Float facet merging is sensitive to the last bits of the 3-D stages (a
-// faster choice of face planes once gave 699 here): the facet counts of the
-// unsimplified baselines, as SETUP.md's Qhull-derived figures (about 88 and
-// 670) have them.
+// The facet counts of the unsimplified baselines, as SETUP.md's
+// Qhull-derived figures (about 88 and 670) have them. Before the float hull
+// kept zero-volume simplices out, a change in the last bits of the 3-D
+// stages turned 670 into 699, and the one-way merge test merged two true
+// facets of N+1_2finger (59 instead of 60).
 TEST_CASE("full enumeration finds the baselines' true facet counts", "[grasp_wrench_set][paper]") {
     CHECK(tgq::grasp_wrench_set(paper("2N_2finger.json")).offsets.size() == 88);
+    CHECK(tgq::grasp_wrench_set(paper("N+1_2finger.json")).offsets.size() == 60);  // as the exact enumeration
     CHECK(tgq::grasp_wrench_set(paper("N+1_3finger.json")).offsets.size() == 670);
 }

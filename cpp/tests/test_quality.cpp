@@ -56,3 +56,18 @@ TEST_CASE("a finger with no tension contributes only the zero force", "[quality]
     CHECK_FALSE(r.force_closure);
     CHECK(r.value == 0.0);
 }
+
+// Grasps hypothesis found (tests/test_quality.py): soft contacts whose
+// Minkowski sums are so degenerate that the float hull once joined points to
+// ridges whose affine hull they lie in. The zero-volume simplices had noise
+// normals, the hull lost convexity, and float quality came out 0.148 and 0
+// with no error. Oracle: scipy Qhull over the explicit sum (tests/oracle.py)
+// gives 0.21246795122867532 for both; the exact path agrees.
+TEST_CASE("near-degenerate soft contacts keep the float hull convex", "[quality][degenerate]") {
+    for (const char* name : {"sliver_soft_a.json", "sliver_soft_b.json"}) {
+        const tgq::Grasp g = tgq::read_grasp(std::string(TGQ_DATA_DIR) + "/grasps/regression/" + name);
+        const tgq::QualityResult r = tgq::quality(g);
+        CHECK(r.force_closure);
+        CHECK(r.value == Approx(0.21246795122867532).epsilon(1e-9));
+    }
+}

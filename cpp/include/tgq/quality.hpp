@@ -65,7 +65,7 @@ struct QualityResult {
     /// Certified mode: "verified" when the exact check accepted the float
     /// polytope's answer with no further refinement, "corrected" otherwise.
     std::string certificate;
-    double float_value = 0;       ///< certified mode: the float answer checked
+    double float_value = 0;       ///< certified mode: the float answer checked (NaN if the float path gave up)
     /// Exact and certified modes: how the exact answer was obtained,
     /// "certificate" (a float iteration proved exactly, see certified) or
     /// "search" (the iteration itself run in rationals).
