@@ -9,6 +9,7 @@
 #include <CGAL/convex_hull_3.h>
 
 #include <algorithm>
+#include <bitset>
 #include <map>
 #include <numeric>
 #include <set>
@@ -193,6 +194,9 @@ std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, dou
     return planes;
 }
 
+// Above this many points the triple test's n^3 loses to CGAL's hull.
+constexpr std::size_t kMaxTriplePoints = 150;
+
 // Candidate face planes by trying every triple of points. Used for float
 // points: rounding lifts points that lie on edges and faces off them, and an
 // exact-predicate triangulation then builds slivers whose planes are noise;
@@ -204,6 +208,9 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
     const std::size_t n = pts.size();
     std::vector<std::vector<bool>> seen;  // on-sets already covered
     std::vector<bool> on(n);
+    // faces_of[i]: the faces found so far that hold point i. A convex set of
+    // n <= kMaxTriplePoints points has at most 2n - 4 faces.
+    std::vector<std::bitset<2 * kMaxTriplePoints>> faces_of(n);
     // Points that refuted a plane are likely to refute the next one: they
     // move towards the front of the test order, so most non-supporting
     // triples are dismissed after two or three dot products.
@@ -213,10 +220,7 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
         for (std::size_t j = i + 1; j < n; ++j)
             for (std::size_t k = j + 1; k < n; ++k) {
                 // Three points of a face already found span that same face.
-                bool known = false;
-                for (const auto& s : seen)
-                    if (s[i] && s[j] && s[k]) { known = true; break; }
-                if (known) continue;
+                if ((faces_of[i] & faces_of[j] & faces_of[k]).any()) continue;
                 const V3<NT> d1 = sub(pts[j], pts[i]), d2 = sub(pts[k], pts[i]);
                 const V3<NT> c = cross(d1, d2);
                 const double cn = norm_d(c);
@@ -241,6 +245,11 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
                     on[q] = !(v > tol || v < -tol);
                 }
                 if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
+                // (Float tolerances could in principle find more on-sets than
+                // faces; those go unmarked and only cost time.)
+                if (seen.size() < faces_of[0].size())
+                    for (std::size_t q = 0; q < n; ++q)
+                        if (on[q]) faces_of[q].set(seen.size());
                 seen.push_back(on);
                 if (above) h = {neg(h.a), -h.b};
                 planes.push_back(h);
@@ -301,14 +310,14 @@ void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vert
 
 template <class NT>
 void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
-    // Float: only the extreme points go to the triple test. Feeding it every
-    // point is faster (CGAL falls back to rationals on the coplanar points
-    // these sets are full of) but changes which triple defines a face plane,
-    // and the float full enumeration's facet merging is sensitive to those
-    // last bits (N+1 three-finger: 699 facets instead of 670).
-    const std::vector<V3<NT>> pts = Num<NT>::exact ? all : extreme_points(all);
-    const std::vector<Halfspace3<NT>> cand =
-        (Num<NT>::exact || pts.size() > 150) ? planes_from_cgal(pts, scale) : planes_from_triples(pts, scale);
+    // Float: small sets go to the triple test whole; CGAL's extreme points
+    // cost more there than they save (its predicates fall back to rationals
+    // on the coplanar points these sets are full of).
+    const bool reduce = !Num<NT>::exact && all.size() > kMaxTriplePoints;
+    const std::vector<V3<NT>> pts = reduce ? extreme_points(all) : all;
+    const std::vector<Halfspace3<NT>> cand = (Num<NT>::exact || pts.size() > kMaxTriplePoints)
+                                                 ? planes_from_cgal(pts, scale)
+                                                 : planes_from_triples(pts, scale);
     // Faces are the distinct supporting planes whose points span a 2-D
     // region; vertices are the points on three or more faces. Deciding both
     // from the planes makes exact and float share the construction.
