@@ -243,16 +243,10 @@ public:
         }
         std::vector<int> created;
         // New facets meet each other across ridges through q; each such
-        // ridge is listed once per side, then pairs are matched by sorting
-        // (a flat vector: this is the hot loop of the float path).
-        // Every such ridge contains q, so its other four ids, sorted and
-        // packed into two words, identify it.
-        struct Open {
-            std::pair<std::uint64_t, std::uint64_t> key;
-            int facet, slot, seq;
-            bool operator<(const Open& o) const { return key < o.key || (key == o.key && seq < o.seq); }
-        };
-        std::vector<Open> open;
+        // ridge is listed once per side (this is the hot loop of the float
+        // path). Every such ridge contains q, so its other four ids, sorted
+        // and packed into two words, identify it.
+        open_.clear();
         for (int f : visible) {
             for (int k = 0; k < 6; ++k) {
                 const int g = facets[f].nb[k];
@@ -270,28 +264,37 @@ public:
                     int t = 0;
                     for (int i = 0; i < 5; ++i) if (i != j) ids[t++] = static_cast<std::uint32_t>(N.v[i]);
                     std::sort(ids.begin(), ids.end());
-                    const std::pair<std::uint64_t, std::uint64_t> key{(std::uint64_t(ids[0]) << 32) | ids[1],
-                                                                      (std::uint64_t(ids[2]) << 32) | ids[3]};
-                    open.push_back({key, nf, j, static_cast<int>(open.size())});
+                    open_.push_back({{(std::uint64_t(ids[0]) << 32) | ids[1], (std::uint64_t(ids[2]) << 32) | ids[3]}, nf, j});
                 }
                 created.push_back(nf);
             }
         }
-        // Ties broken by creation order, so that a ridge listed more than
-        // twice (a pinched horizon, possible under float tolerances) pairs
-        // deterministically.
-        std::sort(open.begin(), open.end());
-        std::size_t unmatched = 0;
-        for (std::size_t i = 0; i < open.size();) {
-            std::size_t j = i;
-            while (j < open.size() && open[j].key == open[i].key) ++j;
-            for (; i + 1 < j; i += 2) {
-                facets[open[i].facet].nb[open[i].slot] = open[i + 1].facet;
-                facets[open[i + 1].facet].nb[open[i + 1].slot] = open[i].facet;
+        // Pair the open ridges through a hash table, in creation order: the
+        // first two with a key pair up, then the next two, so that a ridge
+        // listed more than twice (a pinched horizon, possible under float
+        // tolerances) pairs deterministically and an odd one out is counted.
+        std::size_t cap = 16;
+        while (cap < 2 * open_.size()) cap <<= 1;
+        table_.assign(cap, Slot{});
+        for (int i = 0; i < static_cast<int>(open_.size()); ++i) {
+            const auto& key = open_[i].key;
+            std::size_t h = static_cast<std::size_t>((key.first * 0x9E3779B97F4A7C15ull) ^ (key.second * 0xC2B2AE3D27D4EB4Full) ^
+                                                     (key.second >> 29)) & (cap - 1);
+            while (table_[h].state != Slot::kEmpty && table_[h].key != key) h = (h + 1) & (cap - 1);
+            Slot& sl = table_[h];
+            if (sl.state == Slot::kEmpty || sl.state == Slot::kPaired) {
+                sl.key = key;
+                sl.state = i;
+                continue;
             }
-            if (i < j) ++unmatched;
-            i = j;
+            const Open& a = open_[sl.state];
+            const Open& b = open_[i];
+            facets[a.facet].nb[a.slot] = b.facet;
+            facets[b.facet].nb[b.slot] = a.facet;
+            sl.state = Slot::kPaired;
         }
+        std::size_t unmatched = 0;
+        for (const Slot& sl : table_) unmatched += sl.state >= 0;
         for (int f : visible) {
             facets[f].alive = false;
             free_.push_back(f);
@@ -311,6 +314,19 @@ public:
     static constexpr double kBarely = 1e3;
 
 private:
+    // A ridge of a new facet through the new point: its other four ids,
+    // sorted and packed into two words.
+    struct Open {
+        std::pair<std::uint64_t, std::uint64_t> key;
+        int facet, slot;
+    };
+    struct Slot {
+        static constexpr int kEmpty = -2, kPaired = -1;  // else: index of an unpaired Open
+        std::pair<std::uint64_t, std::uint64_t> key{};
+        int state = kEmpty;
+    };
+    std::vector<Open> open_;   // scratch of insert(), kept to avoid reallocation
+    std::vector<Slot> table_;
     unsigned epoch_ = 1;
     std::vector<int> free_;
     std::map<std::vector<int>, int> known_;
