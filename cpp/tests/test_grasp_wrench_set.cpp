@@ -84,3 +84,29 @@ TEST_CASE("full enumeration finds the baselines' true facet counts", "[grasp_wre
     CHECK(tgq::grasp_wrench_set(paper("N+1_2finger.json")).offsets.size() == 60);  // as the exact enumeration
     CHECK(tgq::grasp_wrench_set(paper("N+1_3finger.json")).offsets.size() == 670);
 }
+
+// Known bug (open): the float full enumeration inserts many more points than
+// the quality iteration, and on some near-degenerate random grasps (found by
+// a hypothesis volume test against Qhull) its hull still loses convexity:
+// one grasp's volume comes out 7e-4 too large, the others stop with
+// NumericalFailure (the guard: never a silent wrong number). The quality
+// iteration is right on all three. Oracle: scipy Qhull over the explicit sum
+// (tests/oracle.py). Drop [!shouldfail] once the enumeration keeps convex.
+TEST_CASE("float full enumeration of near-degenerate grasps agrees with Qhull", "[grasp_wrench_set][degenerate][!shouldfail]") {
+    const std::string dir = std::string(TGQ_DATA_DIR) + "/grasps/regression/";
+    const std::pair<const char*, double> cases[] = {{"enum_volume_high.json", 0.006154544145185425},
+                                                    {"enum_loses_convexity.json", 0.006096860528982215},
+                                                    {"sliver_soft_a.json", 74462.99813372758}};
+    for (const auto& [file, volume] : cases) {
+        tgq::GraspWrenchSet s;
+        CHECK_NOTHROW(s = tgq::grasp_wrench_set(tgq::read_grasp(dir + file)));
+        CHECK(s.volume == Approx(volume).epsilon(1e-8));
+    }
+}
+
+TEST_CASE("the quality iteration is right where the full enumeration is not", "[quality][degenerate]") {
+    const std::string dir = std::string(TGQ_DATA_DIR) + "/grasps/regression/";
+    // Oracle: scipy Qhull over the explicit sum (tests/oracle.py).
+    for (const char* file : {"enum_volume_high.json", "enum_loses_convexity.json"})
+        CHECK(tgq::quality(tgq::read_grasp(dir + file)).value == Approx(0.0012955680033515).epsilon(1e-9));
+}
