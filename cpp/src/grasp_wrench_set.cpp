@@ -48,10 +48,7 @@ GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets) {
         auto& F = hull.facets[id];
         if (!F.alive || F.gen != gen || F.verified) continue;
         SupportPoint<NT> sp = support(F.u);
-        const int beyond = hull.side(id, sp.p);
-        if (beyond <= 0 || hull.holds(sp)) {
-            if (beyond > 0 && hull.side_within(id, sp.p, Hull6<NT>::kBarely) > 0)
-                throw NumericalFailure("grasp wrench set: the float hull lost convexity on these near-degenerate sets; use exact arithmetic");
+        if (hull.supports(id, sp, "grasp wrench set")) {
             F.verified = true;
             continue;
         }

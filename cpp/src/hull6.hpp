@@ -20,6 +20,7 @@
 #include <map>
 #include <queue>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "linalg.hpp"
@@ -179,6 +180,20 @@ public:
     int side(int f, const V6<NT>& q) const {
         const Facet& F = facets[f];
         return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol);
+    }
+
+    /// True when facet f's hyperplane supports K, given sp = support(u_f):
+    /// sp is not beyond it, or (float) sp is already a vertex of Q, whose
+    /// facet normal merely carries rounding error. A held point well beyond
+    /// the facet means Q is no longer convex and f proves nothing: that
+    /// throws NumericalFailure (`what` names the caller) rather than let a
+    /// wrong number through.
+    bool supports(int f, const SupportPoint<NT>& sp, const char* what) const {
+        const int beyond = side(f, sp.p);
+        if (beyond > 0 && !holds(sp)) return false;
+        if (beyond > 0 && side_within(f, sp.p, kBarely) > 0)
+            throw NumericalFailure(std::string(what) + ": the float hull lost convexity on these near-degenerate sets; use exact arithmetic");
+        return true;
     }
 
     /// side() with the facet's tolerance widened by `factor`.

@@ -51,13 +51,9 @@ void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter) {
         const auto& F = hull.facets[top.id];
         if (!F.alive || F.gen != top.gen) continue;
         SupportPoint<NT> sp = support(F.u);
-        const int beyond = hull.side(top.id, sp.p);
-        if (beyond <= 0 || hull.holds(sp)) {
-            // A vertex of Q well beyond one of Q's facets: the float hull is
-            // no longer convex and this facet proves nothing. Say so rather
-            // than return a wrong number (certified mode falls back to exact).
-            if (beyond > 0 && hull.side_within(top.id, sp.p, Hull6<NT>::kBarely) > 0)
-                throw NumericalFailure("grasp quality: the float hull lost convexity on these near-degenerate sets; use exact=True or certified=True");
+        // (A lost-convexity failure here is caught by certified mode, which
+        // then corrects through the exact path.)
+        if (hull.supports(top.id, sp, "grasp quality")) {
             e.has_binding = true;
             e.binding = top.id;
             e.force_closure = Num<NT>::sign_within(F.b, std::sqrt(Num<NT>::magnitude(dot(F.u, F.u))) * hull.scale * Hull6<NT>::tol()) > 0;

@@ -62,6 +62,7 @@ TEST_CASE("full enumeration of N+1_2finger: facets, vertices, volume and quality
 // Oracle: the volumes of scipy's Qhull over the explicit sum (tests/oracle.py),
 // which the exact enumeration also gives for N+1_2finger.
 TEST_CASE("float volumes of the baselines agree with Qhull", "[grasp_wrench_set][paper]") {
+    CHECK(tgq::grasp_wrench_set(paper("2N_2finger.json")).volume == Approx(166711373.26033074).epsilon(1e-9));
     CHECK(tgq::grasp_wrench_set(paper("N+1_2finger.json")).volume == Approx(39470533.208586894).epsilon(1e-9));
     CHECK(tgq::grasp_wrench_set(paper("N+1_3finger.json")).volume == Approx(1117962895.0272968).epsilon(1e-9));
 }
