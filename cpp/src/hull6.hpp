@@ -11,7 +11,6 @@
 // rationals every visibility and stopping decision is exact.
 #pragma once
 
-#include <Eigen/Dense>
 
 #include <algorithm>
 #include <array>
@@ -83,6 +82,55 @@ inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
     V6<Exact> u;
     for (int j = 0; j < 6; ++j) u[j] = Exact(CGAL::integral_division(w[j], g));
     return u;
+}
+
+/// Unit normal of the hyperplane spanned by five edge vectors in R^6 (the
+/// last column of Q in a column-pivoted Householder QR of the 6x5 matrix
+/// [e_0 ... e_4]), and kappa = |R_00| / |R_44|, which column pivoting makes
+/// an estimate of the edge matrix's condition number. Written out for the
+/// fixed size: this is the hot loop of the float 6-D hull, and Eigen's
+/// dynamic-block ColPivHouseholderQR spent most of its time in bookkeeping.
+inline V6<double> unit_normal(std::array<std::array<double, 6>, 5> e, double& kappa) {
+    std::array<std::array<double, 6>, 5> hv{};  // Householder vectors, entries k..5
+    std::array<double, 5> hb{};                 // their 2 / (v . v), 0 for the identity
+    double r0 = 0, r4 = 0;
+    for (int k = 0; k < 5; ++k) {
+        // Pivot: the remaining column with the largest norm below row k
+        // (recomputed, not downdated: five columns of at most six rows).
+        int piv = k;
+        double best = -1;
+        for (int c = k; c < 5; ++c) {
+            double n2 = 0;
+            for (int j = k; j < 6; ++j) n2 += e[c][j] * e[c][j];
+            if (n2 > best) { best = n2; piv = c; }
+        }
+        std::swap(e[k], e[piv]);
+        const double norm = std::sqrt(best);
+        const double alpha = e[k][k] > 0 ? -norm : norm;
+        auto& w = hv[k];
+        for (int j = k; j < 6; ++j) w[j] = e[k][j];
+        w[k] -= alpha;
+        double ww = 0;
+        for (int j = k; j < 6; ++j) ww += w[j] * w[j];
+        hb[k] = ww > 0 ? 2 / ww : 0;
+        for (int c = k + 1; c < 5; ++c) {
+            double t = 0;
+            for (int j = k; j < 6; ++j) t += w[j] * e[c][j];
+            t *= hb[k];
+            for (int j = k; j < 6; ++j) e[c][j] -= t * w[j];
+        }
+        if (k == 0) r0 = std::fabs(alpha);
+        if (k == 4) r4 = std::fabs(alpha);
+    }
+    kappa = r4 > 0 ? r0 / r4 : std::numeric_limits<double>::infinity();
+    V6<double> q{0, 0, 0, 0, 0, 1};  // Q e_6 = H_0 H_1 ... H_4 e_6
+    for (int k = 4; k >= 0; --k) {
+        double t = 0;
+        for (int j = k; j < 6; ++j) t += hv[k][j] * q[j];
+        t *= hb[k];
+        for (int j = k; j < 6; ++j) q[j] -= t * hv[k][j];
+    }
+    return q;
 }
 
 /// A support point of K with its provenance: the index of the chosen
@@ -384,17 +432,10 @@ private:
             u = exact_normal({&points[v[0]].p, &points[v[1]].p, &points[v[2]].p, &points[v[3]].p, &points[v[4]].p,
                               &points[v[5]].p});
         } else {
-            // Householder QR of the 6x5 edge matrix: its last Q column is the
-            // normal, accurate even for thin simplices; only Q e_6 is formed.
-            Eigen::Matrix<double, 6, 5> m;
+            std::array<std::array<double, 6>, 5> e;
             for (int i = 0; i < 5; ++i)
-                for (int j = 0; j < 6; ++j) m(j, i) = points[v[i + 1]].p[j] - p0[j];
-            Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 6, 5>> qr(m);
-            const Eigen::Matrix<double, 6, 1> q = qr.householderQ() * Eigen::Matrix<double, 6, 1>::Unit(5);
-            for (int j = 0; j < 6; ++j) u[j] = q(j);
-            // Column pivoting makes R's diagonal reveal the condition number.
-            const double r0 = std::fabs(qr.matrixQR()(0, 0)), r4 = std::fabs(qr.matrixQR()(4, 4));
-            kappa = r4 > 0 ? r0 / r4 : std::numeric_limits<double>::infinity();
+                for (int j = 0; j < 6; ++j) e[i][j] = points[v[i + 1]].p[j] - p0[j];
+            u = unit_normal(e, kappa);
         }
         return u;
     }
