@@ -217,14 +217,19 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), 0);
     for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t j = i + 1; j < n; ++j)
+        for (std::size_t j = i + 1; j < n; ++j) {
+            const V3<NT> d1 = sub(pts[j], pts[i]);
+            const double n1 = Num<NT>::to_double(dot(d1, d1));
+            auto fij = faces_of[i] & faces_of[j];
             for (std::size_t k = j + 1; k < n; ++k) {
                 // Three points of a face already found span that same face.
-                if ((faces_of[i] & faces_of[j] & faces_of[k]).any()) continue;
-                const V3<NT> d1 = sub(pts[j], pts[i]), d2 = sub(pts[k], pts[i]);
+                if ((fij & faces_of[k]).any()) continue;
+                const V3<NT> d2 = sub(pts[k], pts[i]);
                 const V3<NT> c = cross(d1, d2);
-                const double cn = norm_d(c);
-                if (cn <= 1e-8 * scale * std::max(norm_d(d1), norm_d(d2))) continue;  // (nearly) collinear
+                // (nearly) collinear: |c| <= 1e-8 scale max(|d1|, |d2|), in squares
+                const double c2 = Num<NT>::to_double(dot(c, c));
+                if (c2 <= 1e-16 * scale * scale * std::max(n1, Num<NT>::to_double(dot(d2, d2)))) continue;
+                const double cn = std::sqrt(c2);
                 Halfspace3<NT> h = through(c, pts[i]);
                 // side() with its tolerance computed once per plane
                 const double tol = Num<double>::eps * cn * scale;
@@ -250,10 +255,12 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
                 if (seen.size() < faces_of[0].size())
                     for (std::size_t q = 0; q < n; ++q)
                         if (on[q]) faces_of[q].set(seen.size());
+                fij = faces_of[i] & faces_of[j];
                 seen.push_back(on);
                 if (above) h = {neg(h.a), -h.b};
                 planes.push_back(h);
             }
+        }
     return planes;
 }
 
