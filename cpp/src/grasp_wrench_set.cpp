@@ -5,6 +5,7 @@
 #include <deque>
 
 #include "hull6.hpp"
+#include "tgq/errors.hpp"
 #include "stages.hpp"
 
 namespace tgq::detail {
@@ -112,6 +113,15 @@ GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets) {
             }
         }
     }
+    // Float: each facet reported below was verified to support K, and Q is
+    // inside K, so no vertex of Q may lie beyond one; a facet that has one
+    // came from a complex that rounding left non-convex.
+    if constexpr (!Num<NT>::exact) {
+        for (int seed : seeds)
+            for (const auto& p : hull.points)
+                if (hull.side_within(seed, p.p, Hull6<NT>::kBarely) > 0)
+                    throw NumericalFailure("grasp wrench set: the float hull lost convexity on these near-degenerate sets; use exact arithmetic");
+    }
     out.vertices.resize(hull.points.size(), 6);
     for (std::size_t i = 0; i < hull.points.size(); ++i) {
         const auto p = to_double(hull.points[i].p);
@@ -149,13 +159,17 @@ GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets) {
         out.facet_vertices.push_back(vs);
         ++row;
     }
-    // Volume: cones from the interior point over the boundary simplices.
+    // Volume: cones from the interior point over the boundary simplices,
+    // each signed by its orientation in the complex. Where rounding has
+    // folded the complex (a sliver flipped over its neighbours), the fold's
+    // cones cancel instead of counting twice as a sum of |det| would.
     NT vol(0);
     for (int f = 0; f < nf; ++f) {
         if (!hull.facets[f].alive) continue;
         ++out.simplices;
-        vol += dets[f] < NT(0) ? NT(-dets[f]) : dets[f];
+        vol += hull.facets[f].orient > 0 ? dets[f] : NT(-dets[f]);
     }
+    if (vol < NT(0)) vol = -vol;
     vol = vol / NT(720);
     out.force_closure = closure;
     if constexpr (Num<NT>::exact) {

@@ -200,6 +200,12 @@ public:
         bool verified = false;    ///< its hyperplane supports K
         unsigned mark = 0;
         unsigned gen = 0;         ///< bumped on reuse, so queued ids can go stale
+        /// +-1: orientation of the ordered simplex v within the boundary
+        /// complex, consistent across every ridge. It is combinatorial (set
+        /// when the facet is made, from the facet it replaces), so it stays
+        /// right where rounding folds the complex (the full enumeration's
+        /// volume relies on that).
+        signed char orient = 1;
     };
 
     std::vector<SupportPoint<NT>> points;
@@ -266,6 +272,7 @@ public:
             int k = 0;
             for (int j = 0; j < 7; ++j) if (j != i) v[k++] = ids[j];
             fid[i] = new_facet(v);
+            facets[fid[i]].orient = i % 2 ? -1 : 1;  // the boundary of a simplex
         }
         for (int i = 0; i < 7; ++i) {
             Facet& F = facets[fid[i]];
@@ -320,6 +327,10 @@ public:
                 v[5] = q;
                 const int nf = new_facet(v);
                 Facet& N = facets[nf];
+                // N replaces f next to g across the ridge (f without v[k]):
+                // (ridge, q) takes the orientation of (ridge, v[k]), and
+                // moving v[k] from slot k to the end has parity 5 - k.
+                N.orient = static_cast<signed char>((5 - k) % 2 ? -facets[f].orient : facets[f].orient);
                 N.nb[5] = g;
                 for (int& s : facets[g].nb) if (s == f) s = nf;
                 for (int j = 0; j < 5; ++j) {

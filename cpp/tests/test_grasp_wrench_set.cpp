@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tgq/contact_wrenches.hpp"
+#include "tgq/errors.hpp"
 #include "tgq/grasp_io.hpp"
 #include "tgq/grasp_wrench_set.hpp"
 #include "tgq/quality.hpp"
@@ -86,28 +87,53 @@ TEST_CASE("full enumeration finds the baselines' true facet counts", "[grasp_wre
     CHECK(tgq::grasp_wrench_set(paper("N+1_3finger.json")).offsets.size() == 670);
 }
 
-// Known bug (open): the float full enumeration inserts many more points than
-// the quality iteration, and on some near-degenerate random grasps (found by
-// a hypothesis volume test against Qhull) its hull still loses convexity:
-// one grasp's volume comes out 7e-4 too large, the others stop with
-// NumericalFailure (the guard: never a silent wrong number). The quality
-// iteration is right on all three. Oracle: scipy Qhull over the explicit sum
-// (tests/oracle.py). Drop [!shouldfail] once the enumeration keeps convex.
-TEST_CASE("float full enumeration of near-degenerate grasps agrees with Qhull", "[grasp_wrench_set][degenerate][!shouldfail]") {
-    const std::string dir = std::string(TGQ_DATA_DIR) + "/grasps/regression/";
-    const std::pair<const char*, double> cases[] = {{"enum_volume_high.json", 0.006154544145185425},
-                                                    {"enum_loses_convexity.json", 0.006096860528982215},
-                                                    {"sliver_soft_a.json", 74462.99813372758}};
-    for (const auto& [file, volume] : cases) {
+// Near-degenerate random grasps found by a hypothesis volume test against
+// Qhull. Oracle: scipy Qhull over the explicit sum (tests/oracle.py).
+namespace {
+const std::pair<const char*, double> kDegenerate[] = {{"enum_volume_high.json", 0.006154544145185425},
+                                                      {"enum_loses_convexity.json", 0.006096860528982215},
+                                                      {"sliver_soft_a.json", 74462.99813372758}};
+tgq::Grasp regression(const char* file) { return tgq::read_grasp(std::string(TGQ_DATA_DIR) + "/grasps/regression/" + file); }
+}  // namespace
+
+// Rounding folds the float complex of the first grasp (slivers flipped over
+// their neighbours, up to 114 tolerances); a sum of |det| counted the folds
+// twice and overstated the volume by 7e-4. Signed by the complex's own
+// orientation, the folds cancel.
+TEST_CASE("a folded float complex still gives the hull's volume", "[grasp_wrench_set][degenerate]") {
+    const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(regression(kDegenerate[0].first));
+    CHECK(s.volume == Approx(kDegenerate[0].second).epsilon(1e-9));
+    CHECK(s.offsets.size() == 144);  // as the exact enumeration
+}
+
+// The one promise on every input: Qhull's volume or a NumericalFailure.
+TEST_CASE("the float full enumeration never returns a wrong volume", "[grasp_wrench_set][degenerate]") {
+    for (const auto& [file, volume] : kDegenerate) {
+        double got = 0;
+        try {
+            got = tgq::grasp_wrench_set(regression(file)).volume;
+        } catch (const tgq::NumericalFailure&) {
+            continue;
+        }
+        INFO(file);
+        CHECK(got == Approx(volume).epsilon(1e-8));
+    }
+}
+
+// Known bug (open): on the other two grasps the float hull really loses
+// convexity (held vertices 1e10 tolerances beyond facets), and the guard
+// stops it with NumericalFailure. The quality iteration is right on them.
+// Drop [!shouldfail] once the enumeration keeps convex there.
+TEST_CASE("float full enumeration of the non-convex cases agrees with Qhull", "[grasp_wrench_set][degenerate][!shouldfail]") {
+    for (const auto& [file, volume] : {kDegenerate[1], kDegenerate[2]}) {
         tgq::GraspWrenchSet s;
-        CHECK_NOTHROW(s = tgq::grasp_wrench_set(tgq::read_grasp(dir + file)));
+        CHECK_NOTHROW(s = tgq::grasp_wrench_set(regression(file)));
         CHECK(s.volume == Approx(volume).epsilon(1e-8));
     }
 }
 
 TEST_CASE("the quality iteration is right where the full enumeration is not", "[quality][degenerate]") {
-    const std::string dir = std::string(TGQ_DATA_DIR) + "/grasps/regression/";
     // Oracle: scipy Qhull over the explicit sum (tests/oracle.py).
     for (const char* file : {"enum_volume_high.json", "enum_loses_convexity.json"})
-        CHECK(tgq::quality(tgq::read_grasp(dir + file)).value == Approx(0.0012955680033515).epsilon(1e-9));
+        CHECK(tgq::quality(regression(file)).value == Approx(0.0012955680033515).epsilon(1e-9));
 }
