@@ -197,15 +197,62 @@ std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, dou
 // Above this many points the triple test's n^3 loses to CGAL's hull.
 constexpr std::size_t kMaxTriplePoints = 150;
 
-// Candidate face planes by trying every triple of points. Used for float
+// True when the faces found so far (faces_of[i]: the found faces holding
+// point i, in `nfaces` faces) are all the faces of the hull. Counting as
+// vertices the points on three or more found faces, a found face with
+// fewer than three of them, or with a vertex pair that is an edge of no
+// other found face (of a convex polygon's pairs, exactly its k edges are
+// shared with a neighbour), borders a face not yet found: a closed set of
+// faces of a convex polytope is the whole boundary. Euler's relation
+// (sum of face sizes = 2 E = 2 (V + F - 2)) is the O(n) precheck.
+template <std::size_t B>
+bool faces_complete(const std::vector<std::bitset<B>>& faces_of, std::size_t nfaces) {
+    if (nfaces < 4) return false;
+    std::vector<int> vert;
+    std::size_t incidences = 0;
+    for (std::size_t i = 0; i < faces_of.size(); ++i) {
+        const std::size_t d = faces_of[i].count();
+        if (d < 3) continue;
+        vert.push_back(static_cast<int>(i));
+        incidences += d;
+    }
+    if (incidences != 2 * (vert.size() + nfaces - 2)) return false;
+    for (std::size_t f = 0; f < nfaces; ++f) {
+        std::vector<int> on_f;
+        for (int v : vert) if (faces_of[v].test(f)) on_f.push_back(v);
+        std::size_t shared = 0;
+        for (std::size_t x = 0; x < on_f.size(); ++x)
+            for (std::size_t y = x + 1; y < on_f.size(); ++y)
+                shared += (faces_of[on_f[x]] & faces_of[on_f[y]]).count() >= 2;
+        if (on_f.size() < 3 || shared != on_f.size()) return false;
+    }
+    return true;
+}
+
+// Candidate face planes by trying triples of points. Used for float
 // points: rounding lifts points that lie on edges and faces off them, and an
 // exact-predicate triangulation then builds slivers whose planes are noise;
 // deciding "on the plane" with one tolerance for every triple is immune to
-// that. The sets here are small (tens of points), so n^3 is cheap.
+// that. The sets here are small (tens of points), so n^3 is affordable, but
+// most triples need not be tried: points are taken farthest from the
+// centroid first (hull vertices, mostly), all triples among the first m
+// before the (m+1)-th, and the search stops once the faces found close up.
 template <class NT>
-std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, double scale) {
+std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& all, double scale) {
     std::vector<Halfspace3<NT>> planes;
-    const std::size_t n = pts.size();
+    const std::size_t n = all.size();
+    std::vector<V3<NT>> pts(n);
+    {
+        V3<double> c{0, 0, 0};
+        for (const auto& p : all) for (int k = 0; k < 3; ++k) c[k] += Num<NT>::to_double(p[k]) / static_cast<double>(n);
+        std::vector<std::pair<double, std::size_t>> far(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const auto d = to_double(all[i]);
+            far[i] = {-((d[0] - c[0]) * (d[0] - c[0]) + (d[1] - c[1]) * (d[1] - c[1]) + (d[2] - c[2]) * (d[2] - c[2])), i};
+        }
+        std::sort(far.begin(), far.end());
+        for (std::size_t i = 0; i < n; ++i) pts[i] = all[far[i].second];
+    }
     std::vector<std::vector<bool>> seen;  // on-sets already covered
     std::vector<bool> on(n);
     // faces_of[i]: the faces found so far that hold point i. A convex set of
@@ -216,19 +263,20 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
     // triples are dismissed after two or three dot products.
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), 0);
-    for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t j = i + 1; j < n; ++j) {
-            const V3<NT> d1 = sub(pts[j], pts[i]);
-            const double n1 = Num<NT>::to_double(dot(d1, d1));
-            auto fij = faces_of[i] & faces_of[j];
-            for (std::size_t k = j + 1; k < n; ++k) {
+    for (std::size_t k = 2; k < n; ++k) {
+        const std::size_t found = seen.size();
+        for (std::size_t i = 0; i < k; ++i) {
+            const V3<NT> d2 = sub(pts[k], pts[i]);
+            const double n2 = Num<NT>::to_double(dot(d2, d2));
+            auto fik = faces_of[i] & faces_of[k];
+            for (std::size_t j = i + 1; j < k; ++j) {
                 // Three points of a face already found span that same face.
-                if ((fij & faces_of[k]).any()) continue;
-                const V3<NT> d2 = sub(pts[k], pts[i]);
+                if ((fik & faces_of[j]).any()) continue;
+                const V3<NT> d1 = sub(pts[j], pts[i]);
                 const V3<NT> c = cross(d1, d2);
                 // (nearly) collinear: |c| <= 1e-8 scale max(|d1|, |d2|), in squares
                 const double c2 = Num<NT>::to_double(dot(c, c));
-                if (c2 <= 1e-16 * scale * scale * std::max(n1, Num<NT>::to_double(dot(d2, d2)))) continue;
+                if (c2 <= 1e-16 * scale * scale * std::max(n2, Num<NT>::to_double(dot(d1, d1)))) continue;
                 const double cn = std::sqrt(c2);
                 Halfspace3<NT> h = through(c, pts[i]);
                 // side() with its tolerance computed once per plane
@@ -255,12 +303,14 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& pts, 
                 if (seen.size() < faces_of[0].size())
                     for (std::size_t q = 0; q < n; ++q)
                         if (on[q]) faces_of[q].set(seen.size());
-                fij = faces_of[i] & faces_of[j];
+                fik = faces_of[i] & faces_of[k];
                 seen.push_back(on);
                 if (above) h = {neg(h.a), -h.b};
                 planes.push_back(h);
             }
         }
+        if (seen.size() > found && seen.size() <= faces_of[0].size() && faces_complete(faces_of, seen.size())) break;
+    }
     return planes;
 }
 
