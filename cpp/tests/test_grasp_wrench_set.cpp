@@ -120,6 +120,15 @@ TEST_CASE("the float full enumeration never returns a wrong volume", "[grasp_wre
     }
 }
 
+// A draw on which Qhull itself is wrong: it merges nearly coplanar facets
+// widely and reports 62081878.79 (its triangulated facets give 63434490.6).
+// Oracle: tgq's exact enumeration, run once (196 s): 62119802.44980236, 151 facets.
+TEST_CASE("float full enumeration agrees with the exact one where Qhull does not", "[grasp_wrench_set][degenerate]") {
+    const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(regression("qhull_wide_merge.json"));
+    CHECK(s.volume == Approx(62119802.44980236).epsilon(1e-10));
+    CHECK(s.offsets.size() == 151);
+}
+
 // Known bug (open): on the other two grasps the float hull really loses
 // convexity (held vertices 1e10 tolerances beyond facets), and the guard
 // stops it with NumericalFailure. The quality iteration is right on them.
