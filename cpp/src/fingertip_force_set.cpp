@@ -84,7 +84,27 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
         throw InvalidInput(field + ".moment_arms", "a routing whose tension polytope has at most 5e7 candidate vertices", got.str());
     }
 
-    std::vector<std::vector<NT>> tensions;
+    // G = (J J^T)^-1 J R maps tensions to fingertip forces.
+    Matrix<NT> jjt(3, 3);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            NT s(0);
+            for (int q = 0; q < k; ++q) s += jac(i, q) * jac(j, q);
+            jjt(i, j) = s;
+        }
+    Matrix<NT> g(3, l);
+    for (int j = 0; j < l; ++j) {
+        std::vector<NT> b(3);
+        for (int i = 0; i < 3; ++i) {
+            NT s(0);
+            for (int q = 0; q < k; ++q) s += jac(i, q) * arms(q, j);
+            b[i] = s;
+        }
+        if (!solve(jjt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
+        for (int i = 0; i < 3; ++i) g(i, j) = b[i];
+    }
+    // Each feasible basic solution T goes straight to its force G T.
+    std::vector<V3<NT>> forces;
     std::vector<int> subset(rank_a);
     for (int i = 0; i < rank_a; ++i) subset[i] = i;
     while (true) {
@@ -123,7 +143,11 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
                     t[subset[i]] = s;
                     feasible = Num<NT>::sign(s - lo[subset[i]], tscale) >= 0 && Num<NT>::sign(hi[subset[i]] - s, tscale) >= 0;
                 }
-                if (feasible) tensions.push_back(t);
+                if (!feasible) continue;
+                V3<NT> f{NT(0), NT(0), NT(0)};
+                for (int i = 0; i < 3; ++i)
+                    for (int j = 0; j < l; ++j) f[i] += g(i, j) * t[j];
+                forces.push_back(f);
             }
         }
         // Next subset in lexicographic order.
@@ -134,33 +158,6 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
         for (int j = i + 1; j < rank_a; ++j) subset[j] = subset[j - 1] + 1;
     }
 
-    // G = (J J^T)^-1 J R maps tensions to fingertip forces.
-    Matrix<NT> jjt(3, 3);
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            NT s(0);
-            for (int q = 0; q < k; ++q) s += jac(i, q) * jac(j, q);
-            jjt(i, j) = s;
-        }
-    Matrix<NT> g(3, l);
-    for (int j = 0; j < l; ++j) {
-        std::vector<NT> b(3);
-        for (int i = 0; i < 3; ++i) {
-            NT s(0);
-            for (int q = 0; q < k; ++q) s += jac(i, q) * arms(q, j);
-            b[i] = s;
-        }
-        if (!solve(jjt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
-        for (int i = 0; i < 3; ++i) g(i, j) = b[i];
-    }
-    std::vector<V3<NT>> forces;
-    forces.reserve(tensions.size());
-    for (const auto& t : tensions) {
-        V3<NT> f{NT(0), NT(0), NT(0)};
-        for (int i = 0; i < 3; ++i)
-            for (int j = 0; j < l; ++j) f[i] += g(i, j) * t[j];
-        forces.push_back(f);
-    }
     return hull3(forces);
 }
 
