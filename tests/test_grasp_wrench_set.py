@@ -10,7 +10,8 @@ volume can be off by 6e-4 (tests/data/grasps/regression/qhull_wide_merge.json,
 where tgq's exact enumeration agrees with tgq's float one to 1e-13). Such a
 draw shows itself by Qhull's volume disagreeing with the cone sum over its
 own triangulated facets; the oracle then is Qhull on the joggled input
-(QJ), whose volume is off by the joggle only.
+(QJ), whose volume is off by the joggle only (to 1e-4, which still catches
+the 7e-4 of the fold bug this test found).
 """
 import json
 import math
@@ -53,10 +54,14 @@ def qhull_volume(ref):
     hull = ref["hull"]
     centre = hull.points[hull.vertices].mean(axis=0)
     cones = np.abs(np.linalg.det(hull.points[hull.simplices] - centre)).sum() / math.factorial(6)
-    if cones == pytest.approx(hull.volume, rel=1e-10):
+    # Measured: where Qhull's volume is right the two agree to 2e-8; on the
+    # wide-merge fixture they differ by 2e-2.
+    if cones == pytest.approx(hull.volume, rel=1e-6):
         return hull.volume, 1e-8
+    # Qhull raises the joggle until the hull is simplicial; measured 3e-8
+    # and 6e-6 off the exact volume.
     joggled = ConvexHull(oracle.minkowski_sum(ref["wrench_sets"]), qhull_options="QJ")
-    return joggled.volume, 1e-6
+    return joggled.volume, 1e-4
 
 
 def test_wide_merge_fixture_shows_why_qhull_needs_checking():
@@ -67,5 +72,5 @@ def test_wide_merge_fixture_shows_why_qhull_needs_checking():
     ref = oracle.evaluate(d)
     assert ref["hull"].volume != pytest.approx(62119802.44980236, rel=1e-5)
     volume, rel = qhull_volume(ref)
-    assert rel == 1e-6 and volume == pytest.approx(62119802.44980236, rel=1e-6)
+    assert rel == 1e-4 and volume == pytest.approx(62119802.44980236, rel=1e-6)
     assert tgq.grasp_wrench_set(tgq.parse_grasp(json.dumps(d), "json")).volume == pytest.approx(62119802.44980236, rel=1e-12)
