@@ -129,16 +129,23 @@ TEST_CASE("float full enumeration agrees with the exact one where Qhull does not
     CHECK(s.offsets.size() == 151);
 }
 
-// Known bug (open): on the other two grasps the float hull really loses
-// convexity (held vertices 1e10 tolerances beyond facets), and the guard
-// stops it with NumericalFailure. The quality iteration is right on them.
-// Drop [!shouldfail] once the enumeration keeps convex there.
-TEST_CASE("float full enumeration of the non-convex cases agrees with Qhull", "[grasp_wrench_set][degenerate][!shouldfail]") {
-    for (const auto& [file, volume] : {kDegenerate[1], kDegenerate[2]}) {
-        tgq::GraspWrenchSet s;
-        CHECK_NOTHROW(s = tgq::grasp_wrench_set(regression(file)));
-        CHECK(s.volume == Approx(volume).epsilon(1e-8));
-    }
+// On the second grasp the fast (creation-order) refinement loses convexity
+// and stops with NumericalFailure; the second attempt, farthest support
+// point first, keeps it convex.
+TEST_CASE("the farthest-first attempt recovers where the fast order loses convexity", "[grasp_wrench_set][degenerate]") {
+    const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(regression(kDegenerate[1].first));
+    CHECK(s.volume == Approx(kDegenerate[1].second).epsilon(1e-9));
+    CHECK(s.offsets.size() == 144);
+}
+
+// Known bug (open): on sliver_soft_a both orders lose convexity (a held
+// vertex 1 % of the set's size beyond a well-shaped facet, after an earlier
+// near-degenerate insertion), and the guard stops it with NumericalFailure.
+// The quality iteration is right there. Drop [!shouldfail] once fixed.
+TEST_CASE("float full enumeration of sliver_soft_a agrees with Qhull", "[grasp_wrench_set][degenerate][!shouldfail]") {
+    tgq::GraspWrenchSet s;
+    CHECK_NOTHROW(s = tgq::grasp_wrench_set(regression(kDegenerate[2].first)));
+    CHECK(s.volume == Approx(kDegenerate[2].second).epsilon(1e-8));
 }
 
 TEST_CASE("the quality iteration is right where the full enumeration is not", "[quality][degenerate]") {
