@@ -465,11 +465,12 @@ std::vector<V3<NT>> unique_points(const std::vector<V3<NT>>& points) {
     const double tol = Num<double>::eps * scale_of(pts);
     std::vector<V3<NT>> kept;
     for (const auto& p : pts) {
+        // pts is sorted, so kept is sorted by x: only its tail within tol in
+        // x can hold a duplicate of p.
         bool dup = false;
-        for (const auto& q : kept) {
-            if (Num<NT>::magnitude(p[0] - q[0]) <= tol && Num<NT>::magnitude(p[1] - q[1]) <= tol &&
-                Num<NT>::magnitude(p[2] - q[2]) <= tol) { dup = true; break; }
-        }
+        for (auto q = kept.rbegin(); q != kept.rend() && (*q)[0] >= p[0] - tol && !dup; ++q)
+            dup = Num<NT>::magnitude(p[0] - (*q)[0]) <= tol && Num<NT>::magnitude(p[1] - (*q)[1]) <= tol &&
+                  Num<NT>::magnitude(p[2] - (*q)[2]) <= tol;
         if (!dup) kept.push_back(p);
     }
     return kept;
