@@ -143,15 +143,7 @@ GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets, Refine re
             }
         }
     }
-    // Float: each facet reported below was verified to support K, and Q is
-    // inside K, so no vertex of Q may lie beyond one; a facet that has one
-    // came from a complex that rounding left non-convex.
-    if constexpr (!Num<NT>::exact) {
-        for (int seed : seeds)
-            for (const auto& p : hull.points)
-                if (hull.side_within(seed, p.p, Hull6<NT>::kBarely) > 0)
-                    throw NumericalFailure("grasp wrench set: a facet of the float hull has one of its vertices beyond it (not convex) on these near-degenerate sets; use exact arithmetic");
-    }
+    hull.require_beneath(seeds, "grasp wrench set");  // the facets reported below
     out.vertices.resize(hull.points.size(), 6);
     for (std::size_t i = 0; i < hull.points.size(); ++i) {
         const auto p = to_double(hull.points[i].p);

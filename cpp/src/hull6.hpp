@@ -11,14 +11,11 @@
 // rationals every visibility and stopping decision is exact.
 #pragma once
 
-
 #include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
 #include <map>
-#include <queue>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -248,6 +245,19 @@ public:
         if (beyond > 0 && side_within(f, sp.p, kBarely) > 0)
             throw NumericalFailure(std::string(what) + ": the float hull lost convexity on these near-degenerate sets; use exact arithmetic");
         return true;
+    }
+
+    /// Float: throws NumericalFailure (`what` names the caller) when a
+    /// vertex of Q lies well beyond one of `ids`. Facets verified to support
+    /// K, with Q inside K, cannot have one; a facet that has one comes from a
+    /// complex that rounding left non-convex. Exact: nothing to check.
+    void require_beneath(const std::vector<int>& ids, const char* what) const {
+        if constexpr (!Num<NT>::exact) {
+            for (int f : ids)
+                for (const auto& p : points)
+                    if (side_within(f, p.p, kBarely) > 0)
+                        throw NumericalFailure(std::string(what) + ": a facet of the float hull has one of its vertices beyond it (not convex) on these near-degenerate sets; use exact arithmetic");
+        }
     }
 
     /// side() with the facet's tolerance widened by `factor`.

@@ -4,9 +4,12 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
+#include "expanding_polytope.hpp"
+#include "stages.hpp"
 #include "tgq/contact_wrenches.hpp"
 #include "tgq/errors.hpp"
 #include "tgq/grasp_io.hpp"
@@ -136,6 +139,25 @@ TEST_CASE("the farthest-first attempt recovers where the fast order loses convex
     const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(regression(kDegenerate[1].first));
     CHECK(s.volume == Approx(kDegenerate[1].second).epsilon(1e-9));
     CHECK(s.offsets.size() == 144);
+}
+
+// The enumeration's last guard, fed a hull that is not convex: one facet's
+// plane moved inwards past its own vertices (as a flipped sliver's would be).
+TEST_CASE("require_beneath refuses a facet with a vertex of Q beyond it", "[grasp_wrench_set][degenerate]") {
+    using namespace tgq::detail;
+    std::vector<std::vector<V6<double>>> sets;
+    for (const auto& c : contact_sets<double>(tgq::read_grasp(std::string(TGQ_DATA_DIR) + "/grasps/paper/N+1_2finger.json")))
+        sets.push_back(c.wrenches);
+    SupportFunction<double> support(sets);
+    Epa<double> e = run(sets, support, 1000);
+    REQUIRE(e.has_binding);
+    std::vector<int> alive;
+    for (int f = 0; f < static_cast<int>(e.hull.facets.size()); ++f)
+        if (e.hull.facets[f].alive) alive.push_back(f);
+    CHECK_NOTHROW(e.hull.require_beneath(alive, "test"));
+    auto& F = e.hull.facets[e.binding];
+    F.b -= 0.01 * std::sqrt(dot(F.u, F.u)) * e.hull.scale;
+    CHECK_THROWS_AS(e.hull.require_beneath(alive, "test"), tgq::NumericalFailure);
 }
 
 // Known bug (open): on sliver_soft_a both orders lose convexity (a held
