@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <queue>
 
 #include "hull6.hpp"
-#include "tgq/errors.hpp"
 #include "stages.hpp"
+#include "tgq/errors.hpp"
 
 namespace tgq::detail {
 namespace {
@@ -36,54 +35,25 @@ NT det6(const std::array<V6<NT>, 6>& rows) {
     return det;
 }
 
-/// Order in which the full enumeration refines its facets.
-enum class Refine {
-    Fifo,      ///< creation order: the fastest on the paper's grasps
-    Furthest,  ///< the facet whose support point lies farthest beyond it first (Qhull's rule)
-};
-
 template <class NT>
-GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets, Refine refine) {
+GraspWrenchSet enumerate(const std::vector<std::vector<V6<NT>>>& sets) {
     GraspWrenchSet out;
     SupportFunction<NT> support(sets);
     Hull6<NT> hull;
     if (start_hull(hull, support, sets) != Start::Ok) return out;
-    struct Item {
-        double height;  // Furthest: how far the facet's support point lies beyond it
-        int id;
-        unsigned gen;
-        bool operator<(const Item& o) const { return height < o.height; }
-    };
-    std::deque<Item> fifo;
-    std::priority_queue<Item> furthest;
-    auto push = [&](int id) {
+    std::deque<std::pair<int, unsigned>> todo;
+    for (std::size_t f = 0; f < hull.facets.size(); ++f) todo.emplace_back(static_cast<int>(f), hull.facets[f].gen);
+    while (!todo.empty()) {
+        const auto [id, gen] = todo.front();
+        todo.pop_front();
         auto& F = hull.facets[id];
-        if (refine == Refine::Fifo) {
-            fifo.push_back({0.0, id, F.gen});
-            return;
-        }
-        const SupportPoint<NT> sp = support(F.u);
-        const double h = Num<NT>::to_double(dot(F.u, sp.p) - F.b) / std::sqrt(Num<NT>::to_double(dot(F.u, F.u)));
-        furthest.push({h, id, F.gen});
-    };
-    for (std::size_t f = 0; f < hull.facets.size(); ++f) push(static_cast<int>(f));
-    while (!fifo.empty() || !furthest.empty()) {
-        Item it;
-        if (refine == Refine::Fifo) {
-            it = fifo.front();
-            fifo.pop_front();
-        } else {
-            it = furthest.top();
-            furthest.pop();
-        }
-        auto& F = hull.facets[it.id];
-        if (!F.alive || F.gen != it.gen || F.verified) continue;
+        if (!F.alive || F.gen != gen || F.verified) continue;
         SupportPoint<NT> sp = support(F.u);
-        if (hull.supports(it.id, sp, "grasp wrench set")) {
+        if (hull.supports(id, sp, "grasp wrench set")) {
             F.verified = true;
             continue;
         }
-        for (int nf : hull.insert(hull.add_point(std::move(sp)), it.id)) push(nf);
+        for (int nf : hull.insert(hull.add_point(std::move(sp)), id)) todo.emplace_back(nf, hull.facets[nf].gen);
     }
     out.dimension = 6;
     // Merge the boundary simplices into true facets by region growing from
@@ -210,15 +180,7 @@ template <class NT>
 GraspWrenchSet run(const Grasp& grasp) {
     std::vector<std::vector<V6<NT>>> w;
     for (const auto& s : contact_sets<NT>(grasp)) w.push_back(s.wrenches);
-    // Float: on near-degenerate sums the fast order can lose convexity
-    // (NumericalFailure); inserting the farthest points first avoids some
-    // of those cases at about twice the time, so it is the second attempt.
-    try {
-        return enumerate(w, Refine::Fifo);
-    } catch (const NumericalFailure&) {
-        if constexpr (Num<NT>::exact) throw;
-        return enumerate(w, Refine::Furthest);
-    }
+    return enumerate(w);
 }
 
 }  // namespace

@@ -132,10 +132,11 @@ TEST_CASE("float full enumeration agrees with the exact one where Qhull does not
     CHECK(s.offsets.size() == 151);
 }
 
-// On the second grasp the fast (creation-order) refinement loses convexity
-// and stops with NumericalFailure; the second attempt, farthest support
-// point first, keeps it convex.
-TEST_CASE("the farthest-first attempt recovers where the fast order loses convexity", "[grasp_wrench_set][degenerate]") {
+// The second grasp raised NumericalFailure until this session's changes to
+// the float 3-D stage moved its sets' last bits; no 6-D change was aimed at
+// it, so it is kept as a regression case with Qhull's volume and the exact
+// enumeration's facet count.
+TEST_CASE("enum_loses_convexity now keeps convex and gives Qhull's volume", "[grasp_wrench_set][degenerate]") {
     const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(regression(kDegenerate[1].first));
     CHECK(s.volume == Approx(kDegenerate[1].second).epsilon(1e-9));
     CHECK(s.offsets.size() == 144);
@@ -160,7 +161,7 @@ TEST_CASE("require_beneath refuses a facet with a vertex of Q beyond it", "[gras
     CHECK_THROWS_AS(e.hull.require_beneath(alive, "test"), tgq::NumericalFailure);
 }
 
-// Known bug (open): on sliver_soft_a both orders lose convexity (a held
+// Known bug (open): on sliver_soft_a the enumeration loses convexity (a held
 // vertex 1 % of the set's size beyond a well-shaped facet, after an earlier
 // near-degenerate insertion), and the guard stops it with NumericalFailure.
 // The quality iteration is right there. Drop [!shouldfail] once fixed.
