@@ -244,11 +244,12 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& all, 
     std::vector<V3<NT>> pts(n);
     {
         V3<double> c{0, 0, 0};
-        for (const auto& p : all) for (int k = 0; k < 3; ++k) c[k] += Num<NT>::to_double(p[k]) / static_cast<double>(n);
-        std::vector<std::pair<double, std::size_t>> far(n);
+        for (const auto& p : all) c = add(c, to_double(p));
+        c = scale_v(c, 1.0 / static_cast<double>(n));
+        std::vector<std::pair<double, std::size_t>> far(n);  // (-squared distance, index): farthest first
         for (std::size_t i = 0; i < n; ++i) {
-            const auto d = to_double(all[i]);
-            far[i] = {-((d[0] - c[0]) * (d[0] - c[0]) + (d[1] - c[1]) * (d[1] - c[1]) + (d[2] - c[2]) * (d[2] - c[2])), i};
+            const V3<double> d = sub(to_double(all[i]), c);
+            far[i] = {-dot(d, d), i};
         }
         std::sort(far.begin(), far.end());
         for (std::size_t i = 0; i < n; ++i) pts[i] = all[far[i].second];
