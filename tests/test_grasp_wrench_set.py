@@ -64,13 +64,17 @@ def qhull_volume(ref):
     return joggled.volume, 1e-4
 
 
-def test_wide_merge_fixture_shows_why_qhull_needs_checking():
-    # The fixture's numbers, measured: Qhull "Qx Q12" 62081878.787, its
-    # triangulated cone sum 63434490.6, QJ 62119804.16, tgq exact 62119802.4498.
+def test_wide_merge_fixture_oracle_and_tgq_give_the_exact_volume():
+    # The fixture's numbers, measured in session 4: Qhull "Qx Q12"
+    # 62081878.787 (6e-4 off), its triangulated cone sum 63434490.6, QJ
+    # 62119804.16, tgq exact 62119802.4498. Whether Qhull's merges go wrong
+    # here depends on the build: with scipy 1.17.1 and numpy 2.4.6 (session 5)
+    # Qx Q12 gave 62119802.449803. So what is asserted is that the oracle's
+    # accepted volume, whichever route it takes, is the exact one to its
+    # stated accuracy, and tgq's float volume is too.
     with open(DATA / "qhull_wide_merge.json") as f:
         d = json.load(f)
     ref = oracle.evaluate(d)
-    assert ref["hull"].volume != pytest.approx(62119802.44980236, rel=1e-5)
     volume, rel = qhull_volume(ref)
-    assert rel == 1e-4 and volume == pytest.approx(62119802.44980236, rel=1e-6)
+    assert volume == pytest.approx(62119802.44980236, rel=rel)
     assert tgq.grasp_wrench_set(tgq.parse_grasp(json.dumps(d), "json")).volume == pytest.approx(62119802.44980236, rel=1e-12)
