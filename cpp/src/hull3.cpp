@@ -229,19 +229,211 @@ bool faces_complete(const std::vector<std::bitset<B>>& faces_of, std::size_t nfa
     return true;
 }
 
-// Candidate face planes by trying triples of points. Used for float
-// points: rounding lifts points that lie on edges and faces off them, and an
-// exact-predicate triangulation then builds slivers whose planes are noise;
-// deciding "on the plane" with one tolerance for every triple is immune to
-// that. The sets here are small (tens of points), so n^3 is affordable, but
-// most triples need not be tried: points are taken farthest from the
-// centroid first (hull vertices, mostly), all triples among the first m
-// before the (m+1)-th, and the search stops once the faces found close up.
+// The plane decisions of the triple test, one policy per number type with
+// one interface: pair(i, k) then triple(j) set a candidate plane through
+// points i, j, k; quick_side(q) is a cheap side (kUnknown when it cannot
+// tell); confirm() makes the plane final (false: the triple is collinear);
+// side(q) is then the decided side; halfspace(flip) the plane as a.x <= b.
+constexpr int kUnknown = 2;
+
 template <class NT>
-std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& all, double scale) {
+class TripleTest;
+
+// Float: one tolerance per plane, relative to its normal and the set's size.
+template <>
+class TripleTest<double> {
+public:
+    TripleTest(const std::vector<V3<double>>& pts, double scale) : p_(pts), scale_(scale) {}
+    void pair(std::size_t i, std::size_t k) {
+        i_ = i;
+        d2_ = sub(p_[k], p_[i]);
+        n2_ = dot(d2_, d2_);
+    }
+    bool triple(std::size_t j) {
+        const V3<double> d1 = sub(p_[j], p_[i_]);
+        const V3<double> c = cross(d1, d2_);
+        // (nearly) collinear: |c| <= 1e-8 scale max(|d1|, |d2|), in squares
+        const double c2 = dot(c, c);
+        if (c2 <= 1e-16 * scale_ * scale_ * std::max(n2_, dot(d1, d1))) return false;
+        h_ = through(c, p_[i_]);
+        tol_ = Num<double>::eps * std::sqrt(c2) * scale_;  // side()'s, computed once per plane
+        return true;
+    }
+    int quick_side(std::size_t q) const { return side(q); }
+    bool confirm() const { return true; }
+    int side(std::size_t q) const { return Num<double>::sign_within(dot(h_.a, p_[q]) - h_.b, tol_); }
+    Halfspace3<double> halfspace(bool flip) const { return flip ? Halfspace3<double>{neg(h_.a), -h_.b} : h_; }
+
+private:
+    const std::vector<V3<double>>& p_;
+    double scale_;
+    std::size_t i_ = 0;
+    V3<double> d2_{};
+    double n2_ = 0;
+    Halfspace3<double> h_{};
+    double tol_ = 0;
+};
+
+// Exact: decided in interval arithmetic, and on integers only where an
+// interval cannot tell (points on or next to the plane). The points are
+// scaled by the lcm of their denominators, so the rare exact steps are
+// integer products with no gcd; Gmpq arithmetic here made CGAL's Lazy hull
+// take 5-10 ms for 11-43 points.
+template <>
+class TripleTest<Exact> {
+    using I = CGAL::Interval_nt_advanced;  // callers hold Protect_FPU_rounding
+    using I3 = std::array<I, 3>;
+
+public:
+    TripleTest(const std::vector<V3<Exact>>& pts, double /*scale*/) : n_(pts.size()), x_(n_), box_(n_) {
+        mpz_set_ui(den_.get(), 1);
+        for (const auto& p : pts)
+            for (int c = 0; c < 3; ++c) {
+                mpz_srcptr den = mpq_denref(p[c].mpq());
+                if (!mpz_divisible_p(den_.get(), den)) mpz_lcm(den_.get(), den_.get(), den);
+            }
+        for (std::size_t q = 0; q < n_; ++q)
+            for (int c = 0; c < 3; ++c) {
+                mpq_srcptr v = pts[q][c].mpq();
+                mpz_divexact(x_[q][c].get(), den_.get(), mpq_denref(v));
+                mpz_mul(x_[q][c].get(), x_[q][c].get(), mpq_numref(v));
+                box_[q][c] = CGAL::to_interval(pts[q][c]);
+            }
+    }
+    void pair(std::size_t i, std::size_t k) {
+        i_ = i;
+        k_ = k;
+        CGAL::Protect_FPU_rounding<true> guard;
+        d2_ = diff(k, i);
+    }
+    bool triple(std::size_t j) {
+        j_ = j;
+        CGAL::Protect_FPU_rounding<true> guard;
+        const I3 d1 = diff(j, i_);
+        c_ = {d1[1] * d2_[2] - d1[2] * d2_[1], d1[2] * d2_[0] - d1[0] * d2_[2], d1[0] * d2_[1] - d1[1] * d2_[0]};
+        return true;  // collinearity is decided exactly, in confirm()
+    }
+    int quick_side(std::size_t q) const {
+        CGAL::Protect_FPU_rounding<true> guard;
+        return sign_of(dot_i(c_, diff(q, i_)));
+    }
+    bool confirm() {
+        for (int c = 0; c < 3; ++c) {
+            mpz_sub(e1_[c].get(), x_[j_][c].get(), x_[i_][c].get());
+            mpz_sub(e2_[c].get(), x_[k_][c].get(), x_[i_][c].get());
+        }
+        for (int c = 0; c < 3; ++c) {
+            const int a = (c + 1) % 3, b = (c + 2) % 3;
+            mpz_mul(nrm_[c].get(), e1_[a].get(), e2_[b].get());
+            mpz_submul(nrm_[c].get(), e1_[b].get(), e2_[a].get());
+        }
+        if (mpz_sgn(nrm_[0].get()) == 0 && mpz_sgn(nrm_[1].get()) == 0 && mpz_sgn(nrm_[2].get()) == 0) return false;
+        mpz_mul(off_.get(), nrm_[0].get(), x_[i_][0].get());
+        mpz_addmul(off_.get(), nrm_[1].get(), x_[i_][1].get());
+        mpz_addmul(off_.get(), nrm_[2].get(), x_[i_][2].get());
+        // The exact normal, scaled by a power of two into double range, as
+        // intervals: it decides most points even where the interval
+        // cross product of near-coincident points could not.
+        long top = 0;
+        for (int c = 0; c < 3; ++c) top = std::max(top, static_cast<long>(mpz_sizeinbase(nrm_[c].get(), 2)));
+        for (int c = 0; c < 3; ++c) c_[c] = scaled_interval(nrm_[c].get(), top);
+        return true;
+    }
+    int side(std::size_t q) {
+        int s;
+        {
+            CGAL::Protect_FPU_rounding<true> guard;
+            s = sign_of(dot_i(c_, diff(q, i_)));
+        }
+        if (s != kUnknown) return s;
+        mpz_mul(t_.get(), nrm_[0].get(), x_[q][0].get());
+        mpz_addmul(t_.get(), nrm_[1].get(), x_[q][1].get());
+        mpz_addmul(t_.get(), nrm_[2].get(), x_[q][2].get());
+        return mpz_cmp(t_.get(), off_.get()) > 0 ? 1 : (mpz_cmp(t_.get(), off_.get()) < 0 ? -1 : 0);
+    }
+    // nrm . p <= off / den, with the normal's content removed and a
+    // power-of-two scale that keeps it within double range for the
+    // interval filters downstream.
+    Halfspace3<Exact> halfspace(bool flip) const {
+        Z g;
+        mpz_gcd(g.get(), nrm_[0].get(), nrm_[1].get());
+        mpz_gcd(g.get(), g.get(), nrm_[2].get());
+        Halfspace3<Exact> h;
+        std::array<Z, 3> a;
+        long top = 0;
+        for (int c = 0; c < 3; ++c) {
+            mpz_divexact(a[c].get(), nrm_[c].get(), g.get());
+            if (flip) mpz_neg(a[c].get(), a[c].get());
+            top = std::max(top, static_cast<long>(mpz_sizeinbase(a[c].get(), 2)));
+        }
+        const unsigned long shift = static_cast<unsigned long>(top > 1 ? top - 1 : 0);
+        for (int c = 0; c < 3; ++c) {
+            mpq_ptr v = h.a[c].mpq();
+            mpq_set_z(v, a[c].get());
+            mpq_div_2exp(v, v, shift);
+        }
+        mpq_ptr b = h.b.mpq();
+        Z num, den;
+        mpz_divexact(num.get(), off_.get(), g.get());
+        if (flip) mpz_neg(num.get(), num.get());
+        mpz_mul_2exp(den.get(), den_.get(), shift);
+        mpq_set_num(b, num.get());
+        mpq_set_den(b, den.get());
+        mpq_canonicalize(b);
+        return h;
+    }
+
+private:
+    I3 diff(std::size_t a, std::size_t b) const {
+        return {I(box_[a][0]) - I(box_[b][0]), I(box_[a][1]) - I(box_[b][1]), I(box_[a][2]) - I(box_[b][2])};
+    }
+    static I dot_i(const I3& a, const I3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+    static int sign_of(const I& v) { return v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : kUnknown); }
+    // An interval holding z / 2^top (|z| < 2^top).
+    static I scaled_interval(mpz_srcptr z, long top) {
+        if (mpz_sgn(z) == 0) return I(0);
+        long e = 0;
+        const double m = mpz_get_d_2exp(&e, z);  // z = (m + r) 2^e, m truncated: |r| < 2^-53
+        const long shift = e - top;
+        if (shift < -1000) return I(-std::ldexp(1.0, -1000), std::ldexp(1.0, -1000));
+        const double u = std::ldexp(1.0, -53);
+        const double lo = m > 0 ? m : m - u, hi = m > 0 ? m + u : m;
+        return I(std::ldexp(lo, static_cast<int>(shift)), std::ldexp(hi, static_cast<int>(shift)));
+    }
+
+    std::size_t n_;
+    Z den_;
+    std::vector<std::array<Z, 3>> x_;                            // points times den_
+    std::vector<std::array<std::pair<double, double>, 3>> box_;  // points as intervals
+    std::size_t i_ = 0, j_ = 0, k_ = 0;
+    I3 d2_{}, c_{};
+    std::array<Z, 3> e1_, e2_, nrm_;
+    Z off_, t_;
+};
+
+// Faces found by the triple test: each plane with the points on it.
+template <class NT>
+struct TripleFaces {
     std::vector<Halfspace3<NT>> planes;
+    std::vector<std::vector<int>> on;  ///< indices into the input, increasing
+};
+
+// Faces by trying triples of points. For float points it is immune to what
+// defeats an exact-predicate triangulation: rounding lifts points that lie
+// on edges and faces off them, and the triangulation then builds slivers
+// whose planes are noise, where deciding "on the plane" with one tolerance
+// for every triple is not. For exact points it decides most sides in
+// intervals. The sets here are small (tens of points), so n^3 is
+// affordable, but most triples need not be tried: points are taken
+// farthest from the centroid first (hull vertices, mostly), all triples
+// among the first m before the (m+1)-th, and the search stops once the
+// faces found close up.
+template <class NT>
+TripleFaces<NT> planes_from_triples(const std::vector<V3<NT>>& all, double scale) {
+    TripleFaces<NT> out;
     const std::size_t n = all.size();
     std::vector<V3<NT>> pts(n);
+    std::vector<std::size_t> input(n);  // input[i]: the index in `all` of pts[i]
     {
         V3<double> c{0, 0, 0};
         for (const auto& p : all) c = add(c, to_double(p));
@@ -252,8 +444,12 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& all, 
             far[i] = {-dot(d, d), i};
         }
         std::sort(far.begin(), far.end());
-        for (std::size_t i = 0; i < n; ++i) pts[i] = all[far[i].second];
+        for (std::size_t i = 0; i < n; ++i) {
+            input[i] = far[i].second;
+            pts[i] = all[input[i]];
+        }
     }
+    TripleTest<NT> test(pts, scale);
     std::vector<std::vector<bool>> seen;  // on-sets already covered
     std::vector<bool> on(n);
     // faces_of[i]: the faces found so far that hold point i. A convex set of
@@ -261,43 +457,38 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& all, 
     std::vector<std::bitset<2 * kMaxTriplePoints>> faces_of(n);
     // Points that refuted a plane are likely to refute the next one: they
     // move towards the front of the test order, so most non-supporting
-    // triples are dismissed after two or three dot products.
+    // triples are dismissed after two or three side tests.
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), 0);
     for (std::size_t k = 2; k < n; ++k) {
         const std::size_t found = seen.size();
         for (std::size_t i = 0; i < k; ++i) {
-            const V3<NT> d2 = sub(pts[k], pts[i]);
-            const double n2 = Num<NT>::to_double(dot(d2, d2));
+            test.pair(i, k);
             auto fik = faces_of[i] & faces_of[k];
             for (std::size_t j = i + 1; j < k; ++j) {
                 // Three points of a face already found span that same face.
                 if ((fik & faces_of[j]).any()) continue;
-                const V3<NT> d1 = sub(pts[j], pts[i]);
-                const V3<NT> c = cross(d1, d2);
-                // (nearly) collinear: |c| <= 1e-8 scale max(|d1|, |d2|), in squares
-                const double c2 = Num<NT>::to_double(dot(c, c));
-                if (c2 <= 1e-16 * scale * scale * std::max(n2, Num<NT>::to_double(dot(d1, d1)))) continue;
-                const double cn = std::sqrt(c2);
-                Halfspace3<NT> h = through(c, pts[i]);
-                // side() with its tolerance computed once per plane
-                const double tol = Num<double>::eps * cn * scale;
+                if (!test.triple(j)) continue;
                 int above = 0, below = 0;
                 std::size_t t = 0;
                 for (; t < n && !(above && below); ++t) {
-                    const double v = Num<NT>::to_double(dot(h.a, pts[order[t]]) - h.b);
-                    if (v > tol) ++above;
-                    else if (v < -tol) ++below;
+                    const int sd = test.quick_side(order[t]);
+                    above += sd == 1;
+                    below += sd == -1;
                 }
                 if (above && below) {
                     if (t - 1 > 0) std::swap(order[t - 1], order[(t - 1) / 2]);
                     continue;
                 }
-                std::fill(on.begin(), on.end(), false);
+                if (!test.confirm()) continue;
+                above = below = 0;
                 for (std::size_t q = 0; q < n; ++q) {
-                    const double v = Num<NT>::to_double(dot(h.a, pts[q]) - h.b);
-                    on[q] = !(v > tol || v < -tol);
+                    const int sd = test.side(q);
+                    on[q] = sd == 0;
+                    above += sd == 1;
+                    below += sd == -1;
                 }
+                if (above && below) continue;
                 if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
                 // (Float tolerances could in principle find more on-sets than
                 // faces; those go unmarked and only cost time.)
@@ -306,13 +497,17 @@ std::vector<Halfspace3<NT>> planes_from_triples(const std::vector<V3<NT>>& all, 
                         if (on[q]) faces_of[q].set(seen.size());
                 fik = faces_of[i] & faces_of[k];
                 seen.push_back(on);
-                if (above) h = {neg(h.a), -h.b};
-                planes.push_back(h);
+                out.planes.push_back(test.halfspace(above > 0));
+                std::vector<int> here;
+                for (std::size_t q = 0; q < n; ++q)
+                    if (on[q]) here.push_back(static_cast<int>(input[q]));
+                std::sort(here.begin(), here.end());
+                out.on.push_back(std::move(here));
             }
         }
         if (seen.size() > found && seen.size() <= faces_of[0].size() && faces_complete(faces_of, seen.size())) break;
     }
-    return planes;
+    return out;
 }
 
 // The points CGAL keeps as hull vertices: every true vertex, plus (on float
@@ -373,39 +568,43 @@ void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
     // on the coplanar points these sets are full of).
     const bool reduce = !Num<NT>::exact && all.size() > kMaxTriplePoints;
     const std::vector<V3<NT>> pts = reduce ? extreme_points(all) : all;
-    const std::vector<Halfspace3<NT>> cand = (Num<NT>::exact || pts.size() > kMaxTriplePoints)
-                                                 ? planes_from_cgal(pts, scale)
-                                                 : planes_from_triples(pts, scale);
     // Faces are the distinct supporting planes whose points span a 2-D
     // region; vertices are the points on three or more faces. Deciding both
-    // from the planes makes exact and float share the construction.
+    // from the planes makes exact and float share the construction. The
+    // triple test's faces are such planes by construction.
     std::vector<Halfspace3<NT>> planes;
     std::vector<std::vector<int>> on;
-    for (const auto& pl : cand) {
-        std::vector<int> here;
-        bool supporting = true;
-        // side() with the plane's tolerance computed once, not per point
-        const double tol = Num<double>::eps * norm_d(pl.a) * scale;
-        for (std::size_t i = 0; i < pts.size() && supporting; ++i) {
-            const int sd = sign_affine(pl.a, pts[i], pl.b, tol);
-            if (sd > 0) supporting = false;
-            if (sd == 0) here.push_back(static_cast<int>(i));
+    if (pts.size() <= kMaxTriplePoints) {
+        TripleFaces<NT> faces = planes_from_triples(pts, scale);
+        planes = std::move(faces.planes);
+        on = std::move(faces.on);
+    } else {
+        for (const auto& pl : planes_from_cgal(pts, scale)) {
+            std::vector<int> here;
+            bool supporting = true;
+            // side() with the plane's tolerance computed once, not per point
+            const double tol = Num<double>::eps * norm_d(pl.a) * scale;
+            for (std::size_t i = 0; i < pts.size() && supporting; ++i) {
+                const int sd = sign_affine(pl.a, pts[i], pl.b, tol);
+                if (sd > 0) supporting = false;
+                if (sd == 0) here.push_back(static_cast<int>(i));
+            }
+            if (!supporting || here.size() < 3) continue;
+            const V3<NT>& a = pts[here[0]];
+            int far = here[1];
+            for (int i : here) if (norm_d(sub(pts[i], a)) > norm_d(sub(pts[far], a))) far = i;
+            const V3<NT> d = sub(pts[far], a);
+            bool spans = false;
+            for (int i : here) {
+                const V3<NT> c = cross(d, sub(pts[i], a));
+                spans = spans || (Num<NT>::exact ? !(c[0] == NT(0) && c[1] == NT(0) && c[2] == NT(0))
+                                                 : norm_d(c) > 1e-8 * scale * norm_d(d));
+            }
+            if (!spans) continue;
+            if (std::find(on.begin(), on.end(), here) != on.end()) continue;
+            planes.push_back(pl);
+            on.push_back(here);
         }
-        if (!supporting || here.size() < 3) continue;
-        const V3<NT>& a = pts[here[0]];
-        int far = here[1];
-        for (int i : here) if (norm_d(sub(pts[i], a)) > norm_d(sub(pts[far], a))) far = i;
-        const V3<NT> d = sub(pts[far], a);
-        bool spans = false;
-        for (int i : here) {
-            const V3<NT> c = cross(d, sub(pts[i], a));
-            spans = spans || (Num<NT>::exact ? !(c[0] == NT(0) && c[1] == NT(0) && c[2] == NT(0))
-                                             : norm_d(c) > 1e-8 * scale * norm_d(d));
-        }
-        if (!spans) continue;
-        if (std::find(on.begin(), on.end(), here) != on.end()) continue;
-        planes.push_back(pl);
-        on.push_back(here);
     }
     std::vector<int> count(pts.size(), 0);
     for (const auto& o : on) for (int i : o) ++count[i];
@@ -495,21 +694,40 @@ Hull3<NT> hull3(const std::vector<V3<NT>>& points) {
         }
         return h;
     }
-    // Affine basis chosen by largest (double) magnitude, decided in NT.
+    // Affine basis chosen by largest magnitude, in doubles (a choice, not a
+    // decision: exact cross products of every point were 1 ms of a 43-point
+    // exact hull), then decided in NT.
+    std::vector<V3<double>> pd(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) pd[i] = to_double(pts[i]);
+    auto norm = [](const V3<double>& v) { return std::sqrt(dot(v, v)); };
     std::size_t i1 = 1;
     double best = 0;
     for (std::size_t i = 1; i < pts.size(); ++i) {
-        const double m = norm_d(sub(pts[i], p0));
+        const double m = norm(sub(pd[i], pd[0]));
         if (m > best) { best = m; i1 = i; }
     }
     const V3<NT> d1 = sub(pts[i1], p0);
+    const V3<double> d1d = sub(pd[i1], pd[0]);
     std::size_t i2 = 0;
     best = 0;
     for (std::size_t i = 1; i < pts.size(); ++i) {
-        const double m = norm_d(cross(d1, sub(pts[i], p0)));
+        const double m = norm(cross(d1d, sub(pd[i], pd[0])));
         if (m > best) { best = m; i2 = i; }
     }
-    const bool planar_ok = i2 != 0 && (Num<NT>::exact ? best > 0 : best > Num<double>::eps * scale * norm_d(d1));
+    bool planar_ok = false;
+    if constexpr (Num<NT>::exact) {
+        // Rounding can hide (or fake) a point off the line: decide exactly,
+        // scanning every point only when the double choice fails.
+        auto off_line = [&](std::size_t i) {
+            const V3<NT> c = cross(d1, sub(pts[i], p0));
+            return !(c[0] == NT(0) && c[1] == NT(0) && c[2] == NT(0));
+        };
+        planar_ok = i2 != 0 && off_line(i2);
+        for (std::size_t i = 1; i < pts.size() && !planar_ok; ++i)
+            if (off_line(i)) { planar_ok = true; i2 = i; }
+    } else {
+        planar_ok = i2 != 0 && best > Num<double>::eps * scale * norm_d(d1);
+    }
     if (!planar_ok) {
         h.dimension = 1;
         NT lo = dot(d1, p0), hi = lo;

@@ -35,6 +35,8 @@ struct Num<double> {
     /// Sign of x where |x| <= tol counts as zero (absolute tolerance).
     static int sign_within(double x, double tol) { return x > tol ? 1 : (x < -tol ? -1 : 0); }
     static double magnitude(double x) { return std::fabs(x); }
+    /// Sign of a - b where |a - b| <= eps * scale counts as zero.
+    static int compare(double a, double b, double scale) { return sign(a - b, scale); }
 };
 
 template <>
@@ -45,6 +47,25 @@ struct Num<Exact> {
     static int sign(const Exact& x, double /*scale*/) { return CGAL::sign(x); }
     static int sign_within(const Exact& x, double /*tol*/) { return CGAL::sign(x); }
     static double magnitude(const Exact& x) { return std::fabs(CGAL::to_double(x)); }
+    /// Sign of a - b (a comparison: no rational subtraction).
+    static int compare(const Exact& a, const Exact& b, double /*scale*/) { return CGAL::compare(a, b); }
+};
+
+/// mpz_t with value semantics, for the exact stages' hot spots: products of
+/// integers (rationals brought to a common denominator) need no gcd, where
+/// every Gmpq operation reduces its result.
+class Z {
+public:
+    Z() { mpz_init(v_); }
+    Z(const Z& o) { mpz_init_set(v_, o.v_); }
+    Z(Z&& o) noexcept { mpz_init(v_); mpz_swap(v_, o.v_); }
+    Z& operator=(Z o) noexcept { mpz_swap(v_, o.v_); return *this; }
+    ~Z() { mpz_clear(v_); }
+    mpz_ptr get() { return v_; }
+    mpz_srcptr get() const { return v_; }
+
+private:
+    mpz_t v_;
 };
 
 template <class NT>

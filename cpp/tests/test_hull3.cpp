@@ -1,0 +1,133 @@
+// Exact 3-D hulls: the triple test (sets of up to 150 points) against an
+// independent oracle, CGAL's extreme points on a rational kernel, on random
+// rationals, many-coplanar sets and clusters of points 1e-31 apart; and
+// the structure every exact hull must have (supporting facets, exactly
+// coplanar face loops, Euler's relation).
+#include <catch2/catch.hpp>
+
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "hull3.hpp"
+
+namespace {
+
+using tgq::detail::Exact;
+using tgq::detail::Hull3;
+using tgq::detail::V3;
+using tgq::detail::hull3;
+
+Exact ratio(long p, long q) { return Exact(p) / Exact(q); }
+
+// The extreme points of `pts` by CGAL on a plain rational kernel (no
+// filters, and a different algorithm from hull3's), as exact coordinates.
+std::set<V3<Exact>> extreme_oracle(const std::vector<V3<Exact>>& pts) {
+    using K = CGAL::Simple_cartesian<Exact>;
+    std::vector<K::Point_3> in, out;
+    for (const auto& p : pts) in.emplace_back(K::FT(p[0]), K::FT(p[1]), K::FT(p[2]));
+    CGAL::extreme_points_3(in, std::back_inserter(out));
+    std::set<V3<Exact>> r;
+    for (const auto& p : out) r.insert(V3<Exact>{p.x(), p.y(), p.z()});
+    return r;
+}
+
+// Checks the hull's vertices against the oracle and its faces for exact
+// consistency: every point beneath every facet, every face loop on its
+// plane, and V - E + F = 2.
+void check_exact_hull(const std::vector<V3<Exact>>& pts) {
+    const Hull3<Exact> h = hull3(pts);
+    REQUIRE(h.dimension == 3);
+    const std::set<V3<Exact>> mine(h.vertices.begin(), h.vertices.end());
+    CHECK(mine.size() == h.vertices.size());
+    CHECK(mine == extreme_oracle(pts));
+    REQUIRE(h.faces.size() == h.facets.size());
+    for (std::size_t f = 0; f < h.faces.size(); ++f) {
+        const auto& pl = h.facets[f];
+        CHECK(h.faces[f].size() >= 3);
+        for (int v : h.faces[f]) CHECK(tgq::detail::dot(pl.a, h.vertices[v]) == pl.b);
+        for (const auto& p : pts) CHECK(tgq::detail::dot(pl.a, p) <= pl.b);
+    }
+    const long v = static_cast<long>(h.vertices.size()), e = static_cast<long>(h.edges.size()),
+               f = static_cast<long>(h.faces.size());
+    CHECK(v - e + f == 2);
+}
+
+}  // namespace
+
+TEST_CASE("exact hull: random rationals match CGAL's exact extreme points", "[hull3][exact]") {
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<long> num(-1000, 1000), den(1, 97);
+    for (int trial = 0; trial < 20; ++trial) {
+        std::vector<V3<Exact>> pts;
+        const int n = 5 + trial * 7;  // 5 .. 138: the triple test's range
+        for (int i = 0; i < n; ++i) pts.push_back({ratio(num(rng), den(rng)), ratio(num(rng), den(rng)), ratio(num(rng), den(rng))});
+        check_exact_hull(pts);
+    }
+}
+
+TEST_CASE("exact hull: points on the faces and edges of a box are not vertices", "[hull3][exact][degenerate]") {
+    // A box with rational corners and rational points on its faces and
+    // edges: six faces of many coplanar points, 8 vertices.
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<long> t(0, 60);
+    const Exact lo[3] = {ratio(-1, 3), ratio(-2, 7), ratio(1, 5)}, hi[3] = {ratio(5, 3), ratio(9, 7), ratio(11, 5)};
+    auto lerp = [&](int k, long s) { return lo[k] + (hi[k] - lo[k]) * ratio(s, 60); };
+    std::vector<V3<Exact>> pts;
+    for (int c = 0; c < 8; ++c) pts.push_back({c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]});
+    for (int i = 0; i < 80; ++i) {
+        V3<Exact> p{lerp(0, t(rng)), lerp(1, t(rng)), lerp(2, t(rng))};
+        const int k = i % 3;
+        p[k] = i % 2 ? hi[k] : lo[k];               // on a face
+        if (i % 5 == 0) p[(k + 1) % 3] = lo[(k + 1) % 3];  // on an edge
+        pts.push_back(p);
+    }
+    check_exact_hull(pts);
+    CHECK(hull3(pts).vertices.size() == 8);
+    CHECK(hull3(pts).faces.size() == 6);
+}
+
+TEST_CASE("exact hull: clusters of points 1e-31 apart stay distinct vertices", "[hull3][exact][degenerate]") {
+    // Doubles cannot tell these points apart; the exact hull must keep
+    // every extreme one and the tiny faces between them.
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<long> num(-500, 500), off(-9, 9);
+    const Exact tiny = Exact(1) / Exact(CGAL::Gmpz("10000000000000000000000000000000"));
+    for (int trial = 0; trial < 10; ++trial) {
+        std::vector<V3<Exact>> pts;
+        for (int i = 0; i < 12; ++i) {
+            const V3<Exact> p{ratio(num(rng), 7), ratio(num(rng), 11), ratio(num(rng), 13)};
+            pts.push_back(p);
+            for (int c = 0; c < 2; ++c)
+                pts.push_back({p[0] + tiny * Exact(off(rng)), p[1] + tiny * Exact(off(rng)), p[2] + tiny * Exact(off(rng))});
+        }
+        check_exact_hull(pts);
+    }
+}
+
+TEST_CASE("exact hull: over 150 points (CGAL's hull) and its vertices (the triple test) agree", "[hull3][exact]") {
+    // Two implementations behind one function: a large set goes to CGAL's
+    // quickhull, the hull of its vertices (fewer than 150) to the triple
+    // test; both must find the same polytope.
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<long> num(-1000, 1000);
+    std::vector<V3<Exact>> pts;
+    for (int i = 0; i < 400; ++i) {
+        // A rational lattice cube with random interior points: few vertices.
+        const int k = i % 3;
+        V3<Exact> p{ratio(num(rng), 1000), ratio(num(rng), 1000), ratio(num(rng), 1000)};
+        if (i % 4 == 0) p[k] = i % 8 == 0 ? Exact(1) : Exact(-1);
+        pts.push_back(p);
+    }
+    const Hull3<Exact> big = hull3(pts);
+    REQUIRE(big.vertices.size() < 150);
+    const Hull3<Exact> again = hull3(big.vertices);
+    CHECK(std::set<V3<Exact>>(again.vertices.begin(), again.vertices.end()) ==
+          std::set<V3<Exact>>(big.vertices.begin(), big.vertices.end()));
+    CHECK(again.faces.size() == big.faces.size());
+    CHECK(again.edges.size() == big.edges.size());
+    check_exact_hull(pts);
+}
