@@ -1,5 +1,8 @@
 #include "tgq/fingertip_force_set.hpp"
 
+#include <algorithm>
+#include <array>
+#include <numeric>
 #include <sstream>
 
 #include "linalg.hpp"
@@ -103,8 +106,12 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
         if (!solve(jjt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
         for (int i = 0; i < 3; ++i) g(i, j) = b[i];
     }
-    // Each feasible basic solution T goes straight to its force G T.
-    std::vector<V3<NT>> forces;
+    // Degenerate vertices of P are reached from many bases (on the 2N
+    // baseline 320 basic solutions are 43 distinct tensions). Exact: the
+    // feasible T are deduplicated before each is mapped to its force G T,
+    // a rational product; float: mapping is cheaper than sorting, and
+    // unique_points merges the forces anyway.
+    std::vector<NT> tensions;  // row-major, l per tension
     std::vector<int> subset(rank_a);
     for (int i = 0; i < rank_a; ++i) subset[i] = i;
     while (true) {
@@ -125,29 +132,43 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
             coef[c] = std::move(b);
         }
         if (!singular) {
-            const std::size_t patterns = std::size_t(1) << rest.size();
+            // The free tensions' bound patterns, depth first: partial[d] is
+            // the sum of the first d columns' terms, shared by the 2^(r-d)
+            // patterns below it, so each pattern costs about two additions
+            // per row instead of r multiply-adds (same summation order).
+            const std::size_t r = rest.size();
+            std::vector<std::array<std::vector<NT>, 2>> term(r);  // term[c][up][i] = coef[c][i] * bound
+            for (std::size_t c = 0; c < r; ++c)
+                for (int up = 0; up < 2; ++up) {
+                    const NT& bound = up ? hi[rest[c]] : lo[rest[c]];
+                    term[c][up].resize(rank_a);
+                    for (int i = 0; i < rank_a; ++i) term[c][up][i] = coef[c][i] * bound;
+                }
+            std::vector<std::vector<NT>> partial(r + 1, std::vector<NT>(rank_a, NT(0)));
+            std::vector<int> up(r, -1);
             std::vector<NT> t(l);
-            for (std::size_t mask = 0; mask < patterns; ++mask) {
-                bool skip = false;
-                for (std::size_t c = 0; c < rest.size(); ++c) {
-                    const bool up = (mask >> c) & 1u;
-                    // A tendon with lo == hi has one bound, not two.
-                    if (up && lo[rest[c]] == hi[rest[c]]) { skip = true; break; }
-                    t[rest[c]] = up ? hi[rest[c]] : lo[rest[c]];
+            for (std::size_t d = 0;;) {
+                if (d == r) {
+                    bool feasible = true;
+                    for (int i = 0; i < rank_a && feasible; ++i) {
+                        const NT& s = partial[r][i];
+                        t[subset[i]] = s;
+                        feasible = Num<NT>::compare(s, lo[subset[i]], tscale) >= 0 &&
+                                   Num<NT>::compare(hi[subset[i]], s, tscale) >= 0;
+                    }
+                    if (feasible) tensions.insert(tensions.end(), t.begin(), t.end());
+                    if (d-- == 0) break;
+                    continue;
                 }
-                if (skip) continue;
-                bool feasible = true;
-                for (int i = 0; i < rank_a && feasible; ++i) {
-                    NT s(0);
-                    for (std::size_t c = 0; c < rest.size(); ++c) s += coef[c][i] * t[rest[c]];
-                    t[subset[i]] = s;
-                    feasible = Num<NT>::sign(s - lo[subset[i]], tscale) >= 0 && Num<NT>::sign(hi[subset[i]] - s, tscale) >= 0;
+                // A tendon with lo == hi has one bound, not two.
+                if (++up[d] > 1 || (up[d] == 1 && lo[rest[d]] == hi[rest[d]])) {
+                    up[d] = -1;
+                    if (d-- == 0) break;
+                    continue;
                 }
-                if (!feasible) continue;
-                V3<NT> f{NT(0), NT(0), NT(0)};
-                for (int i = 0; i < 3; ++i)
-                    for (int j = 0; j < l; ++j) f[i] += g(i, j) * t[j];
-                forces.push_back(f);
+                t[rest[d]] = up[d] ? hi[rest[d]] : lo[rest[d]];
+                for (int i = 0; i < rank_a; ++i) partial[d + 1][i] = partial[d][i] + term[d][up[d]][i];
+                ++d;
             }
         }
         // Next subset in lexicographic order.
@@ -158,6 +179,21 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
         for (int j = i + 1; j < rank_a; ++j) subset[j] = subset[j - 1] + 1;
     }
 
+    const std::size_t count = l ? tensions.size() / l : 0;
+    std::vector<std::size_t> rows(count);
+    std::iota(rows.begin(), rows.end(), 0);
+    if constexpr (Num<NT>::exact) {
+        auto row = [&](std::size_t r) { return tensions.begin() + static_cast<std::ptrdiff_t>(r * l); };
+        std::sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) {
+            return std::lexicographical_compare(row(a), row(a) + l, row(b), row(b) + l);
+        });
+        rows.erase(std::unique(rows.begin(), rows.end(),
+                               [&](std::size_t a, std::size_t b) { return std::equal(row(a), row(a) + l, row(b)); }),
+                   rows.end());
+    }
+    const MatVec<NT> force_of(g);
+    std::vector<V3<NT>> forces(rows.size());
+    for (std::size_t r = 0; r < rows.size(); ++r) force_of(&tensions[rows[r] * l], forces[r].data());
     return hull3(forces);
 }
 

@@ -122,4 +122,65 @@ bool solve(Matrix<NT> a, std::vector<NT>& b, double scale = -1) {
     return true;
 }
 
+/// y = M x for one fixed M and many x. Exact: M is held as integers over
+/// one denominator and each x is brought to its own common denominator, so
+/// a product costs integer multiply-adds and one reduction per entry of y,
+/// not a reduced rational product per term (the 2N fingertip set's 43
+/// forces took 4 ms as Gmpq sums).
+template <class NT>
+class MatVec {
+public:
+    explicit MatVec(const Matrix<NT>& m) : m_(m) {}
+    /// y[0, rows) = M x[0, cols)
+    void operator()(const NT* x, NT* y) const {
+        for (int i = 0; i < m_.rows; ++i) {
+            y[i] = NT(0);
+            for (int j = 0; j < m_.cols; ++j) y[i] += m_(i, j) * x[j];
+        }
+    }
+
+private:
+    Matrix<NT> m_;
+};
+
+template <>
+class MatVec<Exact> {
+public:
+    explicit MatVec(const Matrix<Exact>& m) : rows_(m.rows), cols_(m.cols), num_(m.a.size()) {
+        mpz_set_ui(den_.get(), 1);
+        for (const auto& v : m.a) lcm_into(den_, mpq_denref(v.mpq()));
+        for (std::size_t e = 0; e < m.a.size(); ++e) to_multiple(num_[e], m.a[e], den_);
+    }
+    void operator()(const Exact* x, Exact* y) const {
+        Z dx, acc;
+        mpz_set_ui(dx.get(), 1);
+        for (int j = 0; j < cols_; ++j) lcm_into(dx, mpq_denref(x[j].mpq()));
+        std::vector<Z> xi(cols_);
+        for (int j = 0; j < cols_; ++j) to_multiple(xi[j], x[j], dx);
+        Z den;
+        mpz_mul(den.get(), den_.get(), dx.get());
+        for (int i = 0; i < rows_; ++i) {
+            mpz_set_ui(acc.get(), 0);
+            for (int j = 0; j < cols_; ++j) mpz_addmul(acc.get(), num_[i * cols_ + j].get(), xi[j].get());
+            mpq_ptr q = y[i].mpq();
+            mpq_set_num(q, acc.get());
+            mpq_set_den(q, den.get());
+            mpq_canonicalize(q);
+        }
+    }
+
+private:
+    static void lcm_into(Z& l, mpz_srcptr d) {
+        if (!mpz_divisible_p(l.get(), d)) mpz_lcm(l.get(), l.get(), d);
+    }
+    // out = v * den (an integer: den is a multiple of v's denominator)
+    static void to_multiple(Z& out, const Exact& v, const Z& den) {
+        mpz_divexact(out.get(), den.get(), mpq_denref(v.mpq()));
+        mpz_mul(out.get(), out.get(), mpq_numref(v.mpq()));
+    }
+    int rows_, cols_;
+    Z den_;
+    std::vector<Z> num_;  // row-major, times den_
+};
+
 }  // namespace tgq::detail
