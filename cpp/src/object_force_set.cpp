@@ -1,9 +1,60 @@
 #include "tgq/object_force_set.hpp"
 
+#include <CGAL/FPU.h>
+#include <CGAL/Interval_nt.h>
+
+#include <array>
+
 #include "stages.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {
+namespace {
+
+// Exact: where a friction-cone edge meets a fingertip face plane, the hit is
+// a vertex of the cut only if it lies in the fingertip set, and most hits
+// lie clearly outside. Deciding that in interval arithmetic first skips the
+// rational construction of those points (it was most of the exact cut).
+template <class NT>
+class RayFilter {  // float: nothing to save
+public:
+    explicit RayFilter(const Hull3<NT>&) {}
+    bool surely_misses(const V3<double>&, std::size_t) const { return false; }
+};
+
+template <>
+class RayFilter<Exact> {
+    using I = CGAL::Interval_nt_advanced;
+
+public:
+    explicit RayFilter(const Hull3<Exact>& set) {
+        for (const auto& h : set.halfspaces) {
+            a_.push_back({I(CGAL::to_interval(h.a[0])), I(CGAL::to_interval(h.a[1])), I(CGAL::to_interval(h.a[2]))});
+            b_.push_back(I(CGAL::to_interval(h.b)));
+        }
+    }
+    /// True when the ray t e (t >= 0) surely meets the plane of halfspace h
+    /// behind the origin or outside the set.
+    bool surely_misses(const V3<double>& e, std::size_t h) const {
+        CGAL::Protect_FPU_rounding<true> guard;
+        const I ae = a_[h][0] * e[0] + a_[h][1] * e[1] + a_[h][2] * e[2];
+        if (ae.inf() <= 0 && ae.sup() >= 0) return false;
+        const I t = b_[h] / ae;
+        if (t.sup() < 0) return true;
+        const std::array<I, 3> p{t * e[0], t * e[1], t * e[2]};
+        for (std::size_t k = 0; k < a_.size(); ++k) {
+            const I v = a_[k][0] * p[0] + a_[k][1] * p[1] + a_[k][2] * p[2] - b_[k];
+            if (v.inf() > 0) return true;
+        }
+        return false;
+    }
+
+private:
+    std::vector<std::array<I, 3>> a_;
+    std::vector<I> b_;
+};
+
+}  // namespace
 
 template <class NT>
 Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
@@ -55,8 +106,12 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
             if (in_cone(p)) cand.push_back(p);
         }
     }
-    for (const auto& e : edges) {
-        for (const auto& h : fingertip.halfspaces) {
+    const RayFilter<NT> filter(fingertip);
+    for (int j = 0; j < k; ++j) {
+        const V3<NT>& e = edges[j];
+        for (std::size_t hi = 0; hi < fingertip.halfspaces.size(); ++hi) {
+            if (filter.surely_misses(cone.edges[j], hi)) continue;
+            const auto& h = fingertip.halfspaces[hi];
             const NT ae = dot(h.a, e);
             if (ae == NT(0)) continue;
             const NT t = h.b / ae;
