@@ -120,6 +120,13 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
             if (contains(fingertip, p)) cand.push_back(p);
         }
     }
+    // Float: a candidate within rounding of the cone's apex is the apex.
+    // Fingertip faces through the origin give hits of size ~1e-16 there, and
+    // hull3's tolerances, relative to the candidates' own size, would keep
+    // a set made only of them as a 3-D polytope of noise.
+    if constexpr (!Num<NT>::exact)
+        for (auto& p : cand)
+            if (magnitude(p) <= Num<double>::eps * scale) p = zero;
     return hull3(cand);
 }
 

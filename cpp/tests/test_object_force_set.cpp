@@ -120,11 +120,11 @@ TEST_CASE("a fingertip set inside the pyramid is kept whole; one behind it leave
     CHECK(behind.vertices.row(0).norm() == 0.0);
 }
 
-// Known bug (reported): in float the tip set's edges crossing the pyramid's
-// faces at the shared corner give rounding-noise points (|f| ~ 1e-16) that
-// hull3 keeps as a 3-D set of 9 vertices. Drop [!shouldfail] once fixed.
+// Formerly a known bug: in float the tip set's faces through the shared
+// corner gave rounding-noise points (|f| ~ 1e-16) that hull3 kept as a 3-D
+// set of 9 vertices; such points are now snapped to the apex.
 TEST_CASE("float: a fingertip set behind the pyramid leaves the zero force",
-          "[object_force_set][degenerate][!shouldfail]") {
+          "[object_force_set][degenerate]") {
     const FlexorArm arm;
     tgq::Grasp g = arm.grasp;
     g.contacts[0].normal = -arm.n;
