@@ -22,10 +22,41 @@
 #include "linalg.hpp"
 #include "number.hpp"
 
+#include <CGAL/FPU.h>
 #include <CGAL/Gmpz.h>
+#include <CGAL/Interval_nt.h>
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {
+
+/// Exact path: interval enclosures of 6-vectors, so that most sign
+/// decisions skip the reduced rational products (callers of the
+/// arithmetic hold CGAL::Protect_FPU_rounding).
+using Iv = CGAL::Interval_nt_advanced;
+using Box6 = std::array<Iv, 6>;
+
+inline Box6 box_of(const V6<Exact>& v) {
+    Box6 b;
+    for (int i = 0; i < 6; ++i) b[i] = Iv(CGAL::to_interval(v[i]));
+    return b;
+}
+
+/// u . x as an interval (rounding mode upward).
+inline Iv dot_box(const Box6& u, const Box6& x) {
+    Iv s = u[0] * x[0];
+    for (int i = 1; i < 6; ++i) s += u[i] * x[i];
+    return s;
+}
+
+/// An interval holding x / 2^shift: facet normals are multi-thousand-bit
+/// integers, far outside double range until scaled.
+inline Iv scaled_box(const Exact& x, long shift) {
+    Exact y;  // its own GMP value: a copy of x would share x's (Gmpq is a counted handle)
+    mpq_set(y.mpq(), x.mpq());
+    if (shift > 0) mpq_div_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(shift));
+    else mpq_mul_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(-shift));
+    return Iv(CGAL::to_interval(y));
+}
 
 /// Determinant of an integer matrix by Bareiss' fraction-free elimination.
 template <std::size_t N>
@@ -56,14 +87,20 @@ CGAL::Gmpz bareiss_det(std::array<std::array<CGAL::Gmpz, N>, N> a) {
 /// denominator and the minors are computed fraction-free (Bareiss), which
 /// avoids the gcd work of rational elimination. Throws NumericalFailure
 /// when the points are affinely dependent.
+/// The rational row d times l, the lcm of its denominators (returned in l):
+/// an integer row, for fraction-free elimination.
+inline std::array<CGAL::Gmpz, 6> integral_row(const V6<Exact>& d, CGAL::Gmpz& l) {
+    l = 1;
+    for (const auto& x : d) l = l / CGAL::gcd(l, x.denominator()) * x.denominator();
+    std::array<CGAL::Gmpz, 6> r;
+    for (int j = 0; j < 6; ++j) r[j] = CGAL::integral_division(d[j].numerator() * l, d[j].denominator());
+    return r;
+}
+
 inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
     std::array<std::array<CGAL::Gmpz, 6>, 5> m;
-    for (int i = 0; i < 5; ++i) {
-        const V6<Exact> d = sub(*p[i + 1], *p[0]);
-        CGAL::Gmpz l(1);
-        for (const auto& x : d) l = l / CGAL::gcd(l, x.denominator()) * x.denominator();
-        for (int j = 0; j < 6; ++j) m[i][j] = CGAL::integral_division(d[j].numerator() * l, d[j].denominator());
-    }
+    CGAL::Gmpz l;
+    for (int i = 0; i < 5; ++i) m[i] = integral_row(sub(*p[i + 1], *p[0]), l);
     std::array<CGAL::Gmpz, 6> w;
     CGAL::Gmpz g(0);
     for (int j = 0; j < 6; ++j) {
@@ -148,6 +185,11 @@ public:
             for (const auto& w : s) scale_ = std::max(scale_, magnitude(w));
         scale_ *= static_cast<double>(std::max<std::size_t>(sets.size(), 1));
         if (scale_ == 0) scale_ = 1;
+        if constexpr (Num<NT>::exact)
+            for (const auto& s : sets) {
+                boxes_.emplace_back();
+                for (const auto& w : s) boxes_.back().push_back(box_of(w));
+            }
     }
     /// Upper bound of |coordinate| over K: the scale of float tolerances.
     double scale() const { return scale_; }
@@ -160,6 +202,10 @@ public:
         out.parts.resize(sets_.size());
         double un = 0;
         if constexpr (!Num<NT>::exact) un = std::sqrt(dot(u, u));
+        if constexpr (Num<NT>::exact) {
+            exact_support(u, out);
+            return out;
+        }
         for (std::size_t i = 0; i < sets_.size(); ++i) {
             const auto& s = sets_[i];
             int best = 0;
@@ -179,7 +225,53 @@ public:
     }
 
 private:
+    // Exact: only the wrenches whose interval reaches the largest lower
+    // bound can be the maximum; the others are never multiplied out. The
+    // normal is scaled by a power of two into double range first (the
+    // sign of every comparison is unchanged).
+    void exact_support(const V6<NT>& u, SupportPoint<NT>& out) {
+        long top = std::numeric_limits<long>::min();
+        for (const auto& x : u)
+            if (x != 0)
+                top = std::max(top, static_cast<long>(mpz_sizeinbase(mpq_numref(x.mpq()), 2)) -
+                                        static_cast<long>(mpz_sizeinbase(mpq_denref(x.mpq()), 2)));
+        if (top == std::numeric_limits<long>::min()) top = 0;
+        Box6 ub;
+        for (int k = 0; k < 6; ++k) ub[k] = scaled_box(u[k], top);
+        std::vector<int>& cand = cand_;
+        for (std::size_t i = 0; i < sets_.size(); ++i) {
+            const auto& s = sets_[i];
+            cand.clear();
+            {
+                CGAL::Protect_FPU_rounding<true> guard;
+                dots_.resize(s.size());
+                double lower = -std::numeric_limits<double>::infinity();
+                for (std::size_t j = 0; j < s.size(); ++j) {
+                    dots_[j] = dot_box(ub, boxes_[i][j]);
+                    lower = std::max(lower, dots_[j].inf());
+                }
+                for (std::size_t j = 0; j < s.size(); ++j)
+                    if (!(dots_[j].sup() < lower)) cand.push_back(static_cast<int>(j));
+            }
+            int best = cand[0];
+            NT best_v = cand.size() > 1 ? dot(u, s[best]) : NT(0);  // a lone candidate is the maximum
+            for (std::size_t c = 1; c < cand.size(); ++c) {
+                const int j = cand[c];
+                const NT v = dot(u, s[j]);
+                if (v > best_v || (v == best_v && s[best] < s[j])) {
+                    best_v = v;
+                    best = j;
+                }
+            }
+            out.parts[i] = best;
+            out.p = add(out.p, s[best]);
+        }
+    }
+
     const std::vector<std::vector<V6<NT>>>& sets_;
+    std::vector<std::vector<Box6>> boxes_;  // exact: sets_ as intervals
+    std::vector<Iv> dots_;                  // exact: scratch
+    std::vector<int> cand_;                 // exact: scratch
     double scale_ = 0;
     std::size_t queries_ = 0;
 };
@@ -228,9 +320,23 @@ public:
     bool holds(const SupportPoint<NT>& p) const { return known_.count(p.parts) > 0; }
 
     /// Signed test of point q against facet f: >0 beyond, 0 on, <0 beneath.
-    int side(int f, const V6<NT>& q) const {
+    /// Exact: `qb`, q's interval box, lets most tests skip the rationals.
+    int side(int f, const V6<NT>& q, const Box6* qb = nullptr) const {
         const Facet& F = facets[f];
-        return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol);
+        if constexpr (Num<NT>::exact) {
+            if (qb) {
+                int s;
+                {
+                    CGAL::Protect_FPU_rounding<true> guard;
+                    const Iv v = dot_box(fbox_[f].first, *qb) - fbox_[f].second;
+                    s = v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0);
+                }
+                if (s != 0) return s;
+            }
+            return CGAL::compare(dot(F.u, q), F.b);
+        } else {
+            return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol);
+        }
     }
 
     /// True when facet f's hyperplane supports K, given sp = support(u_f):
@@ -240,7 +346,9 @@ public:
     /// throws NumericalFailure (`what` names the caller) rather than let a
     /// wrong number through.
     bool supports(int f, const SupportPoint<NT>& sp, const char* what) const {
-        const int beyond = side(f, sp.p);
+        Box6 spb{};
+        if constexpr (Num<NT>::exact) spb = box_of(sp.p);
+        const int beyond = side(f, sp.p, Num<NT>::exact ? &spb : nullptr);
         if (beyond > 0 && !holds(sp)) return false;
         if (beyond > 0 && side_within(f, sp.p, kBarely) > 0)
             throw NumericalFailure(std::string(what) + ": the float hull lost convexity on these near-degenerate sets; use exact arithmetic");
@@ -276,6 +384,7 @@ public:
         interior.fill(NT(0));
         for (int id : ids) interior = add(interior, points[id].p);
         interior = scale_v(interior, NT(1) / NT(7));
+        if constexpr (Num<NT>::exact) interior_box_ = box_of(interior);
         std::array<int, 7> fid{};
         for (int i = 0; i < 7; ++i) {
             std::array<int, 6> v{};
@@ -297,6 +406,8 @@ public:
     /// Returns the ids of the new facets.
     std::vector<int> insert(int q, int start) {
         const V6<NT>& p = points[q].p;
+        Box6 pb{};
+        if constexpr (Num<NT>::exact) pb = box_of(p);
         ++epoch_;
         std::vector<int> visible{start}, stack{start};
         facets[start].mark = epoch_;
@@ -311,7 +422,7 @@ public:
             const bool barely = !Num<NT>::exact && side_within(f, p, kBarely) == 0;
             for (int g : facets[f].nb) {
                 if (facets[g].mark == epoch_ || facets[g].mark == epoch_ + 1) continue;
-                const int sg = side(g, p);
+                const int sg = side(g, p, Num<NT>::exact ? &pb : nullptr);
                 if (sg > 0 || (sg == 0 && barely)) {
                     facets[g].mark = epoch_;
                     visible.push_back(g);
@@ -414,6 +525,10 @@ private:
     unsigned epoch_ = 1;
     std::vector<int> free_;
     std::map<std::vector<int>, int> known_;
+    // Exact: each facet's normal and offset as intervals, both scaled by
+    // the same power of two, and the interior point's box.
+    std::vector<std::pair<Box6, Iv>> fbox_;
+    Box6 interior_box_{};
 
     int new_facet(const std::array<int, 6>& v) {
         int id;
@@ -429,9 +544,33 @@ private:
         double kappa = 1;
         F.u = normal_of(v, kappa);
         const V6<NT>& p0 = points[v[0]].p;
-        if (dot(F.u, sub(interior, p0)) > NT(0))
-            for (auto& x : F.u) x = -x;
-        F.b = dot(F.u, p0);
+        if constexpr (Num<NT>::exact) {
+            // The normal is integral (exact_normal): its bit length gives
+            // the power of two that brings it into double range.
+            long top = 0;
+            for (const auto& x : F.u) top = std::max(top, static_cast<long>(mpz_sizeinbase(mpq_numref(x.mpq()), 2)));
+            if (fbox_.size() < facets.size()) fbox_.resize(facets.size());
+            Box6& ub = fbox_[id].first;
+            for (int k = 0; k < 6; ++k) ub[k] = scaled_box(F.u[k], top);
+            int inward;
+            const Box6 p0b = box_of(p0);
+            {
+                CGAL::Protect_FPU_rounding<true> guard;
+                const Iv d = dot_box(ub, interior_box_) - dot_box(ub, p0b);
+                inward = d.inf() > 0 ? 1 : (d.sup() < 0 ? -1 : 0);
+            }
+            if (inward == 0) inward = dot(F.u, sub(interior, p0)) > NT(0) ? 1 : -1;
+            if (inward > 0) {
+                for (auto& x : F.u) x = -x;
+                for (auto& x : ub) x = -x;
+            }
+            F.b = dot(F.u, p0);
+            fbox_[id].second = scaled_box(F.b, top);
+        } else {
+            if (dot(F.u, sub(interior, p0)) > NT(0))
+                for (auto& x : F.u) x = -x;
+            F.b = dot(F.u, p0);
+        }
         // The float normal of a thin simplex is only as good as eps times its
         // condition number; deciding sides finer than that error makes
         // visibility inconsistent, and a point then joins a horizon ridge
