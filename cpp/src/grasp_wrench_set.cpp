@@ -13,26 +13,38 @@ namespace {
 
 template <class NT>
 NT det6(const std::array<V6<NT>, 6>& rows) {
-    Matrix<NT> m(6, 6);
-    for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) m(i, j) = rows[i][j];
-    // Gaussian elimination with the same pivoting rule as the solvers.
-    NT det(1);
-    for (int c = 0; c < 6; ++c) {
-        int best = -1;
-        double mag = 0;
-        for (int i = c; i < 6; ++i)
-            if (m(i, c) != NT(0) && (best < 0 || Num<NT>::magnitude(m(i, c)) > mag)) { best = i; mag = Num<NT>::magnitude(m(i, c)); }
-        if (best < 0) return NT(0);
-        if (best != c) { for (int j = 0; j < 6; ++j) std::swap(m(c, j), m(best, j)); det = -det; }
-        det *= m(c, c);
-        for (int i = c + 1; i < 6; ++i) {
-            if (m(i, c) == NT(0)) continue;
-            const NT f = m(i, c) / m(c, c);
-            for (int j = c; j < 6; ++j) m(i, j) -= f * m(c, j);
+    if constexpr (Num<NT>::exact) {
+        // Fraction-free: rational elimination was the largest cost of the
+        // exact enumeration (one determinant per boundary simplex).
+        std::array<std::array<CGAL::Gmpz, 6>, 6> m;
+        CGAL::Gmpz scale(1), l;
+        for (int i = 0; i < 6; ++i) {
+            m[i] = integral_row(rows[i], l);
+            scale *= l;
         }
+        return Exact(bareiss_det(m)) / Exact(scale);
+    } else {
+        Matrix<NT> m(6, 6);
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j) m(i, j) = rows[i][j];
+        // Gaussian elimination with the same pivoting rule as the solvers.
+        NT det(1);
+        for (int c = 0; c < 6; ++c) {
+            int best = -1;
+            double mag = 0;
+            for (int i = c; i < 6; ++i)
+                if (m(i, c) != NT(0) && (best < 0 || Num<NT>::magnitude(m(i, c)) > mag)) { best = i; mag = Num<NT>::magnitude(m(i, c)); }
+            if (best < 0) return NT(0);
+            if (best != c) { for (int j = 0; j < 6; ++j) std::swap(m(c, j), m(best, j)); det = -det; }
+            det *= m(c, c);
+            for (int i = c + 1; i < 6; ++i) {
+                if (m(i, c) == NT(0)) continue;
+                const NT f = m(i, c) / m(c, c);
+                for (int j = c; j < 6; ++j) m(i, j) -= f * m(c, j);
+            }
+        }
+        return det;
     }
-    return det;
 }
 
 template <class NT>
