@@ -143,8 +143,8 @@ void flat_hull(Hull3<NT>& h, std::vector<V3<NT>> pts, const V3<NT>& nrm, double 
 }
 
 // Candidate face planes from CGAL's hull: one per group of adjacent
-// coplanar triangles, the largest triangle giving the plane. Used for exact
-// points, where the triangulation is the true one.
+// coplanar triangles, the largest triangle giving the plane. Used above
+// kMaxTriplePoints points (float: on CGAL's extreme points).
 template <class NT>
 std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, double scale) {
     using K = typename KernelOf<NT>::type;
@@ -194,7 +194,9 @@ std::vector<Halfspace3<NT>> planes_from_cgal(const std::vector<V3<NT>>& pts, dou
     return planes;
 }
 
-// Above this many points the triple test's n^3 loses to CGAL's hull.
+// Above this many points the triple test's n^3 loses to CGAL's hull
+// (measured for float). Exact, with every point a vertex (150 rational
+// points on a sphere), it took 93 ms against CGAL's 232 ms.
 constexpr std::size_t kMaxTriplePoints = 150;
 
 // True when the faces found so far (faces_of[i]: the found faces holding

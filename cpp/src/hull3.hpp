@@ -1,8 +1,11 @@
 // 3-D convex hulls of any dimension over both number types (private).
-// CGAL's convex_hull_3 does the full-dimensional case (Epick predicates on
-// doubles, a Gmpq Cartesian kernel on rationals); points that are coplanar,
-// collinear or coincident (normal cases here: a finger that can only push
-// in a plane, a contact reduced to the zero force) are handled directly.
+// Full-dimensional sets of up to 150 points (all the paper's sets) take a
+// triple test shared by both types: float with one tolerance per plane,
+// exact decided in intervals and on integers where those cannot tell.
+// Larger sets take CGAL's convex_hull_3 (Epick on doubles, a Lazy rational
+// kernel on rationals). Points that are coplanar, collinear or coincident
+// (normal cases here: a finger that can only push in a plane, a contact
+// reduced to the zero force) are handled directly.
 #pragma once
 
 #include <vector>
