@@ -9,9 +9,12 @@ nearly coplanar facets widely, the merged facets are not flat, and its
 volume can be off by 6e-4 (tests/data/grasps/regression/qhull_wide_merge.json,
 where tgq's exact enumeration agrees with tgq's float one to 1e-13). Such a
 draw shows itself by Qhull's volume disagreeing with the cone sum over its
-own triangulated facets; the oracle then is Qhull on the joggled input
-(QJ), whose volume is off by the joggle only (to 1e-4, which still catches
-the 7e-4 of the fold bug this test found).
+own triangulated facets. Qhull on the joggled input (QJ) is then a second
+reading, but not a better one: on qhull_joggle_off.json Qhull's volume is
+the exact one to 3e-13 while QJ's is 1.2e-3 off. So when Qhull is unsure of
+itself, tgq must agree with one of the two readings: Qhull's to 1e-8 or
+QJ's to 1e-4 (which still catches the 7e-4 of the fold bug this test
+found). Both fixtures pin tgq's float volume to the exact one.
 """
 import json
 import math
@@ -44,37 +47,45 @@ def test_float_volume_is_qhulls_or_an_error(d):
     if ref["hull"] is None:
         assert ws.volume == 0.0
         return
-    volume, rel = qhull_volume(ref)
-    assert ws.volume == pytest.approx(volume, rel=rel)
+    readings = qhull_volumes(ref)
+    assert any(ws.volume == pytest.approx(v, rel=rel) for v, rel in readings), (ws.volume, readings)
     assert len(ws.offsets) > 0
 
 
-def qhull_volume(ref):
-    """Qhull's volume of the sum and the relative accuracy to expect of it."""
+def qhull_volumes(ref):
+    """Qhull's readings of the sum's volume, each with the relative accuracy to expect of it:
+    its volume alone when that agrees with the cone sum over its own triangulated facets, else
+    its volume and the joggled (QJ) one."""
     hull = ref["hull"]
     centre = hull.points[hull.vertices].mean(axis=0)
     cones = np.abs(np.linalg.det(hull.points[hull.simplices] - centre)).sum() / math.factorial(6)
     # Measured: where Qhull's volume is right the two agree to 2e-8; on the
-    # wide-merge fixture they differ by 2e-2.
+    # wide-merge fixture they differed by 2e-2.
     if cones == pytest.approx(hull.volume, rel=1e-6):
-        return hull.volume, 1e-8
+        return [(hull.volume, 1e-8)]
     # Qhull raises the joggle until the hull is simplicial; measured 3e-8
-    # and 6e-6 off the exact volume.
+    # and 6e-6 off the exact volume, but 1.2e-3 on qhull_joggle_off.json.
     joggled = ConvexHull(oracle.minkowski_sum(ref["wrench_sets"]), qhull_options="QJ")
-    return joggled.volume, 1e-4
+    return [(hull.volume, 1e-8), (joggled.volume, 1e-4)]
 
 
-def test_wide_merge_fixture_oracle_and_tgq_give_the_exact_volume():
-    # The fixture's numbers, measured in session 4: Qhull "Qx Q12"
-    # 62081878.787 (6e-4 off), its triangulated cone sum 63434490.6, QJ
-    # 62119804.16, tgq exact 62119802.4498. Whether Qhull's merges go wrong
-    # here depends on the build: with scipy 1.17.1 and numpy 2.4.6 (session 5)
-    # Qx Q12 gave 62119802.449803. So what is asserted is that the oracle's
-    # accepted volume, whichever route it takes, is the exact one to its
-    # stated accuracy, and tgq's float volume is too.
-    with open(DATA / "qhull_wide_merge.json") as f:
+@pytest.mark.parametrize("name,exact,float_rel", [
+    # tgq's exact enumeration, measured: 196 s in session 4, 36 s in session 5;
+    # tgq float within 1e-13 of it
+    ("qhull_wide_merge.json", 62119802.44980236, 1e-12),
+    # tgq exact: 184 s, 434 facets (float: 442, within 1.9e-12); Qhull Qx Q12
+    # 9628712.505857961, QJ 9640115.97
+    ("qhull_joggle_off.json", 9628712.5058603548, 1e-11),
+])
+def test_pinned_sums_oracle_and_tgq_give_the_exact_volume(name, exact, float_rel):
+    # On qhull_wide_merge.json session 4 measured Qhull "Qx Q12" 62081878.787
+    # (6e-4 off), its triangulated cone sum 63434490.6 and QJ 62119804.16;
+    # with scipy 1.17.1 and numpy 2.4.6 (session 5) Qx Q12 gave 62119802.449803.
+    # Which reading is off depends on the build, so what is asserted is that
+    # one of the oracle's readings is the exact volume to its stated
+    # accuracy, and tgq's float volume is too.
+    with open(DATA / name) as f:
         d = json.load(f)
-    ref = oracle.evaluate(d)
-    volume, rel = qhull_volume(ref)
-    assert volume == pytest.approx(62119802.44980236, rel=rel)
-    assert tgq.grasp_wrench_set(tgq.parse_grasp(json.dumps(d), "json")).volume == pytest.approx(62119802.44980236, rel=1e-12)
+    readings = qhull_volumes(oracle.evaluate(d))
+    assert any(v == pytest.approx(exact, rel=rel) for v, rel in readings), readings
+    assert tgq.grasp_wrench_set(tgq.parse_grasp(json.dumps(d), "json")).volume == pytest.approx(exact, rel=float_rel)

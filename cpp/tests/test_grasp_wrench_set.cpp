@@ -132,6 +132,15 @@ TEST_CASE("float full enumeration agrees with the exact one where Qhull does not
     CHECK(s.offsets.size() == 151);
 }
 
+// A draw on which Qhull's joggled hull (QJ) is 1.2e-3 off while its merged
+// one is right. Oracle: tgq's exact enumeration, run once (184 s):
+// 9628712.5058603548, 434 facets. The float enumeration splits 8 of those
+// facets in two (442) but its volume is within 2e-12.
+TEST_CASE("float full enumeration agrees with the exact one where Qhull's joggle does not", "[grasp_wrench_set][degenerate]") {
+    const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(regression("qhull_joggle_off.json"));
+    CHECK(s.volume == Approx(9628712.5058603548).epsilon(1e-11));
+}
+
 // The second grasp raised NumericalFailure until this session's changes to
 // the float 3-D stage moved its sets' last bits; no 6-D change was aimed at
 // it, so it is kept as a regression case with Qhull's volume and the exact
