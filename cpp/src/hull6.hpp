@@ -97,12 +97,10 @@ inline std::array<CGAL::Gmpz, 6> integral_row(const V6<Exact>& d, CGAL::Gmpz& l)
     return r;
 }
 
-inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
-    std::array<std::array<CGAL::Gmpz, 6>, 5> m;
-    CGAL::Gmpz l;
-    for (int i = 0; i < 5; ++i) m[i] = integral_row(sub(*p[i + 1], *p[0]), l);
+/// The cofactor vector w of a 5x6 integer matrix m (w_j = (-1)^j times
+/// the minor without column j, so that det[x; m] = x . w), minor by minor.
+inline std::array<CGAL::Gmpz, 6> cofactors_by_minors(const std::array<std::array<CGAL::Gmpz, 6>, 5>& m) {
     std::array<CGAL::Gmpz, 6> w;
-    CGAL::Gmpz g(0);
     for (int j = 0; j < 6; ++j) {
         std::array<std::array<CGAL::Gmpz, 5>, 5> minor;
         for (int i = 0; i < 5; ++i)
@@ -110,8 +108,50 @@ inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
                 if (c != j) minor[i][k++] = m[i][c];
         w[j] = bareiss_det(minor);
         if (j % 2) w[j] = -w[j];
-        g = CGAL::gcd(g, w[j]);
     }
+    return w;
+}
+
+/// The same vector by one fraction-free elimination and a back
+/// substitution, about a third of the work: w spans the null space of m,
+/// and the null vector whose last entry is w_5 = -det(m[:, 0..4]) is w
+/// itself, an integer vector, so every division is exact. False when the
+/// leading 5x5 block is singular.
+inline bool cofactors_by_elimination(std::array<std::array<CGAL::Gmpz, 6>, 5> a, std::array<CGAL::Gmpz, 6>& w) {
+    int sgn = 1;
+    CGAL::Gmpz prev(1);
+    for (int k = 0; k < 5; ++k) {
+        if (a[k][k] == 0) {
+            int r = k + 1;
+            while (r < 5 && a[r][k] == 0) ++r;
+            if (r == 5) return false;
+            std::swap(a[k], a[r]);
+            sgn = -sgn;
+        }
+        for (int i = k + 1; i < 5; ++i) {
+            for (int j = k + 1; j < 6; ++j) a[i][j] = CGAL::integral_division(a[i][j] * a[k][k] - a[i][k] * a[k][j], prev);
+            a[i][k] = 0;
+        }
+        prev = a[k][k];
+    }
+    // Now a is upper triangular, a[4][4] = sgn det(m[:, 0..4]), same null space.
+    w[5] = sgn > 0 ? CGAL::Gmpz(-a[4][4]) : a[4][4];
+    for (int i = 4; i >= 0; --i) {
+        CGAL::Gmpz s = a[i][5] * w[5];
+        for (int j = i + 1; j < 5; ++j) s += a[i][j] * w[j];
+        w[i] = -CGAL::integral_division(s, a[i][i]);
+    }
+    return true;
+}
+
+inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
+    std::array<std::array<CGAL::Gmpz, 6>, 5> m;
+    CGAL::Gmpz l;
+    for (int i = 0; i < 5; ++i) m[i] = integral_row(sub(*p[i + 1], *p[0]), l);
+    std::array<CGAL::Gmpz, 6> w;
+    if (!cofactors_by_elimination(m, w)) w = cofactors_by_minors(m);
+    CGAL::Gmpz g(0);
+    for (int j = 0; j < 6; ++j) g = CGAL::gcd(g, w[j]);
     if (g == 0) throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
     V6<Exact> u;
     for (int j = 0; j < 6; ++j) u[j] = Exact(CGAL::integral_division(w[j], g));

@@ -1,0 +1,47 @@
+// The exact 6-D hull's integer kernels. Differential test; oracle: the
+// cofactor vector taken minor by minor (six Bareiss determinants).
+#include <catch2/catch.hpp>
+
+#include <random>
+
+#include "hull6.hpp"
+
+namespace {
+
+using Gz = CGAL::Gmpz;
+using Rows = std::array<std::array<Gz, 6>, 5>;
+
+// Entries of up to ~200 bits, so that Bareiss' intermediate products are
+// multi-limb, as they are on the grasp wrench sets.
+Gz big(std::mt19937_64& rng, int zero_percent) {
+    if (static_cast<int>(rng() % 100) < zero_percent) return Gz(0);
+    Gz x(static_cast<long>(rng() % 2000001) - 1000000);
+    for (int k = 0; k < 3; ++k) x = x * Gz(static_cast<long>(rng() >> 12)) + Gz(static_cast<long>(rng() % 1000));
+    return x;
+}
+
+}  // namespace
+
+TEST_CASE("cofactors by one elimination equal the six minors", "[hull6][exact]") {
+    std::mt19937_64 rng(17);
+    int eliminated = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        Rows m;
+        // Sparse draws put zeros on the pivots (row swaps) and make the
+        // leading 5x5 block singular now and then (the fallback).
+        const int zeros = trial % 3 == 0 ? 60 : (trial % 3 == 1 ? 20 : 0);
+        for (auto& row : m)
+            for (auto& x : row) x = big(rng, zeros);
+        if (trial % 10 == 0) m[4] = m[1];  // rank 4: every minor is zero
+        const std::array<Gz, 6> oracle = tgq::detail::cofactors_by_minors(m);
+        std::array<Gz, 6> w;
+        if (tgq::detail::cofactors_by_elimination(m, w)) {
+            ++eliminated;
+            for (int j = 0; j < 6; ++j) CHECK(w[j] == oracle[j]);
+        } else {
+            // only when the leading block is singular
+            CHECK(oracle[5] == 0);
+        }
+    }
+    CHECK(eliminated > 150);
+}
