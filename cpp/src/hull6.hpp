@@ -228,7 +228,11 @@ public:
         if constexpr (Num<NT>::exact)
             for (const auto& s : sets) {
                 boxes_.emplace_back();
-                for (const auto& w : s) boxes_.back().push_back(box_of(w));
+                ints_.emplace_back();
+                for (const auto& w : s) {
+                    boxes_.back().push_back(box_of(w));
+                    ints_.back().push_back(integral(w));
+                }
             }
     }
     /// Upper bound of |coordinate| over K: the scale of float tolerances.
@@ -278,6 +282,8 @@ private:
         if (top == std::numeric_limits<long>::min()) top = 0;
         Box6 ub;
         for (int k = 0; k < 6; ++k) ub[k] = scaled_box(u[k], top);
+        bool integral_u = true;  // facet normals are (exact_normal)
+        for (const auto& x : u) integral_u = integral_u && mpz_cmp_ui(mpq_denref(x.mpq()), 1) == 0;
         std::vector<int>& cand = cand_;
         for (std::size_t i = 0; i < sets_.size(); ++i) {
             const auto& s = sets_[i];
@@ -294,22 +300,63 @@ private:
                     if (!(dots_[j].sup() < lower)) cand.push_back(static_cast<int>(j));
             }
             int best = cand[0];
-            NT best_v = cand.size() > 1 ? dot(u, s[best]) : NT(0);  // a lone candidate is the maximum
-            for (std::size_t c = 1; c < cand.size(); ++c) {
-                const int j = cand[c];
-                const NT v = dot(u, s[j]);
-                if (v > best_v || (v == best_v && s[best] < s[j])) {
-                    best_v = v;
-                    best = j;
+            if (cand.size() > 1 && integral_u) {
+                // u . w = (u . y) / e on each wrench's integer form: the
+                // comparison (u . y_j) e_best vs (u . y_best) e_j needs no gcd.
+                Z best_t, t, lhs, rhs;
+                dot_int(u, ints_[i][best], best_t);
+                for (std::size_t c = 1; c < cand.size(); ++c) {
+                    const int j = cand[c];
+                    dot_int(u, ints_[i][j], t);
+                    mpz_mul(lhs.get(), t.get(), ints_[i][best].e.get());
+                    mpz_mul(rhs.get(), best_t.get(), ints_[i][j].e.get());
+                    const int cmp = mpz_cmp(lhs.get(), rhs.get());
+                    if (cmp > 0 || (cmp == 0 && s[best] < s[j])) {
+                        best = j;
+                        best_t = t;
+                    }
                 }
-            }
+            } else if (cand.size() > 1) {
+                NT best_v = dot(u, s[best]);
+                for (std::size_t c = 1; c < cand.size(); ++c) {
+                    const int j = cand[c];
+                    const NT v = dot(u, s[j]);
+                    if (v > best_v || (v == best_v && s[best] < s[j])) {
+                        best_v = v;
+                        best = j;
+                    }
+                }
+            }  // (a lone candidate is the maximum)
             out.parts[i] = best;
             out.p = add(out.p, s[best]);
         }
     }
 
+    // A wrench as integers over one positive denominator: w = y / e.
+    struct IntWrench {
+        std::array<Z, 6> y;
+        Z e;
+    };
+    static IntWrench integral(const V6<NT>& w) {
+        IntWrench r;
+        mpz_set_ui(r.e.get(), 1);
+        for (const auto& x : w)
+            if (!mpz_divisible_p(r.e.get(), mpq_denref(x.mpq()))) mpz_lcm(r.e.get(), r.e.get(), mpq_denref(x.mpq()));
+        for (int k = 0; k < 6; ++k) {
+            mpz_divexact(r.y[k].get(), r.e.get(), mpq_denref(w[k].mpq()));
+            mpz_mul(r.y[k].get(), r.y[k].get(), mpq_numref(w[k].mpq()));
+        }
+        return r;
+    }
+    // t = u . w.y, for an integral u
+    static void dot_int(const V6<NT>& u, const IntWrench& w, Z& t) {
+        mpz_set_ui(t.get(), 0);
+        for (int k = 0; k < 6; ++k) mpz_addmul(t.get(), mpq_numref(u[k].mpq()), w.y[k].get());
+    }
+
     const std::vector<std::vector<V6<NT>>>& sets_;
     std::vector<std::vector<Box6>> boxes_;  // exact: sets_ as intervals
+    std::vector<std::vector<IntWrench>> ints_;  // exact: sets_ as integers
     std::vector<Iv> dots_;                  // exact: scratch
     std::vector<int> cand_;                 // exact: scratch
     double scale_ = 0;
