@@ -34,7 +34,7 @@ int sign_affine(const V3<Exact>& a, const V3<Exact>& p, const Exact& b, double /
     {
         CGAL::Protect_FPU_rounding<true> guard;
         const I v = I(ai[0]) * I(pi[0]) + I(ai[1]) * I(pi[1]) + I(ai[2]) * I(pi[2]) - I(bi);
-        s = v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0);
+        s = interval_sign(v);
     }
     return s != 0 ? s : CGAL::sign(dot(a, p) - b);
 }
@@ -283,22 +283,17 @@ private:
 // take 5-10 ms for 11-43 points.
 template <>
 class TripleTest<Exact> {
-    using I = CGAL::Interval_nt_advanced;  // callers hold Protect_FPU_rounding
+    using I = Iv;  // callers hold Protect_FPU_rounding
     using I3 = std::array<I, 3>;
 
 public:
     TripleTest(const std::vector<V3<Exact>>& pts, double /*scale*/) : n_(pts.size()), x_(n_), box_(n_) {
         mpz_set_ui(den_.get(), 1);
         for (const auto& p : pts)
-            for (int c = 0; c < 3; ++c) {
-                mpz_srcptr den = mpq_denref(p[c].mpq());
-                if (!mpz_divisible_p(den_.get(), den)) mpz_lcm(den_.get(), den_.get(), den);
-            }
+            for (const auto& x : p) lcm_into(den_, mpq_denref(x.mpq()));
         for (std::size_t q = 0; q < n_; ++q)
             for (int c = 0; c < 3; ++c) {
-                mpq_srcptr v = pts[q][c].mpq();
-                mpz_divexact(x_[q][c].get(), den_.get(), mpq_denref(v));
-                mpz_mul(x_[q][c].get(), x_[q][c].get(), mpq_numref(v));
+                to_multiple(x_[q][c], pts[q][c], den_);
                 box_[q][c] = CGAL::to_interval(pts[q][c]);
             }
     }
@@ -390,17 +385,9 @@ private:
         return {I(box_[a][0]) - I(box_[b][0]), I(box_[a][1]) - I(box_[b][1]), I(box_[a][2]) - I(box_[b][2])};
     }
     static I dot_i(const I3& a, const I3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-    static int sign_of(const I& v) { return v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : kUnknown); }
-    // An interval holding z / 2^top (|z| < 2^top).
-    static I scaled_interval(mpz_srcptr z, long top) {
-        if (mpz_sgn(z) == 0) return I(0);
-        long e = 0;
-        const double m = mpz_get_d_2exp(&e, z);  // z = (m + r) 2^e, m truncated: |r| < 2^-53
-        const long shift = e - top;
-        if (shift < -1000) return I(-std::ldexp(1.0, -1000), std::ldexp(1.0, -1000));
-        const double u = std::ldexp(1.0, -53);
-        const double lo = m > 0 ? m : m - u, hi = m > 0 ? m + u : m;
-        return I(std::ldexp(lo, static_cast<int>(shift)), std::ldexp(hi, static_cast<int>(shift)));
+    static int sign_of(const I& v) {
+        const int s = interval_sign(v);
+        return s != 0 ? s : kUnknown;
     }
 
     std::size_t n_;
@@ -555,7 +542,7 @@ void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vert
             }
             const I v = ni[0] * (da[1] * db[2] - da[2] * db[1]) + ni[1] * (da[2] * db[0] - da[0] * db[2]) +
                         ni[2] * (da[0] * db[1] - da[1] * db[0]);
-            s = v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0);
+            s = interval_sign(v);
         }
         if (s == 0) s = CGAL::sign(dot(n, cross(sub(vertices[a], r0), sub(vertices[b], r0))));
         return s;

@@ -30,9 +30,7 @@
 namespace tgq::detail {
 
 /// Exact path: interval enclosures of 6-vectors, so that most sign
-/// decisions skip the reduced rational products (callers of the
-/// arithmetic hold CGAL::Protect_FPU_rounding).
-using Iv = CGAL::Interval_nt_advanced;
+/// decisions skip the reduced rational products.
 using Box6 = std::array<Iv, 6>;
 
 inline Box6 box_of(const V6<Exact>& v) {
@@ -48,15 +46,6 @@ inline Iv dot_box(const Box6& u, const Box6& x) {
     return s;
 }
 
-/// An interval holding x / 2^shift: facet normals are multi-thousand-bit
-/// integers, far outside double range until scaled.
-inline Iv scaled_box(const Exact& x, long shift) {
-    Exact y;  // its own GMP value: a copy of x would share x's (Gmpq is a counted handle)
-    mpq_set(y.mpq(), x.mpq());
-    if (shift > 0) mpq_div_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(shift));
-    else mpq_mul_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(-shift));
-    return Iv(CGAL::to_interval(y));
-}
 
 /// Determinant of an integer matrix by Bareiss' fraction-free elimination.
 template <std::size_t N>
@@ -281,7 +270,7 @@ private:
                                         static_cast<long>(mpz_sizeinbase(mpq_denref(x.mpq()), 2)));
         if (top == std::numeric_limits<long>::min()) top = 0;
         Box6 ub;
-        for (int k = 0; k < 6; ++k) ub[k] = scaled_box(u[k], top);
+        for (int k = 0; k < 6; ++k) ub[k] = scaled_interval(u[k], top);
         bool integral_u = true;  // facet normals are (exact_normal)
         for (const auto& x : u) integral_u = integral_u && mpz_cmp_ui(mpq_denref(x.mpq()), 1) == 0;
         std::vector<int>& cand = cand_;
@@ -340,12 +329,8 @@ private:
     static IntWrench integral(const V6<NT>& w) {
         IntWrench r;
         mpz_set_ui(r.e.get(), 1);
-        for (const auto& x : w)
-            if (!mpz_divisible_p(r.e.get(), mpq_denref(x.mpq()))) mpz_lcm(r.e.get(), r.e.get(), mpq_denref(x.mpq()));
-        for (int k = 0; k < 6; ++k) {
-            mpz_divexact(r.y[k].get(), r.e.get(), mpq_denref(w[k].mpq()));
-            mpz_mul(r.y[k].get(), r.y[k].get(), mpq_numref(w[k].mpq()));
-        }
+        for (const auto& x : w) lcm_into(r.e, mpq_denref(x.mpq()));
+        for (int k = 0; k < 6; ++k) to_multiple(r.y[k], w[k], r.e);
         return r;
     }
     // t = u . w.y, for an integral u
@@ -416,7 +401,7 @@ public:
                 {
                     CGAL::Protect_FPU_rounding<true> guard;
                     const Iv v = dot_box(fbox_[f].first, *qb) - fbox_[f].second;
-                    s = v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0);
+                    s = interval_sign(v);
                 }
                 if (s != 0) return s;
             }
@@ -638,13 +623,13 @@ private:
             for (const auto& x : F.u) top = std::max(top, static_cast<long>(mpz_sizeinbase(mpq_numref(x.mpq()), 2)));
             if (fbox_.size() < facets.size()) fbox_.resize(facets.size());
             Box6& ub = fbox_[id].first;
-            for (int k = 0; k < 6; ++k) ub[k] = scaled_box(F.u[k], top);
+            for (int k = 0; k < 6; ++k) ub[k] = scaled_interval(F.u[k], top);
             int inward;
             const Box6 p0b = box_of(p0);
             {
                 CGAL::Protect_FPU_rounding<true> guard;
                 const Iv d = dot_box(ub, interior_box_) - dot_box(ub, p0b);
-                inward = d.inf() > 0 ? 1 : (d.sup() < 0 ? -1 : 0);
+                inward = interval_sign(d);
             }
             if (inward == 0) inward = dot(F.u, sub(interior, p0)) > NT(0) ? 1 : -1;
             if (inward > 0) {
@@ -652,7 +637,7 @@ private:
                 for (auto& x : ub) x = -x;
             }
             F.b = dot(F.u, p0);
-            fbox_[id].second = scaled_box(F.b, top);
+            fbox_[id].second = scaled_interval(F.b, top);
         } else {
             if (dot(F.u, sub(interior, p0)) > NT(0))
                 for (auto& x : F.u) x = -x;

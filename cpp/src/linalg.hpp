@@ -170,14 +170,6 @@ public:
     }
 
 private:
-    static void lcm_into(Z& l, mpz_srcptr d) {
-        if (!mpz_divisible_p(l.get(), d)) mpz_lcm(l.get(), l.get(), d);
-    }
-    // out = v * den (an integer: den is a multiple of v's denominator)
-    static void to_multiple(Z& out, const Exact& v, const Z& den) {
-        mpz_divexact(out.get(), den.get(), mpq_denref(v.mpq()));
-        mpz_mul(out.get(), out.get(), mpq_numref(v.mpq()));
-    }
     int rows_, cols_;
     Z den_;
     std::vector<Z> num_;  // row-major, times den_

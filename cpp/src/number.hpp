@@ -5,6 +5,7 @@
 #pragma once
 
 #include <CGAL/Gmpq.h>
+#include <CGAL/Interval_nt.h>
 
 #include <array>
 #include <cmath>
@@ -67,6 +68,40 @@ public:
 private:
     mpz_t v_;
 };
+
+/// l = lcm(l, d) (skipped when d already divides l).
+inline void lcm_into(Z& l, mpz_srcptr d) {
+    if (!mpz_divisible_p(l.get(), d)) mpz_lcm(l.get(), l.get(), d);
+}
+
+/// out = v * den, an integer: den must be a multiple of v's denominator.
+inline void to_multiple(Z& out, const Exact& v, const Z& den) {
+    mpz_divexact(out.get(), den.get(), mpq_denref(v.mpq()));
+    mpz_mul(out.get(), out.get(), mpq_numref(v.mpq()));
+}
+
+/// The exact stages' filter type: interval arithmetic, valid while the
+/// caller holds CGAL::Protect_FPU_rounding<true>.
+using Iv = CGAL::Interval_nt_advanced;
+
+/// +1 or -1 when the interval excludes zero, 0 when it cannot tell.
+inline int interval_sign(const Iv& v) { return v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0); }
+
+/// An interval holding x / 2^shift (shift may be negative): exact normals
+/// are multi-thousand-bit integers, outside double range until scaled.
+inline Iv scaled_interval(const Exact& x, long shift) {
+    Exact y;  // its own GMP value: a copy of x would share x's (Gmpq is a counted handle)
+    mpq_set(y.mpq(), x.mpq());
+    if (shift > 0) mpq_div_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(shift));
+    else mpq_mul_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(-shift));
+    return Iv(CGAL::to_interval(y));
+}
+
+inline Iv scaled_interval(mpz_srcptr z, long shift) {
+    Exact x;
+    mpq_set_z(x.mpq(), z);
+    return scaled_interval(x, shift);
+}
 
 template <class NT>
 using V3 = std::array<NT, 3>;
