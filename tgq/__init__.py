@@ -40,6 +40,7 @@ from .pipeline import (
     simplify_force_set,
     write_grasp,
 )
+from .sensitivity import InputSensitivity, SensitivityResult, input_paths, sensitivity
 
 __version__ = "0.1.0"
 
@@ -48,19 +49,23 @@ __all__ = [
     "DegenerateInputError",
     "Finger",
     "Grasp",
+    "InputSensitivity",
     "InvalidInputError",
     "NumericalError",
     "QualityResult",
+    "SensitivityResult",
     "TgqError",
     "contact_wrenches",
     "finger_kinematics",
     "fingertip_force_set",
     "friction_cone",
     "grasp_wrench_set",
+    "input_paths",
     "object_force_set",
     "parse_grasp",
     "quality",
     "read_grasp",
+    "sensitivity",
     "simplify_force_set",
     "write_grasp",
 ]

@@ -30,10 +30,11 @@ void bind_quality(py::module_& m) {
         .def_readonly("hull_vertices", &R::hull_vertices)
         .def_readonly("certificate", &R::certificate)
         .def_readonly("float_value", &R::float_value)
-        .def_readonly("exact_route", &R::exact_route);
+        .def_readonly("exact_route", &R::exact_route)
+        .def_readonly("ties", &R::ties);
     m.def("quality",
           [](const tgq::Grasp& g, const std::string& arithmetic, bool certified, int max_iterations, int simplify,
-             bool conservative, bool exact_search) {
+             bool conservative, bool exact_search, bool ties) {
               tgq::QualityOptions o;
               o.simplify = simplify;
               o.conservative = conservative;
@@ -41,10 +42,11 @@ void bind_quality(py::module_& m) {
               o.certified = certified;
               o.max_iterations = max_iterations;
               o.exact_search = exact_search;
+              o.ties = ties;
               py::gil_scoped_release release;
               return tgq::quality(g, o);
           },
           py::arg("grasp"), py::arg("arithmetic") = "float", py::arg("certified") = false,
           py::arg("max_iterations") = 200000, py::arg("simplify") = 0, py::arg("conservative") = false,
-          py::arg("exact_search") = false);
+          py::arg("exact_search") = false, py::arg("ties") = false);
 }

@@ -16,12 +16,16 @@ struct Epa {
     bool has_binding = false;  ///< false when K is flat or empty
     int binding = -1;          ///< facet of `hull` nearest the origin, supporting K
     int iterations = 0;
+    std::vector<int> ties;     ///< with collect_ties: every supporting facet as near as `binding`, it first
     Hull6<NT> hull;
 };
 
 /// Refines the facet nearest the origin until it supports K = sum of
-/// `sets`; throws NumericalFailure after `max_iter` refinements.
+/// `sets`; throws NumericalFailure after `max_iter` refinements. With
+/// `collect_ties`, goes on refining the facets within the tie tolerance of
+/// the binding one and records those that support K as well.
 template <class NT>
-Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter);
+Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter,
+            bool collect_ties = false);
 
 }  // namespace tgq::detail

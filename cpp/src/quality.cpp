@@ -40,8 +40,14 @@ struct Entry {
 // neighbourhood and there is no force closure. Each refinement adds a new
 // vertex of K, so the loop ends.
 template <class NT>
-void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter) {
+void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter, bool collect_ties) {
     auto& hull = e.hull;
+    // Ties: facets whose distance is within this fraction of the set's size
+    // of the binding one. Float facet distances carry errors of order
+    // 1e-13 of the size on these sets; 1e-10 leaves room for that and is
+    // still far below any one-sided difference quotient's resolution.
+    constexpr double kTieTol = 1e-10;
+    NT tie_limit(0);
     std::priority_queue<Entry<NT>> queue;
     for (std::size_t f = 0; f < hull.facets.size(); ++f)
         if (hull.facets[f].alive) queue.push({key_of<NT>(hull.facets[f]), static_cast<int>(f), hull.facets[f].gen});
@@ -54,10 +60,25 @@ void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter) {
         // (A lost-convexity failure here is caught by certified mode, which
         // then corrects through the exact path.)
         if (hull.supports(top.id, sp, "grasp quality")) {
-            e.has_binding = true;
-            e.binding = top.id;
-            e.force_closure = Num<NT>::sign_within(F.b, std::sqrt(Num<NT>::magnitude(dot(F.u, F.u))) * hull.scale * Hull6<NT>::tol()) > 0;
-            return;
+            if (!e.has_binding) {
+                e.has_binding = true;
+                e.binding = top.id;
+                e.force_closure = Num<NT>::sign_within(F.b, std::sqrt(Num<NT>::magnitude(dot(F.u, F.u))) * hull.scale * Hull6<NT>::tol()) > 0;
+                if (!collect_ties) return;
+                e.ties.push_back(top.id);
+                if constexpr (Num<NT>::exact)
+                    tie_limit = top.key;  // exact keys: a tie is an equal distance
+                else
+                    tie_limit = top.key + kTieTol * hull.scale;
+            } else {
+                e.ties.push_back(top.id);
+            }
+            // Facets come off the heap nearest first: once the next one is
+            // beyond the tie band, no later one can be a tie.
+            while (!queue.empty() && !(hull.facets[queue.top().id].alive && hull.facets[queue.top().id].gen == queue.top().gen))
+                queue.pop();
+            if (queue.empty() || queue.top().key > tie_limit) return;
+            continue;
         }
         if (++e.iterations > max_iter)
             throw NumericalFailure("grasp quality did not converge within " + std::to_string(max_iter) + " refinements");
@@ -90,6 +111,20 @@ void fill_result(QualityResult& r, Epa<NT>& e, const SupportFunction<NT>& suppor
     for (int j = 0; j < 6; ++j) r.binding.normal(j) = u[j] / un;
     r.binding.support.clear();
     for (int id : F.v) r.binding.support.push_back(e.hull.points[id].parts);
+    r.ties.clear();
+    for (int t : e.ties) {
+        const auto& T = e.hull.facets[t];
+        if (!T.alive) continue;  // cannot happen for a supporting facet, but never report a dead one
+        BindingFacet b;
+        const auto tu = to_double(T.u);
+        double tn = 0;
+        for (double x : tu) tn += x * x;
+        tn = std::sqrt(tn);
+        for (int j = 0; j < 6; ++j) b.normal(j) = tu[j] / tn;
+        b.offset = Num<NT>::to_double(T.b) / tn;
+        for (int id : T.v) b.support.push_back(e.hull.points[id].parts);
+        r.ties.push_back(std::move(b));
+    }
     if constexpr (Num<NT>::exact) {
         const NT q2 = F.b * F.b / dot(F.u, F.u);
         const double q = sqrt_correctly_rounded(q2);
@@ -105,15 +140,16 @@ void fill_result(QualityResult& r, Epa<NT>& e, const SupportFunction<NT>& suppor
 }  // namespace
 
 template <class NT>
-Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter) {
+Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter,
+            bool collect_ties) {
     Epa<NT> e;
     if (start_hull(e.hull, support, sets) != Start::Ok) return e;
-    expand(e, support, max_iter);
+    expand(e, support, max_iter, collect_ties);
     return e;
 }
 
-template Epa<double> run(const std::vector<std::vector<V6<double>>>&, SupportFunction<double>&, int);
-template Epa<Exact> run(const std::vector<std::vector<V6<Exact>>>&, SupportFunction<Exact>&, int);
+template Epa<double> run(const std::vector<std::vector<V6<double>>>&, SupportFunction<double>&, int, bool);
+template Epa<Exact> run(const std::vector<std::vector<V6<Exact>>>&, SupportFunction<Exact>&, int, bool);
 
 }  // namespace tgq::detail
 
@@ -164,6 +200,9 @@ double wrench_scale(const std::vector<std::vector<detail::V6<double>>>& sets) {
 
 QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     using namespace detail;
+    if (options.ties && (options.arithmetic != Arithmetic::Float || options.certified))
+        throw InvalidInput("ties", "float arithmetic without certified mode",
+                           options.certified ? "certified mode" : "exact arithmetic");
     if (options.exact_search && (options.arithmetic != Arithmetic::Exact || options.certified))
         throw InvalidInput("exact_search", "exact arithmetic without certified mode",
                            options.certified ? "certified mode" : "float arithmetic");
@@ -180,7 +219,7 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
         summarize(float_result, sets);
         float_sets = wrench_sets(sets);
         SupportFunction<double> support(float_sets);
-        Epa<double> e = run(float_sets, support, options.max_iterations);
+        Epa<double> e = run(float_sets, support, options.max_iterations, options.ties);
         fill_result(float_result, e, support);
         float_run = std::move(e);
     };

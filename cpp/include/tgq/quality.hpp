@@ -33,6 +33,12 @@ struct QualityOptions {
     /// original, so the quality is a certified lower bound.
     int simplify = 0;
     bool conservative = false;
+    /// Float arithmetic only: after the binding facet is found, keep refining
+    /// the facets as near as it (within 1e-10 of the set's size) and report
+    /// every one that supports the set in QualityResult::ties. Symmetric
+    /// grasps have several binding facets, and the quality's one-sided
+    /// derivatives (tgq.sensitivity) need all of them.
+    bool ties = false;
 };
 
 /// Per-contact sizes (the spec's `contacts` result entry).
@@ -70,6 +76,9 @@ struct QualityResult {
     /// "certificate" (a float iteration proved exactly, see certified) or
     /// "search" (the iteration itself run in rationals).
     std::string exact_route;
+    /// With QualityOptions::ties: every binding facet (the one in `binding`
+    /// first), each a supporting hyperplane of the set at the quality's distance.
+    std::vector<BindingFacet> ties;
 };
 
 /// Grasp quality of a valid grasp.

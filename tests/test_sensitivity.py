@@ -1,0 +1,198 @@
+"""One-sided derivatives of the quality (tgq.sensitivity).
+
+Oracle: finite differences of tgq.quality itself. The derivatives come from the binding
+facets' first-order programs (LP sensitivity), the difference quotients from re-running
+the whole float pipeline on perturbed grasps, so the two share no derivative code. The
+one-sided quotients are Richardson-extrapolated (2 D(h/2) - D(h)), which removes their
+O(h) error, so that kinks (d+ != d-) are checked as sharply as smooth points.
+Second check, independent of tgq's quality iteration: every reported binding facet is a
+supporting hyperplane of the explicit sum of the contact wrench sets at the quality's
+distance.
+"""
+import json
+import math
+import random
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+import strategies
+import tgq
+import tgq.paper as paper
+from tgq import _core
+from tgq.paths import get_path, with_inputs
+
+CASES = [(d, n) for d in paper.DESIGNS for n in paper.FINGER_COUNTS]
+
+
+def _q(g):
+    try:
+        return tgq.quality(g).value
+    except tgq.NumericalError:  # near-degenerate perturbed sums: the exact answer
+        return tgq.quality(g, certified=True).value
+
+
+def _one_sided(g, path, value, sign, h, q0):
+    def quotient(step):
+        return sign * (_q(with_inputs(g, {path: value + sign * step})) - q0) / step
+    return 2 * quotient(h / 2) - quotient(h)
+
+
+def _size(g, path, v):
+    """The input's own size, or for a zero input the size of its kind: a difference step
+    far below that only measures the float path's rounding (about 1e-10 of q here)."""
+    if v != 0:
+        return abs(v)
+    data = json.loads(g.to_json())
+    finger = data["fingers"][int(path.split("[")[1].split("]")[0])] if path.startswith("fingers") else None
+    if "tensions" in path:
+        return max(finger["max_tensions"])
+    if "moment_arms" in path:
+        return max(abs(x) for row in finger["moment_arms"] for x in row)
+    if ".dh[" in path and path.endswith(("[0]", "[2]")) or ".base[" in path:
+        return max(abs(row[0]) for row in finger["dh"]) or 1e-2
+    return 1.0  # angles
+
+
+def _check(g, result, paths, rel_step=1e-5, tol=1e-5):
+    """Every derivative of ``paths`` equals its extrapolated one-sided quotient, to ``tol``
+    of max(|d|, q / size) (the second term: a zero derivative is compared on the scale of
+    the quality's typical derivative)."""
+    q0 = _q(g)
+    kinks = 0
+    for path in paths:
+        s = result.inputs[path]
+        v = s.value
+        size = _size(g, path, v)
+        h = rel_step * size
+        scale = q0 / size
+        kinks += not s.smooth
+        for sign, d in ((1, s.d_plus), (-1, s.d_minus)):
+            if sign < 0 and ("tensions" in path or "friction" in path) and v - h <= 0:
+                continue  # the input cannot go below zero
+            fd = _one_sided(g, path, v, sign, h, q0)
+            assert abs(fd - d) <= tol * max(abs(d), scale), (path, sign, d, fd)
+    return kinks
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_baselines_match_one_sided_differences(case):
+    g = paper.baseline(*case)
+    r = tgq.sensitivity(g)
+    assert r.quality == pytest.approx(tgq.quality(g).value, rel=1e-15)
+    assert set(r.inputs) == set(tgq.input_paths(g))
+    kinks = _check(g, r, list(r.inputs))
+    # The baselines are symmetric: their binding facets come in mirror pairs, and a change
+    # of one finger breaks the tie, so some inputs must have a kink.
+    assert len(r.binding_normals) >= 2
+    assert kinks > 0
+
+
+def test_tensions_and_arms_at_the_np1_baseline():
+    """Known values at the N+1 two-finger baseline: raising one tendon's maximal tension of one
+    finger cannot help (the mirror facet binds), lowering it hurts."""
+    g = paper.baseline("N+1", 2)
+    r = tgq.sensitivity(g, paths=["fingers[0].max_tensions[0]"])
+    s = r.inputs["fingers[0].max_tensions[0]"]
+    assert s.d_plus == pytest.approx(0.0, abs=1e-12)
+    assert s.d_minus > 1e-3
+    assert not s.smooth
+    assert s.elasticity_minus == pytest.approx(s.value / r.quality * s.d_minus)
+
+
+def test_binding_facets_support_the_explicit_sum():
+    for case in CASES:
+        g = paper.baseline(*case)
+        r = tgq.sensitivity(g, paths=[])
+        sets = [tgq.contact_wrenches(g, c) for c in range(len(g.contacts))]
+        for a in r.binding_normals:
+            support = sum(float((w @ a).max()) for w in sets)
+            assert support == pytest.approx(r.quality, rel=1e-12), case
+        # distinct hyperplanes: no two reported normals are the same facet
+        n = r.binding_normals
+        for i in range(len(n)):
+            for j in range(i):
+                assert np.linalg.norm(n[i] - n[j]) > 1e-8
+
+
+def test_ties_option_leaves_the_quality_alone():
+    for case in CASES:
+        g = paper.baseline(*case)
+        plain = _core.quality(g, "float")
+        tied = _core.quality(g, "float", ties=True)
+        assert tied.value == plain.value
+        assert list(tied.binding.support) == list(plain.binding.support)
+        assert len(tied.ties) >= 1 and len(plain.ties) == 0
+    with pytest.raises(tgq.InvalidInputError, match="ties"):
+        _core.quality(paper.baseline("N+1", 2), "exact", ties=True)
+
+
+def test_direction_of_a_shared_parameter():
+    """The derivative along 'the same input of both fingers' is not the sum of the per-finger
+    one-sided values at a kink; the directional derivative is checked against its quotient."""
+    g = paper.baseline("N+1", 2)
+    r = tgq.sensitivity(g, paths=[])
+    direction = {f"fingers[{i}].max_tensions[0]": 1.0 for i in range(2)}
+    up, down = r.derivative(direction)
+    q0 = _q(g)
+    v = 200.0
+    for sign, d in ((1, up), (-1, down)):
+        def quotient(step):
+            return sign * (_q(with_inputs(g, {p: v + sign * step for p in direction})) - q0) / step
+        fd = 2 * quotient(1e-3) - quotient(2e-3)
+        assert fd == pytest.approx(d, rel=1e-5, abs=1e-9)
+    # raising tendon 1 on both fingers does help (the tie is not broken), unlike one finger
+    assert up > 1e-3
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=list(HealthCheck))
+@given(strategies.grasp_dicts(max_sum_points=600), strategies.st.integers(0, 2**31 - 1))
+def test_random_grasps_match_one_sided_differences(d, seed):
+    g = tgq.parse_grasp(json.dumps(d), "json")
+    try:
+        r = tgq.sensitivity(g, paths=[])
+    except tgq.DegenerateInputError:
+        return  # a flat wrench set: nothing to differentiate (tested below)
+    paths = random.Random(seed).sample(tgq.input_paths(g), 16)
+    r = tgq.sensitivity(g, paths=paths)
+    if not r.force_closure:
+        for s in r.inputs.values():
+            assert s.d_minus <= 0.0 <= s.d_plus
+        return
+    _check(g, r, paths)
+
+
+def test_errors_name_the_argument():
+    g = paper.baseline("N+1", 2)
+    with pytest.raises(tgq.InvalidInputError, match="exact"):
+        tgq.sensitivity(g, exact=True)
+    with pytest.raises(tgq.InvalidInputError, match="paths"):
+        tgq.sensitivity(g, paths=["fingers[0].nothing[0]"])
+    r = tgq.sensitivity(g, paths=[])
+    with pytest.raises(tgq.InvalidInputError, match="direction"):
+        r.derivative({"fingers[9].posture[0]": 1.0})
+
+
+def test_flat_wrench_set_is_a_typed_error():
+    # One hard contact: the wrench set lies in a 3-D subspace of wrench space.
+    data = paper.grasp_dict("N+1", 2)
+    data["fingers"] = data["fingers"][:1]
+    data["contacts"] = data["contacts"][:1]
+    del data["contacts"][0]["torsional_friction"]
+    g = tgq.parse_grasp(json.dumps(data), "json")
+    with pytest.raises(tgq.DegenerateInputError, match="flat"):
+        tgq.sensitivity(g)
+
+
+def test_paths_round_trip():
+    g = paper.baseline("2N", 3)
+    data = json.loads(g.to_json())
+    for path in tgq.input_paths(g):
+        v = get_path(data, path)
+        assert math.isfinite(v)
+    g2 = with_inputs(g, {"fingers[1].max_tensions[3]": 7.5, "contacts[2].friction": 0.25})
+    assert np.asarray(g2.fingers[1].max_tensions)[3] == 7.5
+    assert g2.contacts[2].friction == 0.25
+    with pytest.raises(tgq.InvalidInputError, match="path"):
+        with_inputs(g, {"fingers[0].name": 1.0})
