@@ -415,3 +415,58 @@ def write_baselines(directory, fmt="json") -> list[Path]:
             path.write_text(text)
             paths.append(path)
     return paths
+
+
+# ----------------------------------------------------------------------- sensitivities
+
+
+def _parameter_direction(design, fingers, name, model):
+    """The change of every grasp input per unit of paper parameter ``name``: the parameter
+    is shared by every finger, and a link length also moves each base, since grasp_dict
+    places the base so that the fingertip stays on its contact point."""
+    pattern = routing_pattern(design)
+    direction = {}
+    for f in range(fingers):
+        if name.startswith("link"):
+            i = int(name[4:])
+            direction[f"fingers[{f}].dh[{i}][0]"] = 1.0
+            jets = model.jets[f]
+            d_tip = jets.d_tip[jets.index[("dh", (i, 0))]]
+            for r in range(3):
+                direction[f"fingers[{f}].base[{r}][3]"] = -float(d_tip[r])
+        elif name.startswith("tension"):
+            direction[f"fingers[{f}].max_tensions[{int(name[7:]) - 1}]"] = 1.0
+        else:
+            i, j = (int(x) - 1 for x in name[3:].split(","))
+            direction[f"fingers[{f}].moment_arms[{i}][{j}]"] = float(pattern[i, j])
+    return direction
+
+
+def sensitivity(design, fingers, params=None, *, names=None, **kwargs) -> dict:
+    """One-sided derivatives and elasticities of a paper grasp's quality with respect to its
+    design parameters (``parameter_names(design)``: ``link1``, ``tension1``, ``arm1,1``, ...).
+
+    Each parameter is shared by every finger, so its derivative is the directional
+    derivative of ``tgq.sensitivity`` along all fingers' copies at once (at a kink this is
+    not the sum of the per-finger one-sided values). Returns name -> dict with ``value``,
+    ``d_plus``, ``d_minus`` (N per unit) and ``elasticity_plus``/``elasticity_minus``
+    (value / q times them). ``params`` and keyword arguments are as for ``grasp_dict``;
+    ``names`` restricts the parameters.
+    """
+    import tgq
+
+    values = _resolve_parameters(design, params)
+    g = baseline(design, fingers, params=params, **kwargs)
+    result = tgq.sensitivity(g, paths=[])
+    q = result.quality
+    out = {}
+    for name in names or parameter_names(design):
+        if name not in values:
+            raise ValueError(f"names: unknown parameter {name!r} for design {design}; "
+                             f"expected one of {list(values)}")
+        up, down = result.derivative(_parameter_direction(design, fingers, name, result._model))
+        v = values[name]
+        out[name] = {"value": v, "d_plus": up, "d_minus": down,
+                     "elasticity_plus": v / q * up if q else math.nan,
+                     "elasticity_minus": v / q * down if q else math.nan}
+    return out
