@@ -1,4 +1,4 @@
-"""The ``tgq`` command line: ``tgq quality``, ``tgq verify``, ``tgq paper``."""
+"""The ``tgq`` command line: ``tgq quality``, ``tgq verify``, ``tgq paper``, ``tgq import-mjcf``, ``tgq plot``."""
 from __future__ import annotations
 
 import argparse
@@ -57,6 +57,35 @@ def _verify(args) -> int:
     return status
 
 
+def _import_mjcf(args) -> int:
+    import tgq
+
+    try:
+        from tgq.mjcf import write_hand
+
+        path = write_hand(args.model, args.finger, args.output, posture=args.posture, hold_fixed=args.hold_fixed,
+                          obj=args.object, friction=args.friction)
+    except (tgq.TgqError, ImportError) as e:
+        print(f"tgq: error: {args.model}: {e}", file=sys.stderr)
+        return 2
+    print(f"{path}: {len(args.finger)} finger(s) from {args.model}")
+    return 0
+
+
+def _plot(args) -> int:
+    import tgq
+
+    try:
+        from tgq.plot import plot_contact
+
+        path = plot_contact(tgq.read_grasp(args.file), args.contact, args.output)
+    except (tgq.TgqError, ImportError) as e:
+        print(f"tgq: error: {args.file}: {e}", file=sys.stderr)
+        return 2
+    print(path)
+    return 0
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="tgq", description="Grasp quality of tendon-driven hands (float and exact).")
@@ -73,6 +102,22 @@ def main(argv=None) -> int:
     v.add_argument("--timeout", type=float, default=20.0, help="time cap (s) per lrs/cddlib run (default 20)")
     v.add_argument("--json", action="store_true", help="print the report(s) as JSON")
     sub.add_parser("paper", help="reproduce the paper (see tgq paper --help)", add_help=False)
+    im = sub.add_parser("import-mjcf", help="tendon-driven fingers from a MuJoCo model into a grasp file")
+    im.add_argument("model", help="MJCF file")
+    im.add_argument("--finger", action="append", required=True, metavar="NAME=JOINT,JOINT,...:SITE",
+                    help="a finger: its hinge joints proximal first and its fingertip site (repeatable)")
+    im.add_argument("--posture", nargs="+", action="extend", default=[], metavar="JOINT=ANGLE",
+                    help="joint angles in rad (others stay at the model's qpos0)")
+    im.add_argument("--hold-fixed", choices=["upstream", "none"], default="upstream",
+                    help="hold joints upstream of each finger fixed (default) or refuse them")
+    im.add_argument("--object", metavar="sphere:X,Y,Z[,R] | geom:NAME",
+                    help="object the contacts lie on (default: a sphere at the fingertips' centroid)")
+    im.add_argument("--friction", type=float, default=0.5, help="contact friction coefficient (default 0.5)")
+    im.add_argument("-o", "--output", required=True, help="grasp file to write (.toml or .json)")
+    pl = sub.add_parser("plot", help="draw one contact's force sets, friction pyramid and binding wrenches")
+    pl.add_argument("file", help="tgq-grasp/1 file")
+    pl.add_argument("--contact", type=int, default=0, help="contact index (default 0)")
+    pl.add_argument("-o", "--output", required=True, help="PNG file to write")
     if argv[:1] == ["paper"]:
         from . import reproduce
 
@@ -82,6 +127,10 @@ def main(argv=None) -> int:
         return _quality(args)
     if args.command == "verify":
         return _verify(args)
+    if args.command == "import-mjcf":
+        return _import_mjcf(args)
+    if args.command == "plot":
+        return _plot(args)
     return 1
 
 

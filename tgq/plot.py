@@ -1,0 +1,76 @@
+"""``tgq plot``: one contact of a grasp, drawn in force space (matplotlib, Agg, PNG).
+
+The picture shows, in the object frame and in newtons: the finger's fingertip force set, the
+part of it inside the friction pyramid (the contact's object force set), the pyramid's edge
+rays from the origin, and the contact's wrenches that span the grasp's binding facet (the facet of
+the grasp wrench set nearest the origin, which sets the quality), drawn as their force parts.
+It is meant for looking at an imported finger instead of reading vertex lists.
+"""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from . import figures, pipeline
+
+__all__ = ["plot_contact"]
+
+_RED = "#c44e52"
+
+
+def plot_contact(grasp, contact: int, path, *, quality=None, title: Optional[str] = None) -> str:
+    """Draw contact ``contact`` of ``grasp`` into the PNG ``path`` and return the path.
+
+    ``quality``: a ``tgq.QualityResult`` of this grasp to take the binding facet from
+    (computed when omitted). A grasp without force closure has no binding facet; the title
+    says so and no wrenches are marked.
+    """
+    from . import _core
+
+    n = len(grasp.contacts)
+    c = int(contact)
+    if not 0 <= c < n:
+        raise _core.InvalidInputError(f"contact: expected an index in 0..{n - 1}, got {contact}")
+    finger = grasp.contacts[c].finger
+    tip = pipeline.fingertip_force_set(grasp, finger)
+    cut = pipeline.object_force_set(grasp, c)
+    cone = pipeline.friction_cone(grasp, c)
+    r = quality if quality is not None else pipeline.quality(grasp)
+
+    fig = figures._figure((7.5, 7))
+    ax = fig.add_subplot(projection="3d")
+    v_tip = np.asarray(tip.vertices, dtype=float)
+    v_cut = np.asarray(cut.vertices, dtype=float)
+    handles = []
+    # Sets of dimension < 3 have no faces to shade; their points still show.
+    if len(tip.faces):
+        handles.append(figures._draw(ax, tip, figures._BLUE, 0.12, f"fingertip force set ({len(v_tip)} vertices)"))
+    elif len(v_tip):
+        handles.append(ax.scatter(*v_tip.T, color=figures._BLUE, s=12, label=f"fingertip force set ({len(v_tip)} points, flat)"))
+    if len(cut.faces):
+        handles.append(figures._draw(ax, cut, figures._ORANGE, 0.5, f"inside the friction pyramid ({len(v_cut)} vertices)"))
+    elif len(v_cut):
+        handles.append(ax.scatter(*v_cut.T, color=figures._ORANGE, s=12, label=f"cone cut ({len(v_cut)} points, flat)"))
+    reach = float(np.abs(v_tip).max()) if len(v_tip) else 1.0
+    for k, e in enumerate(np.asarray(cone, dtype=float)):
+        seg = np.vstack([np.zeros(3), e / np.linalg.norm(e) * reach])
+        line, = ax.plot(*seg.T, color=figures._GRAY, linestyle="--", linewidth=1,
+                        label=f"friction pyramid ({len(cone)} edges)" if k == 0 else None)
+        if k == 0:
+            handles.append(line)
+
+    # Each of the binding facet's support points is a Minkowski-sum point: one wrench index
+    # per contact. This contact's share of the facet is the set of its indices.
+    binding = [int(point[c]) for point in r.binding_support] if r.force_closure else []
+    if binding:
+        w = pipeline.contact_wrenches(grasp, c)
+        f = w[sorted(set(binding)), :3]
+        handles.append(ax.scatter(*f.T, color=_RED, marker="*", s=140, depthshade=False, edgecolor="k",
+                                  label=f"on the binding facet ({len(set(binding))} wrenches)"))
+    handles.append(ax.scatter([0], [0], [0], color="k", marker="x", s=40, depthshade=False, label="zero force"))
+    figures._limits(ax, v_tip if len(v_tip) else np.zeros((1, 3)), np.zeros((1, 3)))
+    status = (f"quality {r.value:.4g} N" if r.force_closure else "no force closure (quality 0)")
+    ax.set_title(title or f"contact {c} (finger {finger!r}): {status}")
+    ax.legend(handles=handles, loc="upper left", fontsize=8)
+    return figures._save(fig, path)
