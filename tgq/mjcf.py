@@ -344,6 +344,31 @@ def _coupling(m, joint_ids: Sequence[int], qpos) -> Optional[np.ndarray]:
     return full[:, independent]
 
 
+def _check_tendon_lengths(m, d, first_body: int) -> None:
+    """Refuse actuated spatial tendons of zero length that touch the finger's moving bodies:
+    MuJoCo then reports zero moments (a zero-length tendon has no direction), which would
+    silently drop the tendon. A fixed tendon's length is a linear form in q and may be zero
+    anywhere, so only spatial ones are checked."""
+    mujoco = _mujoco()
+    O, W = mujoco.mjtObj, mujoco.mjtWrap
+    for a in range(m.nu):
+        if int(m.actuator_trntype[a]) != mujoco.mjtTrn.mjTRN_TENDON:
+            continue
+        t = int(m.actuator_trnid[a, 0])
+        adr, num = int(m.tendon_adr[t]), int(m.tendon_num[t])
+        if num == 0 or int(m.wrap_type[adr]) == W.mjWRAP_JOINT or abs(float(d.ten_length[t])) > 1e-12:
+            continue
+        bodies = []
+        for w in range(adr, adr + num):
+            if int(m.wrap_type[w]) == W.mjWRAP_SITE:
+                bodies.append(int(m.site_bodyid[m.wrap_objid[w]]))
+            elif int(m.wrap_type[w]) in (W.mjWRAP_SPHERE, W.mjWRAP_CYLINDER):
+                bodies.append(int(m.geom_bodyid[m.wrap_objid[w]]))
+        if any(first_body in _ancestors(m, b) for b in bodies):
+            raise MjcfError(f"tendon {_name(m, O.mjOBJ_TENDON, t)!r} (actuator {_name(m, O.mjOBJ_ACTUATOR, a)!r}): "
+                            f"zero length at the posture; its moment arms are undefined")
+
+
 def _force_interval(m, d, a: int) -> Tuple[float, float]:
     """The actuator's force interval at the current state and zero velocity."""
     mujoco = _mujoco()
@@ -451,6 +476,7 @@ def import_finger(model, joints: Sequence[str], tip_site: str, posture: Optional
     q = np.array([qpos[m.jnt_qposadr[j]] for j in jids])
     dh, base = dh_from_axes(d.xanchor[jids], d.xaxis[jids], d.site_xpos[site], q)
 
+    _check_tendon_lengths(m, d, int(m.jnt_bodyid[jids[0]]))
     moment = actuator_moment(m, d)[:, dofs]  # nu x n
     cols, tmin, tmax, names, acts, signs = [], [], [], [], [], []
     for a in range(m.nu):
@@ -458,15 +484,7 @@ def import_finger(model, joints: Sequence[str], tip_site: str, posture: Optional
             continue
         aname = _name(m, O.mjOBJ_ACTUATOR, a)
         trn = int(m.actuator_trntype[a])
-        if trn == mujoco.mjtTrn.mjTRN_TENDON:
-            t = int(m.actuator_trnid[a, 0])
-            # A fixed tendon's length is a linear form in q and may be zero anywhere; a
-            # spatial tendon of zero length has no direction, hence no moment arms.
-            spatial = int(m.wrap_type[m.tendon_adr[t]]) != mujoco.mjtWrap.mjWRAP_JOINT
-            if spatial and not abs(float(d.ten_length[t])) > 1e-12:
-                raise MjcfError(f"tendon {_name(m, O.mjOBJ_TENDON, t)!r} (actuator {aname!r}): zero length "
-                                f"at the posture; its moment arms are undefined")
-        elif trn != mujoco.mjtTrn.mjTRN_JOINT:
+        if trn not in (mujoco.mjtTrn.mjTRN_TENDON, mujoco.mjtTrn.mjTRN_JOINT):
             raise MjcfError(f"actuator {aname!r}: transmission {mujoco.mjtTrn(trn).name} is not supported "
                             f"(tendon or joint transmissions only)")
         lo, hi = _force_interval(m, d, a)

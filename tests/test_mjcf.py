@@ -1,0 +1,417 @@
+"""tgq.mjcf: fingers imported from MuJoCo models, checked against MuJoCo itself and pycapacity.
+
+Oracles:
+- kinematics: MuJoCo's site_xpos and mj_jacSite at the imported posture and at other postures
+  of the same chain (the DH table must be a faithful chain, not a snapshot);
+- moment arms: minus gear times the central difference of MuJoCo's tendon lengths;
+- tension limits: MuJoCo's actuator_force at zero and full activation (or control extremes);
+- couplings: MuJoCo's constraint Jacobian (efc_J) of the joint equality;
+- fingertip force sets: pycapacity's human.force_polytope on the same J, R and limits.
+"""
+import pathlib
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+import tgq  # noqa: E402
+from tgq import mjcf  # noqa: E402
+
+DATA = pathlib.Path(__file__).parent / "data" / "mjcf"
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+TEST_XML = DATA / "finger.xml"
+TEST_JOINTS = ["mcp_flex", "mcp_abd", "pip", "dip"]
+
+# Central-difference step for tendon lengths: truncation ~h^2 L''' and rounding ~1e-16 L / h
+# both stay near 1e-10 m, well inside the 1e-8 m the importer must meet.
+H = 1e-6
+
+MYO_FINGERS = {
+    "thumb": (["cmc_flexion_r", "cmc_abduction_r", "mp_flexion_r", "ip_flexion_r"], "THtip_r"),
+    **{name: ([f"mcp{k}_flexion_r", f"mcp{k}_abduction_r", f"pm{k}_flexion_r", f"md{k}_flexion_r"], f"{s}tip_r")
+       for k, name, s in ((2, "index", "IF"), (3, "middle", "MF"), (4, "ring", "RF"), (5, "little", "LF"))},
+}
+# Three postures as fractions of each finger joint's range (proximal first), each with its own
+# wrist posture (held fixed; 4 of the index finger's 7 muscles cross the wrist). Chosen so
+# that every finger, the thumb included, has a 3-D force set at all three.
+MYO_POSTURES = [
+    ((0.2, 0.2, 0.8, 0.5), {"flexion_r": 0.0, "deviation_r": 0.0}),
+    ((0.5, 0.4, 0.5, 0.6), {"flexion_r": 0.3, "deviation_r": 0.1}),
+    ((0.7, 0.6, 0.6, 0.3), {"flexion_r": -0.2, "deviation_r": -0.05}),
+]
+
+
+@pytest.fixture(scope="module")
+def myohand():
+    myo_sim = pytest.importorskip("myo_sim")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # myo_sim warns about its own attach prefix
+        return myo_sim.load_model("myohand_r")
+
+
+@pytest.fixture(scope="module")
+def test_model():
+    return mjcf.load_model(TEST_XML)
+
+
+def _jid(m, name):
+    return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+
+
+def _myo_posture(m, joints, fractions, wrist):
+    p = dict(wrist)
+    for j, f in zip(joints, fractions):
+        lo, hi = m.jnt_range[_jid(m, j)]
+        p[j] = float(lo + f * (hi - lo))
+    return p
+
+
+def _mj_tip(m, qpos, site):
+    """MuJoCo's own fingertip position and (dense, 3 x nv) translational Jacobian."""
+    d = mujoco.MjData(m)
+    d.qpos[:] = qpos
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    jac = np.zeros((3, m.nv))
+    mujoco.mj_jacSite(m, d, jac, None, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site))
+    return np.array(d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site)]), jac
+
+
+def _tendon_length_gradient(m, qpos, tendon, dofs):
+    """d(tendon length)/dq at qpos by central differences, one hinge at a time."""
+    d = mujoco.MjData(m)
+    out = []
+    for dof in dofs:
+        adr = m.jnt_qposadr[m.dof_jntid[dof]]
+        L = []
+        for s in (1, -1):
+            d.qpos[:] = qpos
+            d.qpos[adr] += s * H
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_tendon(m, d)
+            L.append(d.ten_length[tendon])
+        out.append((L[0] - L[1]) / (2 * H))
+    return np.array(out)
+
+
+def _check_moment_arms(m, imp, dofs):
+    """Every tendon column is sign x gear x dL/dq (sign -1 for a pulling actuator), the oracle
+    being the central difference of MuJoCo's tendon (or joint) lengths."""
+    R = np.asarray(imp.finger.moment_arms)
+    worst = 0.0
+    for col, (a, sign) in enumerate(zip(imp.actuators, imp.signs)):
+        gear = m.actuator_gear[a, 0]
+        if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_TENDON:
+            grad = _tendon_length_gradient(m, imp.qpos, m.actuator_trnid[a, 0], dofs)
+        else:  # joint transmission: the actuator length is gear x q
+            grad = np.array([1.0 if m.dof_jntid[dof] == m.actuator_trnid[a, 0] else 0.0 for dof in dofs])
+        expected = sign * gear * grad
+        worst = max(worst, np.abs(R[:, col] - expected).max())
+    assert worst <= 1e-8, worst
+    return worst
+
+
+def _mj_actuator_force(m, qpos, a, u):
+    """MuJoCo's actuator force at qpos, zero velocity, with activation (muscles) or control u."""
+    d = mujoco.MjData(m)
+    d.qpos[:] = qpos
+    if m.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_MUSCLE:
+        d.act[m.actuator_actadr[a]] = u
+    else:
+        d.ctrl[a] = u
+    mujoco.mj_fwdPosition(m, d)
+    mujoco.mj_fwdVelocity(m, d)
+    mujoco.mj_fwdActuation(m, d)
+    return float(d.actuator_force[a])
+
+
+def _check_limits(m, imp):
+    """Tension limits are MuJoCo's actuator forces at the activation/control extremes."""
+    f = imp.finger
+    for col, (a, sign) in enumerate(zip(imp.actuators, imp.signs)):
+        if m.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_MUSCLE:
+            ends = [_mj_actuator_force(m, imp.qpos, a, u) for u in (0.0, 1.0)]
+        else:
+            ends = [_mj_actuator_force(m, imp.qpos, a, u) for u in m.actuator_ctrlrange[a]]
+        # the part of the force interval on this column's side of zero, as a tension
+        t = sorted(max(0.0, sign * e) for e in ends)
+        np.testing.assert_allclose([f.min_tensions[col], f.max_tensions[col]], t, rtol=1e-12, atol=1e-12)
+
+
+def _vertices_match(tgq_vertices, J, R, tmin, tmax):
+    """Vertex sets of tgq's and pycapacity's fingertip force sets agree (relative 1e-9)."""
+    from scipy.spatial import ConvexHull
+
+    human = pytest.importorskip("pycapacity.human")
+    poly = human.force_polytope(J, R, tmin, tmax, 1e-10)
+    W = np.asarray(poly.vertices, dtype=float).T
+    # pycapacity's vertices include points inside faces; the hull keeps the vertices.
+    W = W[ConvexHull(W).vertices]
+    V = np.asarray(tgq_vertices, dtype=float)
+    scale = np.abs(V).max()
+    gap = max(max(np.linalg.norm(W - v, axis=1).min() for v in V),
+              max(np.linalg.norm(V - w, axis=1).min() for w in W)) / scale
+    assert len(V) == len(W), (len(V), len(W))
+    assert gap <= 1e-9, gap
+    return gap
+
+
+def _single(f):
+    return tgq.Grasp([f], [tgq.Contact(f.name, [0.0, 0.0, 1.0])], torque_scale=1.0)
+
+
+def _retarget(f, q):
+    """The same imported finger at other joint angles (same DH, base, tendons)."""
+    return tgq.Finger(f.name, f.dh, q, f.moment_arms, f.max_tensions, base=f.base,
+                      min_tensions=f.min_tensions, coupling=f.coupling)
+
+
+# --- MyoHand ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("finger_name", list(MYO_FINGERS))
+def test_myohand_finger_matches_mujoco_and_pycapacity(myohand, finger_name):
+    m = myohand
+    joints, site = MYO_FINGERS[finger_name]
+    dofs = [m.jnt_dofadr[_jid(m, j)] for j in joints]
+    postures = [_myo_posture(m, joints, fr, wrist) for fr, wrist in MYO_POSTURES]
+    for k, p in enumerate(postures):
+        imp = mjcf.import_finger(m, joints, site, p, finger_name)
+        f = imp.finger
+        assert len(imp.tendon_names) in (5, 6, 7) and all(s == -1 for s in imp.signs)  # muscles pull
+        # kinematics at this posture and at the other two (same wrist): a faithful chain
+        for p2 in postures:
+            q2 = [p2[j] for j in joints]
+            qpos = imp.qpos.copy()
+            for j, v in zip(joints, q2):
+                qpos[m.jnt_qposadr[_jid(m, j)]] = v
+            pos, jac = _mj_tip(m, qpos, site)
+            kin = tgq.finger_kinematics(_retarget(f, q2))
+            assert np.abs(kin.fingertip - pos).max() <= 1e-12
+            assert np.abs(kin.jacobian - jac[:, dofs]).max() <= 1e-12
+        _check_moment_arms(m, imp, dofs)
+        _check_limits(m, imp)
+        P = tgq.fingertip_force_set(_single(f), 0)
+        assert P.dimension == 3
+        _vertices_match(P.vertices, tgq.finger_kinematics(f).jacobian, np.asarray(f.moment_arms),
+                        np.asarray(f.min_tensions), np.asarray(f.max_tensions))
+
+
+def test_myohand_index_wrist_muscles_count(myohand):
+    """Holding the wrist fixed keeps the 4 wrist-crossing index muscles, and their limits
+    follow the wrist posture (force-length factor), while the finger's own chain is the same."""
+    joints, site = MYO_FINGERS["index"]
+    p = {"mcp2_flexion_r": 0.6, "mcp2_abduction_r": 0.05, "pm2_flexion_r": 0.7, "md2_flexion_r": 0.4}
+    a = mjcf.import_finger(myohand, joints, site, {**p, "flexion_r": -0.5})
+    b = mjcf.import_finger(myohand, joints, site, {**p, "flexion_r": 0.5})
+    assert a.tendon_names == b.tendon_names
+    assert sorted(n[:-2] for n in a.tendon_names) == sorted(
+        ["FDS2", "FDP2", "EDC2", "EIP", "RI2", "LU_RB2", "UI_UB2"])
+    assert np.abs(a.finger.max_tensions - b.finger.max_tensions).max() > 1.0
+    np.testing.assert_allclose(a.finger.dh, b.finger.dh, atol=1e-12)
+    with pytest.raises(mjcf.MjcfError, match="upstream"):
+        mjcf.finger(myohand, joints, site, p, hold_fixed="none")
+
+
+# --- the test model: coupling, geared tendon, bidirectional actuator ------------------------
+
+POSTURES = [{"wrist": 0.3, "mcp_flex": 0.4, "mcp_abd": 0.1, "pip": 0.5},
+            {"wrist": -0.4, "mcp_flex": 1.1, "mcp_abd": -0.3, "pip": 1.2},
+            {"wrist": 0.0, "mcp_flex": 0.0, "mcp_abd": 0.25, "pip": 0.1}]
+
+
+def _dofs(m, joints=TEST_JOINTS):
+    return [m.jnt_dofadr[_jid(m, j)] for j in joints]
+
+
+@pytest.mark.parametrize("k", range(3))
+def test_test_model_against_mujoco(test_model, k):
+    m = test_model
+    imp = mjcf.import_finger(m, TEST_JOINTS, "tip", POSTURES[k], "f")
+    f = imp.finger
+    # the wrist-only muscle crosses no finger joint; the bidirectional motor is a pair
+    assert imp.tendon_names == ["FLX", "EXT", "GEARED", "ABD+", "ABD-"]
+    assert imp.signs == [-1, -1, -1, 1, -1]
+    dofs = _dofs(m)
+    _check_moment_arms(m, imp, dofs)
+    _check_limits(m, imp)
+    R = np.asarray(f.moment_arms)
+    # geared fixed tendon: gear 3 times the coefficients, pull-only motor up to 10 N
+    np.testing.assert_allclose(R[:, 2], [0.03, 0, 0.018, 0], atol=1e-15)
+    assert (f.min_tensions[2], f.max_tensions[2]) == (0.0, 10.0)
+    # bidirectional motor on mcp_abd, gear 0.5, control -2..2
+    np.testing.assert_allclose(R[:, 3], [0, 0.5, 0, 0], atol=0)
+    np.testing.assert_allclose(R[:, 4], [0, -0.5, 0, 0], atol=0)
+    assert list(f.max_tensions[3:]) == [2.0, 2.0] and list(f.min_tensions[3:]) == [0.0, 0.0]
+
+    # coupling dip = 0.8 pip: C spans the null space of MuJoCo's equality constraint rows
+    C = np.asarray(f.coupling)
+    np.testing.assert_allclose(C, [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0.8]], atol=0)
+    d = mujoco.MjData(m)
+    d.qpos[:] = imp.qpos
+    mujoco.mj_fwdPosition(m, d)
+    rows = d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    efc_J = np.asarray(d.efc_J).reshape(d.nefc, m.nv)[rows]
+    assert efc_J.shape[0] == 1 and abs(d.efc_pos[rows]).max() <= 1e-15  # posture satisfies it
+    assert np.abs(efc_J[:, dofs] @ C).max() <= 1e-15
+    assert np.linalg.matrix_rank(C) == 3
+
+    # kinematics (intersecting, skew and parallel axes) at every posture of the chain
+    for p in POSTURES:
+        qpos = mjcf.posture_qpos(m, {**p, "wrist": POSTURES[k]["wrist"]})
+        q = [qpos[m.jnt_qposadr[_jid(m, j)]] for j in TEST_JOINTS]
+        kin = tgq.finger_kinematics(_retarget(f, q))
+        pos, jac = _mj_tip(m, qpos, "tip")
+        assert np.abs(kin.fingertip - pos).max() <= 1e-12
+        assert np.abs(kin.joint_jacobian - jac[:, dofs]).max() <= 1e-12
+        assert np.abs(kin.jacobian - jac[:, dofs] @ C).max() <= 1e-12
+
+    # fingertip force set of the coupled finger: pycapacity on J C and C^T R
+    P = tgq.fingertip_force_set(_single(f), 0)
+    kin = tgq.finger_kinematics(f)
+    _vertices_match(P.vertices, kin.jacobian, C.T @ R, np.asarray(f.min_tensions), np.asarray(f.max_tensions))
+
+
+def test_negative_muscle_force_is_scale_over_acc0(test_model):
+    """FLX has force="-1": its active maximum is scale / acc0 times the force-length factor
+    (MuJoCo's rule), the factor taken from MuJoCo's gain curve with unit force."""
+    m = test_model
+    a = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "FLX")
+    imp = mjcf.import_finger(m, TEST_JOINTS, "tip", POSTURES[0])
+    col = imp.tendon_names.index("FLX")
+    d = mujoco.MjData(m)
+    d.qpos[:] = imp.qpos
+    mujoco.mj_fwdPosition(m, d)
+    prm = np.array(m.actuator_gainprm[a, :9])
+    prm[2] = 1.0
+    factor = -mujoco.mju_muscleGain(d.actuator_length[a], 0.0, m.actuator_lengthrange[a], m.actuator_acc0[a], prm)
+    assert 0.1 < factor <= 1.0
+    active = imp.finger.max_tensions[col] - imp.finger.min_tensions[col]
+    np.testing.assert_allclose(active, 200000 / m.actuator_acc0[a] * factor, rtol=1e-12)
+
+
+def test_passive_force_is_min_tension(test_model):
+    imp = mjcf.import_finger(test_model, TEST_JOINTS, "tip", POSTURES[0])
+    col = imp.tendon_names.index("EXT")  # EXT's length range is set so it is stretched here
+    assert imp.finger.min_tensions[col] > 1.0
+
+
+def test_grasp_on_sphere_and_geom(test_model):
+    m = test_model
+    f = mjcf.finger(m, TEST_JOINTS, "tip", POSTURES[0], "f")
+    tip = tgq.finger_kinematics(f).fingertip
+    ball = np.array([0.0, 0.09, 0.06])
+    for g in (mjcf.grasp([f], ("sphere", ball, 0.02)), mjcf.grasp([f], "ball", model=m)):
+        n = np.asarray(g.contacts[0].normal)
+        np.testing.assert_allclose(n / np.linalg.norm(n), (ball - tip) / np.linalg.norm(ball - tip), atol=1e-15)
+        np.testing.assert_allclose(g.torque_origin, ball, atol=0)
+        assert g.torque_scale == pytest.approx(50.0)
+
+
+# --- command line -------------------------------------------------------------------------
+
+
+def _tgq(*args):
+    return subprocess.run([sys.executable, "-P", "-m", "tgq.cli", *map(str, args)], capture_output=True, text=True,
+                          env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}, cwd="/tmp")
+
+
+def test_cli_import_then_quality_and_plot(tmp_path, test_model):
+    out = tmp_path / "hand.toml"
+    r = _tgq("import-mjcf", TEST_XML, "--finger", "f=mcp_flex,mcp_abd,pip,dip:tip", "--posture",
+             *(f"{k}={v}" for k, v in POSTURES[0].items()), "--object", "geom:ball", "-o", out)
+    assert r.returncode == 0, r.stderr
+    g = tgq.read_grasp(out)
+    f = mjcf.finger(test_model, TEST_JOINTS, "tip", POSTURES[0], "f")
+    for field in ("dh", "base", "posture", "moment_arms", "max_tensions", "min_tensions", "coupling"):
+        np.testing.assert_array_equal(getattr(g.fingers[0], field), getattr(f, field))
+    png = tmp_path / "c0.png"
+    r = _tgq("plot", out, "--contact", "0", "-o", png)
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_marks_binding_wrenches(tmp_path):
+    import tgq.paper
+    from tgq.plot import plot_contact
+
+    g = tgq.paper.baseline("N+1", 2)
+    r = tgq.quality(g)
+    path = plot_contact(g, 1, tmp_path / "b.png", quality=r)
+    assert pathlib.Path(path).stat().st_size > 10000
+    with pytest.raises(tgq.InvalidInputError, match="contact"):
+        plot_contact(g, 2, tmp_path / "x.png")
+
+
+# --- bad models ---------------------------------------------------------------------------
+
+BODY = """<mujoco><compiler autolimits="true"/><worldbody>
+  {free}<body name="a" pos="0 0 0"><joint name="j1" axis="1 0 0"/><geom size=".01" mass=".1"/>
+    <site name="s1" pos="0 0 -0.01"/>
+    <body name="b" pos="0 0.05 0"><joint name="j2" axis="1 0 0"/>
+      <geom size=".01" mass=".1"/><site name="s2" pos="{s2}"/><site name="tip" pos="0 0.03 0"/>
+      <body name="c" pos="0 0.03 0"><joint name="sl" type="slide" axis="0 1 0"/><geom size=".01" mass=".1"/>
+        <site name="tipc" pos="0 0.02 0"/></body></body></body>{free_end}
+  <body name="other"><joint name="j3" axis="0 1 0"/><geom size=".01" mass=".1"/></body>
+  </worldbody>
+  <tendon><spatial name="t"><site site="s1"/><site site="s2"/></spatial></tendon>
+  <actuator>{act}</actuator></mujoco>"""
+
+
+def _bad(tmp_path, free="", s2="0 -0.02 -0.01", act='<motor name="m" tendon="t" ctrlrange="-1 0"/>'):
+    p = tmp_path / "bad.xml"
+    # a free joint must be alone in its body: it gets a root body around the finger
+    p.write_text(BODY.format(free=f'<body name="root">{free}<geom size=".01" mass=".1"/>' if free else "",
+                             free_end="</body>" if free else "", s2=s2, act=act))
+    return p
+
+
+@pytest.mark.parametrize("joints,site,kw,message", [
+    (["j1", "j2"], "nosuch", {}, r"^tip_site: no site named 'nosuch' in the model$"),
+    (["j1", "nosuch"], "tip", {}, r"^joints\[1\]: no joint named 'nosuch'"),
+    (["j1", "j3"], "tip", {}, r"^joints\[1\]: joint 'j3' is not in the chain from the world to site 'tip'$"),
+    (["j2", "j1"], "tip", {}, r"^joints\[1\]: joint 'j1' must come after 'j2'"),
+    (["j1"], "tip", {}, r"^joint 'j2': moves site 'tip' between the finger's joints but is not listed"),
+    (["j1", "j2", "sl"], "tipc", {}, r"^joints\[2\]: joint 'sl' is a slide joint"),
+    (["j1", "j2"], "tip", {"posture": {"j9": 0.1}}, r"^posture\['j9'\]: no joint named 'j9'"),
+    (["j1", "j2"], "tip", {"hold_fixed": "all"}, r"^hold_fixed: expected 'upstream' or 'none'"),
+])
+def test_bad_finger_arguments(tmp_path, joints, site, kw, message):
+    with pytest.raises(mjcf.MjcfError, match=message):
+        mjcf.finger(_bad(tmp_path), joints, site, **kw)
+
+
+def test_free_joint_refused(tmp_path):
+    with pytest.raises(mjcf.MjcfError, match=r"^joint 'fj': a free joint moves site 'tip'; tgq fingers have a fixed base"):
+        mjcf.finger(_bad(tmp_path, free='<freejoint name="fj"/>'), ["j1", "j2"], "tip")
+
+
+def test_zero_length_tendon(tmp_path):
+    # s2 sits exactly on s1 (b is 0.05 along y from a): the spatial tendon has zero length
+    m = _bad(tmp_path, s2="0 -0.05 -0.01")
+    with pytest.raises(mjcf.MjcfError, match=r"^tendon 't' \(actuator 'm'\): zero length"):
+        mjcf.finger(m, ["j1", "j2"], "tip")
+
+
+def test_no_force_limit(tmp_path):
+    with pytest.raises(mjcf.MjcfError, match=r"^actuator 'm': no force limit"):
+        mjcf.finger(_bad(tmp_path, act='<motor name="m" tendon="t"/>'), ["j1", "j2"], "tip")
+
+
+def test_bad_files_and_cli_errors(tmp_path):
+    with pytest.raises(mjcf.MjcfError, match="^model: expected an MJCF file"):
+        mjcf.finger(tmp_path / "missing.xml", ["j1"], "tip")
+    (tmp_path / "broken.xml").write_text("<mujoco><worldbody><body></mujoco>")
+    with pytest.raises(mjcf.MjcfError, match="^model: MuJoCo cannot load"):
+        mjcf.finger(tmp_path / "broken.xml", ["j1"], "tip")
+    with pytest.raises(mjcf.MjcfError, match="^--finger: expected name=joint"):
+        mjcf.parse_finger_spec("index:tip")
+    assert issubclass(mjcf.MjcfError, tgq.InvalidInputError)
+    r = _tgq("import-mjcf", _bad(tmp_path), "--finger", "x=j1,j3:tip", "-o", tmp_path / "h.toml")
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and "joint 'j3' is not in the chain" in r.stderr
