@@ -39,7 +39,9 @@ def plot_contact(grasp, contact: int, path, *, quality=None, title: Optional[str
     r = quality if quality is not None else pipeline.quality(grasp)
 
     fig = figures._figure((7.5, 7))
-    ax = fig.add_subplot(projection="3d")
+    # Draw in the order added (sets, pyramid, then markers): mplot3d's depth sorting would
+    # otherwise hide the binding wrenches, which lie on the sets' surfaces, behind the faces.
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)
     v_tip = np.asarray(tip.vertices, dtype=float)
     v_cut = np.asarray(cut.vertices, dtype=float)
     handles = []
