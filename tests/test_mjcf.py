@@ -313,6 +313,92 @@ def test_grasp_on_sphere_and_geom(test_model):
         assert g.torque_scale == pytest.approx(50.0)
 
 
+def _random_chain(seed):
+    """MJCF of a random 5-hinge chain whose consecutive axes are skew, parallel, anti-parallel,
+    coincident or intersecting, with a tip site that may lie on the last axis."""
+    rng = np.random.default_rng(seed)
+    axes, pos = [rng.normal(size=3)], [np.zeros(3)]
+    for _ in range(4):
+        kind = rng.integers(5)
+        a = rng.normal(size=3)
+        p = rng.normal(size=3) * 0.03
+        if kind == 1:
+            a = axes[-1] * rng.uniform(0.5, 2)  # parallel
+        elif kind == 2:
+            a = -axes[-1]  # anti-parallel
+        elif kind == 3:
+            a, p = axes[-1], axes[-1] * rng.uniform(-0.02, 0.02)  # coincident
+        elif kind == 4:
+            p = np.zeros(3)  # intersecting (same anchor)
+        axes.append(a), pos.append(p)
+    tip = axes[-1] * 0.02 if seed % 3 == 0 else rng.normal(size=3) * 0.02
+    fmt = lambda v: " ".join(repr(float(x)) for x in v)  # noqa: E731
+    body = f'<site name="tip" pos="{fmt(tip)}"/>'
+    for k in reversed(range(5)):
+        body = (f'<body name="b{k}" pos="{fmt(pos[k])}"><joint name="j{k}" axis="{fmt(axes[k])}"/>'
+                f'<geom size=".005" mass=".01"/>{body}</body>')
+    return f"""<mujoco><worldbody><body name="base" pos="0.1 -0.2 0.3" euler="0.3 -0.5 1.1">
+      <geom size=".01" mass=".1"/>{body}</body></worldbody>
+      <actuator><motor name="m" joint="j2" ctrlrange="-1 1"/></actuator></mujoco>"""
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_dh_of_random_chains(seed):
+    """DH from joint axes in every geometric case: MuJoCo's forward kinematics is the oracle."""
+    m = mujoco.MjModel.from_xml_string(_random_chain(seed))
+    joints = [f"j{k}" for k in range(5)]
+    rng = np.random.default_rng(100 + seed)
+    q0 = rng.uniform(-1, 1, 5)
+    f = mjcf.finger(m, joints, "tip", dict(zip(joints, q0)))
+    for _ in range(6):
+        q = rng.uniform(-3, 3, 5)
+        pos, jac = _mj_tip(m, q, "tip")
+        # the spec's DH formula, evaluated here, holds at every posture (singular ones too)
+        assert np.abs(_dh_tip(f, q) - pos).max() <= 1e-12
+        if np.linalg.matrix_rank(jac, tol=1e-9) == 3:  # tgq's kinematics refuses singular postures
+            kin = tgq.finger_kinematics(_retarget(f, q))
+            assert np.abs(kin.fingertip - pos).max() <= 1e-12
+            assert np.abs(kin.jacobian - jac).max() <= 1e-12
+
+
+@pytest.mark.parametrize("eps", [0.0, 1e-14, 1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-2])
+def test_dh_of_nearly_parallel_axes(eps):
+    """Standard DH is ill-conditioned for nearly parallel consecutive axes: the importer's
+    documented bound is 1e-9 m there (angles 1e-11..1e-5 rad) and 1e-12 m elsewhere."""
+    xml = f"""<mujoco><worldbody><body><joint name="j0" axis="0 0 1"/><geom size=".005" mass=".01"/>
+      <body pos="0.03 0.01 0.004"><joint name="j1" axis="1 0 0"/><geom size=".005" mass=".01"/>
+      <body pos="0 0.04 0.01"><joint name="j2" axis="1 {eps!r} 0"/><geom size=".005" mass=".01"/>
+      <site name="tip" pos="0.002 0.03 -0.004"/></body></body></body></worldbody>
+      <actuator><motor joint="j1" ctrlrange="-1 1"/></actuator></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    f = mjcf.finger(m, ["j0", "j1", "j2"], "tip", {"j0": 0.2, "j1": 0.3, "j2": 0.1})
+    rng = np.random.default_rng(0)
+    bound = 1e-9 if 1e-11 < eps < 1e-5 else 1e-12
+    for _ in range(5):
+        q = rng.uniform(-2, 2, 3)
+        pos, _ = _mj_tip(m, q, "tip")
+        assert np.abs(_dh_tip(f, q) - pos).max() <= bound
+
+
+def _dh_tip(f, q):
+    """Fingertip by the spec: base . prod Rz(q_i + theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)."""
+    T = np.asarray(f.base, dtype=float)
+    for (a, alpha, d, theta), qi in zip(np.asarray(f.dh), q):
+        ct, st, ca, sa = np.cos(qi + theta), np.sin(qi + theta), np.cos(alpha), np.sin(alpha)
+        T = T @ np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
+                          [0, sa, ca, d], [0, 0, 0, 1]])
+    return T[:3, 3]
+
+
+def test_tendon_jacobian_times_gear_is_actuator_moment(test_model):
+    m = test_model
+    d = mjcf._state(m, mjcf.posture_qpos(m, POSTURES[1]))
+    T, M = mjcf.tendon_jacobian(m, d), mjcf.actuator_moment(m, d)
+    for a in range(m.nu):
+        if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_TENDON:
+            np.testing.assert_allclose(M[a], m.actuator_gear[a, 0] * T[m.actuator_trnid[a, 0]], rtol=0, atol=1e-15)
+
+
 # --- command line -------------------------------------------------------------------------
 
 

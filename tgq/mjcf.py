@@ -43,10 +43,13 @@ class MjcfError(_core.InvalidInputError):
     """A MuJoCo model that cannot become a tgq finger; the message names the element."""
 
 
-# Below this cross-product norm two unit joint axes are treated as parallel. Exactly
-# parallel axes in a model (same axis in equally oriented bodies) come out of MuJoCo's
-# quaternion arithmetic with |u1 x u2| ~ 1e-16; real skew is many orders larger.
-_PARALLEL = 1e-12
+# Below this cross-product norm s two unit joint axes are treated as parallel. Standard DH
+# is ill-conditioned for nearly parallel axes: the exact common normal's feet lie ~L/s away,
+# so rounding costs ~1e-16 L/s, while treating the axes as parallel costs ~s L (L: link
+# length). The two balance at s = 1e-8, which bounds the fingertip error by about 1e-9 m for
+# 5-cm links; outside 1e-11 < s < 1e-5 the error stays below 1e-12 m. Exactly parallel axes
+# in a model come out of MuJoCo's quaternions with s ~ 1e-16.
+_PARALLEL = 1e-8
 
 
 def _mujoco():
@@ -101,8 +104,6 @@ def _ancestors(m, body: int) -> List[int]:
 def _dense(values, rownnz, rowadr, colind, rows: int, cols: int) -> np.ndarray:
     """A MuJoCo sparse row matrix as a dense array (MuJoCo 3+ stores actuator moments sparse)."""
     values = np.asarray(values).ravel()
-    if values.size == rows * cols and rownnz is None:
-        return values.reshape(rows, cols).copy()
     out = np.zeros((rows, cols))
     for r in range(rows):
         a, k = int(rowadr[r]), int(rownnz[r])
@@ -118,10 +119,14 @@ def actuator_moment(m, d) -> np.ndarray:
 
 
 def tendon_jacobian(m, d) -> np.ndarray:
-    """Dense ntendon x nv tendon Jacobian dL/dq (sparse in some MuJoCo versions)."""
-    if hasattr(d, "ten_J_rownnz") and np.asarray(d.ten_J).size != m.ntendon * m.nv:
-        return _dense(d.ten_J, d.ten_J_rownnz, d.ten_J_rowadr, d.ten_J_colind, m.ntendon, m.nv)
-    return np.array(d.ten_J).reshape(m.ntendon, m.nv)
+    """Dense ntendon x nv tendon Jacobian dL/dq. Recent MuJoCo stores it sparse, with the
+    sparsity pattern in the model (``m.ten_J_rownnz`` ...); older versions store it dense."""
+    J = np.asarray(d.ten_J).ravel()
+    if hasattr(m, "ten_J_rownnz") and J.size != m.ntendon * m.nv:
+        return _dense(J, m.ten_J_rownnz, m.ten_J_rowadr, m.ten_J_colind, m.ntendon, m.nv)
+    if hasattr(d, "ten_J_rownnz") and J.size != m.ntendon * m.nv:
+        return _dense(J, d.ten_J_rownnz, d.ten_J_rowadr, d.ten_J_colind, m.ntendon, m.nv)
+    return J.reshape(m.ntendon, m.nv).copy()
 
 
 # --- posture -----------------------------------------------------------------------------
@@ -242,6 +247,9 @@ def dh_from_axes(anchors, axes, tip, q) -> Tuple[np.ndarray, np.ndarray]:
     the last axis (alpha = 0), so the tip, which only needs cylindrical coordinates about the
     last axis, is that frame's origin. The base frame sits on joint 1's axis at the foot of
     the first common normal with x_0 = x_1, so d_1 = 0 and theta_offset_1 = -q_1.
+
+    Consecutive axes closer to parallel than about 1e-5 rad (but not exactly parallel) cost
+    accuracy, up to about 1e-9 m at the fingertip (see ``_PARALLEL``).
     """
     P = np.asarray(tip, dtype=float)
     A = [np.asarray(p, dtype=float) for p in anchors]
@@ -387,7 +395,10 @@ def _force_interval(m, d, a: int) -> Tuple[float, float]:
         gain = mujoco.mju_muscleGain(length, 0.0, lr, acc0, gp)
         bias = (mujoco.mju_muscleBias(length, lr, acc0, bp)
                 if int(m.actuator_biastype[a]) == B.mjBIAS_MUSCLE else 0.0)
-        u_lo, u_hi = 0.0, 1.0  # muscle activation
+        # Activation lies in [0, 1] and settles at the control, so a control range caps it.
+        u_lo, u_hi = 0.0, 1.0
+        if m.actuator_ctrllimited[a]:
+            u_lo, u_hi = max(0.0, float(m.actuator_ctrlrange[a, 0])), min(1.0, float(m.actuator_ctrlrange[a, 1]))
     elif int(m.actuator_gaintype[a]) in (G.mjGAIN_FIXED, G.mjGAIN_AFFINE):
         gain = gp[0] + (gp[1] * length if int(m.actuator_gaintype[a]) == G.mjGAIN_AFFINE else 0.0)
         if int(m.actuator_biastype[a]) == B.mjBIAS_NONE:
@@ -484,7 +495,7 @@ def import_finger(model, joints: Sequence[str], tip_site: str, posture: Optional
             continue
         aname = _name(m, O.mjOBJ_ACTUATOR, a)
         trn = int(m.actuator_trntype[a])
-        if trn not in (mujoco.mjtTrn.mjTRN_TENDON, mujoco.mjtTrn.mjTRN_JOINT):
+        if trn not in (mujoco.mjtTrn.mjTRN_TENDON, mujoco.mjtTrn.mjTRN_JOINT, mujoco.mjtTrn.mjTRN_JOINTINPARENT):
             raise MjcfError(f"actuator {aname!r}: transmission {mujoco.mjtTrn(trn).name} is not supported "
                             f"(tendon or joint transmissions only)")
         lo, hi = _force_interval(m, d, a)
