@@ -399,6 +399,81 @@ def test_tendon_jacobian_times_gear_is_actuator_moment(test_model):
             np.testing.assert_allclose(M[a], m.actuator_gear[a, 0] * T[m.actuator_trnid[a, 0]], rtol=0, atol=1e-15)
 
 
+# --- URDF with a side table of tendons ------------------------------------------------------
+
+URDF = DATA / "finger.urdf"
+TABLE = DATA / "finger_tendons.toml"
+
+
+def _urdf_tip(path, joints, tip_link, offset, q):
+    """Fingertip and Jacobian by URDF's own rules, read straight from the XML (independent of
+    MuJoCo): each joint is origin(xyz, rpy = Rz Ry Rx) then a turn about its axis."""
+    import xml.etree.ElementTree as ET
+
+    def rot(axis, angle):
+        k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+    rows = {j.get("name"): j for j in ET.parse(path).getroot().iter("joint")}
+    child = {j.find("child").get("link"): j for j in rows.values()}
+    chain, link = [], tip_link
+    while link in child:
+        chain.append(child[link])
+        link = child[link].find("parent").get("link")
+    R, p, axes, origins = np.eye(3), np.zeros(3), [], []
+    for j in reversed(chain):
+        o = j.find("origin")
+        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
+        r, pi, y = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+        p = p + R @ xyz
+        R = R @ rot([0, 0, 1], y) @ rot([0, 1, 0], pi) @ rot([1, 0, 0], r)
+        if j.get("type") == "revolute":
+            axis = [float(v) for v in j.find("axis").get("xyz").split()]
+            axes.append(R @ (np.asarray(axis) / np.linalg.norm(axis)))
+            origins.append(p.copy())
+            R = R @ rot(axis, q[joints.index(j.get("name"))])
+    tip = p + R @ np.asarray(offset)
+    return tip, np.array([np.cross(a, tip - o) for a, o in zip(axes, origins)]).T
+
+
+def test_urdf_finger_against_urdf_kinematics():
+    entry = mjcf.read_tendon_table(TABLE)[0]
+    post = {"abduct": 0.1, "flex1": 0.4, "flex2": 0.5, "flex3": 0.3}
+    (f,) = mjcf.urdf_fingers(URDF, TABLE, post)
+    joints = entry["joints"]
+    np.testing.assert_array_equal(f.moment_arms, entry["moment_arms"])
+    np.testing.assert_array_equal(f.max_tensions, entry["max_tensions"])
+    np.testing.assert_array_equal(f.min_tensions, entry["min_tensions"])
+    rng = np.random.default_rng(3)
+    for q in [np.array([post[j] for j in joints])] + [rng.uniform(-1, 1.5, 4) for _ in range(3)]:
+        tip, jac = _urdf_tip(URDF, joints, entry["tip"], entry["tip_offset"], q)
+        kin = tgq.finger_kinematics(_retarget(f, q))
+        assert np.abs(kin.fingertip - tip).max() <= 1e-12
+        assert np.abs(kin.jacobian - jac).max() <= 1e-12
+
+
+def test_urdf_cli_and_table_errors(tmp_path):
+    out = tmp_path / "robot.json"
+    r = _tgq("import-mjcf", URDF, "--tendons", TABLE, "--posture", "flex1=0.4", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert tgq.read_grasp(out).fingers[0].tendons == 5
+    bad = tmp_path / "bad.toml"
+    for text, message in [
+        ('[[fingers]]\nname="x"\njoints=["flex1"]\ntip="nolink"\nmoment_arms=[[0.01]]\nmax_tensions=[1.0]',
+         r"^fingers\[0\]\.tip: no link named 'nolink' in finger\.urdf$"),
+        ('[[fingers]]\nname="x"\njoints=["flex1","flex2","flex3"]\ntip="fingertip"\nmoment_arms=[[0.01]]\nmax_tensions=[1.0]',
+         r"^fingers\[0\]\.moment_arms: expected 3 rows"),
+        ('[[fingers]]\nname="x"\njoints=["flex1"]\ntip="fingertip"\nmoment_arms=[[0.01]]',
+         r"^fingers\[0\]\.max_tensions: missing$"),
+        ('[[fingers]]\nname="x"\njoints=["flex1","flex2","flex3"]\ntip="fingertip"\nmoment_arms=[[0.01],[0.01],[0.01]]\nmax_tensions=[1.0, 2.0]',
+         r"^fingers\[0\]\.max_tensions: expected 1 numbers, got 2$"),
+    ]:
+        bad.write_text(text)
+        with pytest.raises(mjcf.MjcfError, match=message):
+            mjcf.urdf_fingers(URDF, bad)
+
+
 # --- command line -------------------------------------------------------------------------
 
 

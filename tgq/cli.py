@@ -64,11 +64,11 @@ def _import_mjcf(args) -> int:
         from tgq.mjcf import write_hand
 
         path = write_hand(args.model, args.finger, args.output, posture=args.posture, hold_fixed=args.hold_fixed,
-                          obj=args.object, friction=args.friction)
+                          obj=args.object, friction=args.friction, tendons=args.tendons)
     except (tgq.TgqError, ImportError) as e:
         print(f"tgq: error: {args.model}: {e}", file=sys.stderr)
         return 2
-    print(f"{path}: {len(args.finger)} finger(s) from {args.model}")
+    print(f"{path}: written from {args.model}")
     return 0
 
 
@@ -103,9 +103,11 @@ def main(argv=None) -> int:
     v.add_argument("--json", action="store_true", help="print the report(s) as JSON")
     sub.add_parser("paper", help="reproduce the paper (see tgq paper --help)", add_help=False)
     im = sub.add_parser("import-mjcf", help="tendon-driven fingers from a MuJoCo model into a grasp file")
-    im.add_argument("model", help="MJCF file")
-    im.add_argument("--finger", action="append", required=True, metavar="NAME=JOINT,JOINT,...:SITE",
+    im.add_argument("model", help="MJCF file (or URDF with --tendons)")
+    im.add_argument("--finger", action="append", metavar="NAME=JOINT,JOINT,...:SITE",
                     help="a finger: its hinge joints proximal first and its fingertip site (repeatable)")
+    im.add_argument("--tendons", metavar="TABLE", help="side table (TOML/JSON) of fingers, moment arms and "
+                    "tension limits, for a URDF that has no tendons")
     im.add_argument("--posture", nargs="+", action="extend", default=[], metavar="JOINT=ANGLE",
                     help="joint angles in rad (others stay at the model's qpos0)")
     im.add_argument("--hold-fixed", choices=["upstream", "none"], default="upstream",

@@ -36,7 +36,8 @@ import numpy as np
 from . import _core
 
 __all__ = ["Imported", "MjcfError", "FingerSpec", "finger", "grasp", "import_finger", "load_model",
-           "parse_finger_spec", "posture_qpos", "sphere_contacts"]
+           "parse_finger_spec", "posture_qpos", "read_tendon_table", "sphere_contacts", "urdf_finger",
+           "urdf_fingers"]
 
 
 class MjcfError(_core.InvalidInputError):
@@ -292,36 +293,37 @@ def _perpendicular(u):
 # --- the finger --------------------------------------------------------------------------
 
 
-def _chain(m, joint_ids: Sequence[int], site: int, joints: Sequence[str], site_name: str, hold_fixed: str):
+def _chain(m, joint_ids: Sequence[int], site: int, joints: Sequence[str], tip: str, hold_fixed: str):
     """Checks that the joints form a chain ending at the site; returns the joints upstream of
-    the first listed one that move the fingertip (held fixed)."""
+    the first listed one that move the fingertip (held fixed). ``tip`` names the fingertip in
+    messages ("site 'IFtip_r'")."""
     mujoco = _mujoco()
     J = mujoco.mjtJoint
     path = [j for b in _ancestors(m, int(m.site_bodyid[site])) for j in range(m.njnt) if m.jnt_bodyid[j] == b]
     pos = {j: k for k, j in enumerate(path)}
     for k, j in enumerate(path):
         if int(m.jnt_type[j]) == J.mjJNT_FREE:
-            raise MjcfError(f"joint {_name(m, mujoco.mjtObj.mjOBJ_JOINT, j)!r}: a free joint moves site "
-                            f"{site_name!r}; tgq fingers have a fixed base (weld the hand instead)")
+            raise MjcfError(f"joint {_name(m, mujoco.mjtObj.mjOBJ_JOINT, j)!r}: a free joint moves "
+                            f"{tip}; tgq fingers have a fixed base (weld the hand instead)")
     for k, (name, j) in enumerate(zip(joints, joint_ids)):
         if j not in pos:
-            raise MjcfError(f"joints[{k}]: joint {name!r} is not in the chain from the world to site {site_name!r}")
+            raise MjcfError(f"joints[{k}]: joint {name!r} is not in the chain from the world to {tip}")
         if int(m.jnt_type[j]) != J.mjJNT_HINGE:
             raise MjcfError(f"joints[{k}]: joint {name!r} is a {J(m.jnt_type[j]).name[6:].lower()} joint; "
                             f"tgq fingers have revolute (hinge) joints only")
         if k and pos[j] <= pos[joint_ids[k - 1]]:
             raise MjcfError(f"joints[{k}]: joint {name!r} must come after {joints[k - 1]!r} in the chain "
-                            f"from the world to site {site_name!r} (proximal first)")
+                            f"from the world to {tip} (proximal first)")
     listed = set(joint_ids)
     first = pos[joint_ids[0]]
     for j in path[first:]:
         if j not in listed:
-            raise MjcfError(f"joint {_name(m, mujoco.mjtObj.mjOBJ_JOINT, j)!r}: moves site {site_name!r} "
+            raise MjcfError(f"joint {_name(m, mujoco.mjtObj.mjOBJ_JOINT, j)!r}: moves {tip} "
                             f"between the finger's joints but is not listed in joints")
     upstream = path[:first]
     if upstream and hold_fixed != "upstream":
         raise MjcfError(f"joint {_name(m, mujoco.mjtObj.mjOBJ_JOINT, upstream[0])!r}: lies upstream of the "
-                        f"finger and moves site {site_name!r}; list it or hold it fixed (hold_fixed='upstream')")
+                        f"finger and moves {tip}; list it or hold it fixed (hold_fixed='upstream')")
     return upstream
 
 
@@ -480,7 +482,7 @@ def import_finger(model, joints: Sequence[str], tip_site: str, posture: Optional
         raise MjcfError(f"hold_fixed: expected 'upstream' or 'none', got {hold_fixed!r}")
     site = _id(m, O.mjOBJ_SITE, tip_site, "tip_site", "site")
     jids = [_id(m, O.mjOBJ_JOINT, j, f"joints[{k}]", "joint") for k, j in enumerate(joints)]
-    _chain(m, jids, site, joints, tip_site, hold_fixed)
+    _chain(m, jids, site, joints, f"site {tip_site!r}", hold_fixed)
     qpos = posture_qpos(m, posture)
     d = _state(m, qpos)
     dofs = [int(m.jnt_dofadr[j]) for j in jids]
@@ -615,6 +617,131 @@ def grasp(fingers, obj, *, model=None, posture: Optional[Mapping[str, float]] = 
     return _core.Grasp(fingers, contacts, torque_scale=float(torque_scale), torque_origin=tuple(centre))
 
 
+# --- URDF: kinematics from the robot description, tendons from a side table ---------------
+
+
+def _table_error(where: str, msg: str) -> MjcfError:
+    return MjcfError(f"{where}: {msg}")
+
+
+def _numbers(value, where: str, shape) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise _table_error(where, f"expected numbers, got {value!r}") from None
+    if a.shape != shape:
+        want = " x ".join(map(str, shape)) if len(shape) > 1 else f"{shape[0]}"
+        got = " x ".join(map(str, a.shape)) or "a scalar"
+        raise _table_error(where, f"expected {want} numbers, got {got}")
+    if not np.all(np.isfinite(a)):
+        raise _table_error(where, "expected finite numbers")
+    return a
+
+
+def read_tendon_table(path) -> list:
+    """The finger entries of a tendon side table (TOML or JSON): ``[[fingers]]`` with
+    ``name``, ``joints`` (URDF revolute joints, proximal first), ``tip`` (a link: the
+    fingertip is its origin plus optional ``tip_offset``, in the link frame),
+    ``moment_arms`` (n x l, the spec's sign), ``max_tensions``, optional ``min_tensions``
+    and ``tendon_names``."""
+    import json
+
+    path = Path(path)
+    if not path.is_file():
+        raise MjcfError(f"tendons: expected a side-table file, got {str(path)!r} (no such file)")
+    text = path.read_text()
+    try:
+        if path.suffix == ".toml":
+            import tomllib
+
+            data = tomllib.loads(text)
+        else:
+            data = json.loads(text)
+    except ImportError:  # pragma: no cover - Python < 3.11
+        raise MjcfError("tendons: TOML side tables need Python 3.11 (tomllib); use JSON") from None
+    except ValueError as e:
+        raise MjcfError(f"{path.name}: not valid {path.suffix[1:].upper()}: {e}") from None
+    fingers = data.get("fingers") if isinstance(data, dict) else None
+    if not isinstance(fingers, list) or not fingers:
+        raise MjcfError(f"{path.name}: fingers: expected a non-empty array of tables")
+    return fingers
+
+
+def _urdf_model(model, entries, where: str = "fingers"):
+    """MuJoCo's compile of a URDF (or MJCF) file with one site per side-table entry at its
+    fingertip, named ``tgq_tip_<k>``."""
+    mujoco = _mujoco()
+    if not isinstance(model, (str, Path)):
+        raise MjcfError(f"model: expected a URDF file path, got {type(model).__name__}")
+    path = Path(model)
+    if not path.is_file():
+        raise MjcfError(f"model: expected a URDF or MJCF file, got {str(path)!r} (no such file)")
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except ValueError as e:
+        raise MjcfError(f"model: MuJoCo cannot load {str(path)!r}: {str(e).strip().splitlines()[0]}") from None
+    for k, entry in enumerate(entries):
+        at = f"{where}[{k}]"
+        for key in ("name", "joints", "tip", "moment_arms", "max_tensions"):
+            if key not in entry:
+                raise _table_error(f"{at}.{key}", "missing")
+        link = spec.body(str(entry["tip"]))
+        if link is None:
+            raise _table_error(f"{at}.tip", f"no link named {entry['tip']!r} in {path.name}")
+        offset = _numbers(entry.get("tip_offset", [0.0, 0.0, 0.0]), f"{at}.tip_offset", (3,))
+        # MuJoCo fuses massless links (often the fingertip link) into their parents on
+        # compile; a site added before compiling moves with it, so the tip survives.
+        link.add_site(name=f"tgq_tip_{k}", pos=offset)
+    try:
+        return spec.compile()
+    except ValueError as e:
+        raise MjcfError(f"model: MuJoCo cannot compile {str(path)!r}: {str(e).strip().splitlines()[0]}") from None
+
+
+def _urdf_finger_in(m, k: int, entry: Mapping, posture, where: str, hold_fixed: str):
+    mujoco = _mujoco()
+    joints = [str(j) for j in entry["joints"]]
+    n = len(joints)
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"tgq_tip_{k}")
+    jids = [_id(m, mujoco.mjtObj.mjOBJ_JOINT, j, f"{where}.joints[{i}]", "joint") for i, j in enumerate(joints)]
+    if not jids:
+        raise _table_error(f"{where}.joints", "expected at least one joint name, got none")
+    _chain(m, jids, site, joints, f"link {str(entry['tip'])!r}", hold_fixed)
+    shape = np.shape(entry["moment_arms"])
+    if len(shape) != 2 or shape[0] != n or shape[1] == 0:
+        raise _table_error(f"{where}.moment_arms", f"expected {n} rows (one per joint) of tendon moment arms, "
+                           f"got shape {shape}")
+    R = _numbers(entry["moment_arms"], f"{where}.moment_arms", shape)
+    nt = shape[1]
+    tmax = _numbers(entry["max_tensions"], f"{where}.max_tensions", (nt,))
+    tmin = _numbers(entry.get("min_tensions", np.zeros(nt)), f"{where}.min_tensions", (nt,))
+    if np.any(tmin < 0) or np.any(tmax < tmin):
+        raise _table_error(f"{where}.max_tensions", "expected 0 <= min_tensions <= max_tensions")
+    qpos = posture_qpos(m, posture)
+    d = _state(m, qpos)
+    q = np.array([qpos[m.jnt_qposadr[j]] for j in jids])
+    dh, base = dh_from_axes(d.xanchor[jids], d.xaxis[jids], d.site_xpos[site], q)
+    return _core.Finger(str(entry["name"]), dh, q, R, tmax, base=base, min_tensions=tmin,
+                        coupling=_coupling(m, jids, qpos))
+
+
+def urdf_finger(model, entry: Mapping, posture: Optional[Mapping[str, float]] = None, *,
+                hold_fixed: str = "upstream"):
+    """A ``tgq.Finger`` from a robot description (URDF, loaded by MuJoCo) and one side-table
+    entry (see ``read_tendon_table``). The kinematics come from the description as for MJCF
+    (joint axes at the posture as DH); the moment arms and tension limits, which a URDF does
+    not have, from the entry, in the spec's convention."""
+    m = _urdf_model(model, [entry])
+    return _urdf_finger_in(m, 0, entry, posture, "fingers[0]", hold_fixed)
+
+
+def urdf_fingers(model, table, posture: Optional[Mapping[str, float]] = None) -> list:
+    """Every finger of a side table (a path or the list ``read_tendon_table`` returns)."""
+    entries = read_tendon_table(table) if isinstance(table, (str, Path)) else list(table)
+    m = _urdf_model(model, entries)
+    return [_urdf_finger_in(m, k, e, posture, f"fingers[{k}]", "upstream") for k, e in enumerate(entries)]
+
+
 # --- the command line's finger syntax -----------------------------------------------------
 
 
@@ -670,29 +797,41 @@ def _parse_object(text):
 
 
 def write_hand(model, fingers, path, *, posture=None, hold_fixed: str = "upstream", obj=None,
-               friction: float = 0.5):
+               friction: float = 0.5, tendons=None):
     """What ``tgq import-mjcf`` does: import ``fingers`` (``FingerSpec`` or
     ``name=joint,...:site`` strings) at ``posture`` (a dict, or ``JOINT=ANGLE`` strings) and
-    write them with one contact per fingertip as a tgq-grasp/1 file (.toml or .json).
+    write them with one contact per fingertip as a tgq-grasp/1 file (.toml or .json). With
+    ``tendons`` (a side-table path, see ``read_tendon_table``), ``model`` is a URDF and the
+    fingers are the table's.
 
     The spec needs contacts, so each fingertip gets one, at the fingertip: on ``obj``
     (``"sphere:X,Y,Z[,R]"``, ``"geom:NAME"`` or what ``grasp`` accepts) when given; otherwise
-    on a sphere centred at the fingertips' centroid, and a lone finger's contact normal is its
-    tip site's z axis with torques about the fingertip. Returns the written path.
+    on a sphere centred at the fingertips' centroid, and a lone finger's contact normal is the
+    z axis of its tip site (of its tip link for a URDF) with torques about the fingertip.
+    Returns the written path.
     """
     from .pipeline import write_grasp
 
     mujoco = _mujoco()
-    m = load_model(model)
-    specs = [s if isinstance(s, tuple) else parse_finger_spec(s) for s in fingers]
-    if not specs:
-        raise MjcfError("fingers: expected at least one --finger, got none")
     post = posture if isinstance(posture, Mapping) else _parse_posture(posture)
-    made = [finger(m, s.joints, s.site, post, s.name, hold_fixed=hold_fixed) for s in specs]
+    if tendons is not None:
+        if fingers:
+            raise MjcfError("--finger: expected no --finger with --tendons (the side table lists the fingers)")
+        entries = read_tendon_table(tendons)
+        m = _urdf_model(model, entries)
+        made = [_urdf_finger_in(m, k, e, post, f"fingers[{k}]", hold_fixed) for k, e in enumerate(entries)]
+        sites = [f"tgq_tip_{k}" for k in range(len(entries))]
+    else:
+        m = load_model(model)
+        specs = [s if isinstance(s, tuple) else parse_finger_spec(s) for s in fingers or []]
+        if not specs:
+            raise MjcfError("--finger: expected at least one finger, got none")
+        made = [finger(m, s.joints, s.site, post, s.name, hold_fixed=hold_fixed) for s in specs]
+        sites = [s.site for s in specs]
     if isinstance(obj, str):
         obj = _parse_object(obj)
     if obj is None and len(made) == 1:
-        sid = _id(m, mujoco.mjtObj.mjOBJ_SITE, specs[0].site, "tip_site", "site")
+        sid = _id(m, mujoco.mjtObj.mjOBJ_SITE, sites[0], "tip_site", "site")
         d = _state(m, posture_qpos(m, post))
         normal = np.array(d.site_xmat[sid]).reshape(3, 3)[:, 2]
         tip = np.asarray(_core.finger_kinematics(made[0]).fingertip)

@@ -3,7 +3,8 @@
      - an upstream joint (wrist) that the finger holds fixed, crossed by the flexor muscle;
      - two intersecting axes (mcp_flex, mcp_abd at one point), skew axes (mcp_abd to pip)
        and parallel axes (pip, dip);
-     - a coupling: dip = 0.8 pip (joint equality constraint);
+     - a coupling: dip = 0.8 pip (joint equality constraint), both with a nonzero reference
+       angle (ref), which MuJoCo measures joint equalities and rotations from;
      - a muscle with force="-1" (MuJoCo: F0 = scale / acc0) and one with an explicit force;
      - a geared fixed tendon (gear 3) driven by a pull-only motor;
      - a bidirectional motor (ctrlrange -2..2) on a joint, an antagonist pair for tgq;
@@ -25,12 +26,12 @@
         <site name="flx_prox" pos="0 0.02 -0.009"/>
         <site name="ext_prox" pos="0 0.02 0.009"/>
         <body name="mid" pos="0.002 0.05 0.004">
-          <joint name="pip" type="hinge" axis="-1 -0.1 -0.05" range="0 1.6"/>
+          <joint name="pip" type="hinge" axis="-1 -0.1 -0.05" range="0 1.6" ref="0.1"/>
           <geom type="capsule" fromto="0 0 0 0 0.028 0" size="0.006" mass="0.01"/>
           <site name="flx_mid" pos="0 0.014 -0.008"/>
           <site name="ext_mid" pos="0 0.014 0.008"/>
           <body name="dist" pos="0 0.032 0">
-            <joint name="dip" type="hinge" axis="-1 -0.1 -0.05" range="0 1.4"/>
+            <joint name="dip" type="hinge" axis="-1 -0.1 -0.05" range="0 1.4" ref="0.05"/>
             <geom type="capsule" fromto="0 0 0 0 0.02 0" size="0.005" mass="0.005"/>
             <site name="flx_dist" pos="0 0.01 -0.007"/>
             <site name="ext_dist" pos="0 0.01 0.007"/>
