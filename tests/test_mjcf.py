@@ -459,14 +459,16 @@ def test_urdf_cli_and_table_errors(tmp_path):
     assert r.returncode == 0, r.stderr
     assert tgq.read_grasp(out).fingers[0].tendons == 5
     bad = tmp_path / "bad.toml"
+    head = '[[fingers]]\nname="x"\ntip="fingertip"\n'
+    three = 'joints=["flex1","flex2","flex3"]\n'
     for text, message in [
         ('[[fingers]]\nname="x"\njoints=["flex1"]\ntip="nolink"\nmoment_arms=[[0.01]]\nmax_tensions=[1.0]',
          r"^fingers\[0\]\.tip: no link named 'nolink' in finger\.urdf$"),
-        ('[[fingers]]\nname="x"\njoints=["flex1","flex2","flex3"]\ntip="fingertip"\nmoment_arms=[[0.01]]\nmax_tensions=[1.0]',
+        (head + three + 'moment_arms=[[0.01]]\nmax_tensions=[1.0]',
          r"^fingers\[0\]\.moment_arms: expected 3 rows"),
-        ('[[fingers]]\nname="x"\njoints=["flex1"]\ntip="fingertip"\nmoment_arms=[[0.01]]',
+        (head + 'joints=["flex1"]\nmoment_arms=[[0.01]]',
          r"^fingers\[0\]\.max_tensions: missing$"),
-        ('[[fingers]]\nname="x"\njoints=["flex1","flex2","flex3"]\ntip="fingertip"\nmoment_arms=[[0.01],[0.01],[0.01]]\nmax_tensions=[1.0, 2.0]',
+        (head + three + 'moment_arms=[[0.01],[0.01],[0.01]]\nmax_tensions=[1.0, 2.0]',
          r"^fingers\[0\]\.max_tensions: expected 1 numbers, got 2$"),
     ]:
         bad.write_text(text)
@@ -576,3 +578,16 @@ def test_bad_files_and_cli_errors(tmp_path):
     r = _tgq("import-mjcf", _bad(tmp_path), "--finger", "x=j1,j3:tip", "-o", tmp_path / "h.toml")
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "joint 'j3' is not in the chain" in r.stderr
+
+
+def test_myohand_example_prints_its_table(myohand):
+    """examples/myohand runs in one command; a small search keeps it to seconds here."""
+    r = subprocess.run([sys.executable, "-P", str(ROOT / "examples" / "myohand" / "myohand.py"), "--samples", "12",
+                        "--seeds", "2"], capture_output=True, text=True, cwd="/tmp",
+                       env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    assert r.returncode in (0, 1), r.stderr  # 1: no force closure found with so few samples
+    rows = [line.split() for line in r.stdout.splitlines()]
+    table = {row[0]: row[1:] for row in rows if row and row[0] in MYO_FINGERS}
+    assert sorted(table) == sorted(MYO_FINGERS)
+    assert [table[n][1] for n in MYO_FINGERS] == ["5", "7", "6", "6", "7"]  # muscles per finger
+    assert "pinch (thumb, index; soft)" in r.stdout and "tripod (thumb, index, middle; hard)" in r.stdout

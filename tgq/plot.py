@@ -46,14 +46,12 @@ def plot_contact(grasp, contact: int, path, *, quality=None, title: Optional[str
     v_cut = np.asarray(cut.vertices, dtype=float)
     handles = []
     # Sets of dimension < 3 have no faces to shade; their points still show.
-    if len(tip.faces):
-        handles.append(figures._draw(ax, tip, figures._BLUE, 0.12, f"fingertip force set ({len(v_tip)} vertices)"))
-    elif len(v_tip):
-        handles.append(ax.scatter(*v_tip.T, color=figures._BLUE, s=12, label=f"fingertip force set ({len(v_tip)} points, flat)"))
-    if len(cut.faces):
-        handles.append(figures._draw(ax, cut, figures._ORANGE, 0.5, f"inside the friction pyramid ({len(v_cut)} vertices)"))
-    elif len(v_cut):
-        handles.append(ax.scatter(*v_cut.T, color=figures._ORANGE, s=12, label=f"cone cut ({len(v_cut)} points, flat)"))
+    for obj, v, color, alpha, what in ((tip, v_tip, figures._BLUE, 0.12, "fingertip force set"),
+                                       (cut, v_cut, figures._ORANGE, 0.5, "inside the friction pyramid")):
+        if len(obj.faces):
+            handles.append(figures._draw(ax, obj, color, alpha, f"{what} ({len(v)} vertices)"))
+        elif len(v):
+            handles.append(ax.scatter(*v.T, color=color, s=12, label=f"{what} ({len(v)} points, flat)"))
     reach = float(np.abs(v_tip).max()) if len(v_tip) else 1.0
     for k, e in enumerate(np.asarray(cone, dtype=float)):
         seg = np.vstack([np.zeros(3), e / np.linalg.norm(e) * reach])
