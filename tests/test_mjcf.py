@@ -202,6 +202,20 @@ def test_myohand_finger_matches_mujoco_and_pycapacity(myohand, finger_name):
                         np.asarray(f.min_tensions), np.asarray(f.max_tensions))
 
 
+def test_cli_imports_myohand_by_name(tmp_path, myohand):
+    out = tmp_path / "pinch.toml"
+    thumb, index = MYO_FINGERS["thumb"], MYO_FINGERS["index"]
+    r = _tgq("import-mjcf", "myo_sim:myohand_r", "--finger", f"thumb={','.join(thumb[0])}:{thumb[1]}",
+             "--finger", f"index={','.join(index[0])}:{index[1]}", "--posture", "mcp2_flexion_r=0.6", "-o", out)
+    assert r.returncode == 0, r.stderr
+    g = tgq.read_grasp(out)
+    assert [f.name for f in g.fingers] == ["thumb", "index"] and [f.tendons for f in g.fingers] == [5, 7]
+    np.testing.assert_array_equal(g.fingers[1].moment_arms,
+                                  mjcf.finger(myohand, *index, {"mcp2_flexion_r": 0.6}).moment_arms)
+    r = _tgq("import-mjcf", "myo_sim:nosuch", "--finger", "x=a:b", "-o", out)
+    assert r.returncode == 2 and "myo-sim has no model 'nosuch'" in r.stderr
+
+
 def test_myohand_index_wrist_muscles_count(myohand):
     """Holding the wrist fixed keeps the 4 wrist-crossing index muscles, and their limits
     follow the wrist posture (force-length factor), while the finger's own chain is the same."""

@@ -63,10 +63,24 @@ def _mujoco():
 
 def load_model(model):
     """``model`` as a ``mujoco.MjModel``: an MjModel passes through, a path (str or Path) to an
-    MJCF or URDF file is compiled by MuJoCo."""
+    MJCF or URDF file is compiled by MuJoCo, and ``"myo_sim:NAME"`` is myo-sim's model NAME
+    (``myo_sim:myohand_r`` is MyoHand; myo-sim composes it in Python, so it has no file)."""
     mujoco = _mujoco()
     if isinstance(model, mujoco.MjModel):
         return model
+    if isinstance(model, str) and model.startswith("myo_sim:"):
+        try:
+            import myo_sim
+        except ImportError:
+            raise MjcfError(f"model: {model!r} needs myo-sim (pip install myo-sim)") from None
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # myo-sim warns about its own attach prefix
+            try:
+                return myo_sim.load_model(model[len("myo_sim:"):])
+            except (ValueError, KeyError) as e:
+                raise MjcfError(f"model: myo-sim has no model {model[len('myo_sim:'):]!r} ({e})") from None
     if isinstance(model, (str, Path)):
         path = Path(model)
         if not path.is_file():
