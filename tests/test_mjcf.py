@@ -8,6 +8,7 @@ Oracles:
 - couplings: MuJoCo's constraint Jacobian (efc_J) of the joint equality;
 - fingertip force sets: pycapacity's human.force_polytope on the same J, R and limits.
 """
+import os
 import pathlib
 import subprocess
 import sys
@@ -45,12 +46,24 @@ MYO_POSTURES = [
 ]
 
 
+@pytest.fixture(autouse=True)
+def _in_tmp_path(tmp_path, monkeypatch):
+    # MuJoCo appends its warnings (myo-sim's, bad models') to MUJOCO_LOG.TXT in the working
+    # directory; keep that out of the checkout.
+    monkeypatch.chdir(tmp_path)
+
+
 @pytest.fixture(scope="module")
-def myohand():
+def myohand(tmp_path_factory):
     myo_sim = pytest.importorskip("myo_sim")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # myo_sim warns about its own attach prefix
-        return myo_sim.load_model("myohand_r")
+    here = os.getcwd()
+    os.chdir(tmp_path_factory.mktemp("myohand"))  # MuJoCo logs myo-sim's warning to the cwd
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # myo_sim warns about its own attach prefix
+            return myo_sim.load_model("myohand_r")
+    finally:
+        os.chdir(here)
 
 
 @pytest.fixture(scope="module")
@@ -206,13 +219,13 @@ def test_cli_imports_myohand_by_name(tmp_path, myohand):
     out = tmp_path / "pinch.toml"
     thumb, index = MYO_FINGERS["thumb"], MYO_FINGERS["index"]
     r = _tgq("import-mjcf", "myo_sim:myohand_r", "--finger", f"thumb={','.join(thumb[0])}:{thumb[1]}",
-             "--finger", f"index={','.join(index[0])}:{index[1]}", "--posture", "mcp2_flexion_r=0.6", "-o", out)
+             "--finger", f"index={','.join(index[0])}:{index[1]}", "--posture", "mcp2_flexion_r=0.6", "-o", out, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     g = tgq.read_grasp(out)
     assert [f.name for f in g.fingers] == ["thumb", "index"] and [f.tendons for f in g.fingers] == [5, 7]
     np.testing.assert_array_equal(g.fingers[1].moment_arms,
                                   mjcf.finger(myohand, *index, {"mcp2_flexion_r": 0.6}).moment_arms)
-    r = _tgq("import-mjcf", "myo_sim:nosuch", "--finger", "x=a:b", "-o", out)
+    r = _tgq("import-mjcf", "myo_sim:nosuch", "--finger", "x=a:b", "-o", out, cwd=tmp_path)
     assert r.returncode == 2 and "myo-sim has no model 'nosuch'" in r.stderr
 
 
@@ -469,7 +482,7 @@ def test_urdf_finger_against_urdf_kinematics():
 
 def test_urdf_cli_and_table_errors(tmp_path):
     out = tmp_path / "robot.json"
-    r = _tgq("import-mjcf", URDF, "--tendons", TABLE, "--posture", "flex1=0.4", "-o", out)
+    r = _tgq("import-mjcf", URDF, "--tendons", TABLE, "--posture", "flex1=0.4", "-o", out, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert tgq.read_grasp(out).fingers[0].tendons == 5
     bad = tmp_path / "bad.toml"
@@ -493,22 +506,28 @@ def test_urdf_cli_and_table_errors(tmp_path):
 # --- command line -------------------------------------------------------------------------
 
 
-def _tgq(*args):
+def _env():
+    # Subprocesses must import the tgq under test: the installed package in CI, a source tree
+    # with a built core during development. Its parent directory is whichever that is.
+    return {**os.environ, "PYTHONPATH": str(pathlib.Path(tgq.__file__).resolve().parents[1])}
+
+
+def _tgq(*args, cwd):
     return subprocess.run([sys.executable, "-P", "-m", "tgq.cli", *map(str, args)], capture_output=True, text=True,
-                          env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}, cwd="/tmp")
+                          env=_env(), cwd=cwd)
 
 
 def test_cli_import_then_quality_and_plot(tmp_path, test_model):
     out = tmp_path / "hand.toml"
     r = _tgq("import-mjcf", TEST_XML, "--finger", "f=mcp_flex,mcp_abd,pip,dip:tip", "--posture",
-             *(f"{k}={v}" for k, v in POSTURES[0].items()), "--object", "geom:ball", "-o", out)
+             *(f"{k}={v}" for k, v in POSTURES[0].items()), "--object", "geom:ball", "-o", out, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     g = tgq.read_grasp(out)
     f = mjcf.finger(test_model, TEST_JOINTS, "tip", POSTURES[0], "f")
     for field in ("dh", "base", "posture", "moment_arms", "max_tensions", "min_tensions", "coupling"):
         np.testing.assert_array_equal(getattr(g.fingers[0], field), getattr(f, field))
     png = tmp_path / "c0.png"
-    r = _tgq("plot", out, "--contact", "0", "-o", png)
+    r = _tgq("plot", out, "--contact", "0", "-o", png, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -589,16 +608,15 @@ def test_bad_files_and_cli_errors(tmp_path):
     with pytest.raises(mjcf.MjcfError, match="^--finger: expected name=joint"):
         mjcf.parse_finger_spec("index:tip")
     assert issubclass(mjcf.MjcfError, tgq.InvalidInputError)
-    r = _tgq("import-mjcf", _bad(tmp_path), "--finger", "x=j1,j3:tip", "-o", tmp_path / "h.toml")
+    r = _tgq("import-mjcf", _bad(tmp_path), "--finger", "x=j1,j3:tip", "-o", tmp_path / "h.toml", cwd=tmp_path)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "joint 'j3' is not in the chain" in r.stderr
 
 
-def test_myohand_example_prints_its_table(myohand):
+def test_myohand_example_prints_its_table(myohand, tmp_path):
     """examples/myohand runs in one command; a small search keeps it to seconds here."""
     r = subprocess.run([sys.executable, "-P", str(ROOT / "examples" / "myohand" / "myohand.py"), "--samples", "12",
-                        "--seeds", "2"], capture_output=True, text=True, cwd="/tmp",
-                       env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+                        "--seeds", "2"], capture_output=True, text=True, cwd=tmp_path, env=_env())
     assert r.returncode in (0, 1), r.stderr  # 1: no force closure found with so few samples
     rows = [line.split() for line in r.stdout.splitlines()]
     table = {row[0]: row[1:] for row in rows if row and row[0] in MYO_FINGERS}
