@@ -503,6 +503,36 @@ def test_urdf_cli_and_table_errors(tmp_path):
             mjcf.urdf_fingers(URDF, bad)
 
 
+GEOMS = """<mujoco><worldbody>
+  <geom name="sphere" type="sphere" size="0.02" pos="0.1 0 0"/>
+  <geom name="capsule" type="capsule" size="0.01 0.03" pos="0 0.1 0" euler="0.3 0.2 0.1"/>
+  <geom name="cylinder" type="cylinder" size="0.015 0.02" pos="0 0 0.1" euler="-0.4 0.1 0.7"/>
+  <geom name="box" type="box" size="0.02 0.01 0.03" pos="0.1 0.1 0" euler="0.5 -0.2 0.3"/>
+  <body name="probe" mocap="true"><geom name="probe" type="sphere" size="1e-4" contype="0" conaffinity="0"/></body>
+</worldbody></mujoco>"""
+
+
+@pytest.mark.parametrize("geom", ["sphere", "capsule", "cylinder", "box"])
+def test_geom_normals_against_mujoco_distance(geom):
+    """Outside a geom, the contact normal is MuJoCo's nearest-point direction (mj_geomDistance
+    from the geom to a tiny probe sphere at the fingertip), in face, edge and corner regions."""
+    m = mujoco.MjModel.from_xml_string(GEOMS)
+    d = mujoco.MjData(m)
+    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, geom)
+    probe = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "probe")
+    rng = np.random.default_rng(7)
+    mujoco.mj_forward(m, d)
+    for _ in range(20):
+        d.mocap_pos[0] = d.geom_xpos[g] + rng.normal(size=3) * 0.04
+        mujoco.mj_forward(m, d)
+        fromto = np.zeros(6)
+        if mujoco.mj_geomDistance(m, d, g, probe, 1.0, fromto) <= 1e-3:
+            continue  # inside or touching: no direction to compare
+        expected = fromto[3:] - fromto[:3]
+        got = mjcf._geom_normal(m, d, g, d.mocap_pos[0])
+        np.testing.assert_allclose(got, expected / np.linalg.norm(expected), atol=1e-12)
+
+
 # --- command line -------------------------------------------------------------------------
 
 

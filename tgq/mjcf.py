@@ -542,7 +542,10 @@ def import_finger(model, joints: Sequence[str], tip_site: str, posture: Optional
 
 
 def _geom_normal(m, d, g: int, p) -> np.ndarray:
-    """Outward unit normal of geom g's surface nearest to point p (world frame)."""
+    """Outward unit surface normal of geom g for a fingertip at p (world frame): for a point
+    outside a sphere, capsule, cylinder or box, the direction from the nearest surface point
+    to p; inside, the normal of the nearest face. For an ellipsoid, the gradient of its
+    implicit function at p (the surface normal when p is on the surface)."""
     mujoco = _mujoco()
     T = mujoco.mjtGeom
     R = np.array(d.geom_xmat[g]).reshape(3, 3)
@@ -554,14 +557,22 @@ def _geom_normal(m, d, g: int, p) -> np.ndarray:
     elif t == T.mjGEOM_CAPSULE:
         v = x - np.array([0.0, 0.0, np.clip(x[2], -s[1], s[1])])
     elif t == T.mjGEOM_ELLIPSOID:
-        v = x / s ** 2  # gradient of sum (x_i / s_i)^2
-    elif t == T.mjGEOM_CYLINDER:
-        radial, axial = math.hypot(x[0], x[1]) - s[0], abs(x[2]) - s[1]
-        v = np.array([x[0], x[1], 0.0]) if radial >= axial else np.array([0.0, 0.0, x[2]])
-    elif t == T.mjGEOM_BOX:
-        k = int(np.argmax(np.abs(x) - s))
-        v = np.zeros(3)
-        v[k] = np.sign(x[k]) or 1.0
+        v = x / s[:3] ** 2  # gradient of sum (x_i / s_i)^2
+    elif t in (T.mjGEOM_CYLINDER, T.mjGEOM_BOX):
+        if t == T.mjGEOM_BOX:
+            q = np.clip(x, -s[:3], s[:3])  # nearest point of the solid box
+            depth = s[:3] - np.abs(x)  # inside: distance to each face pair
+            inward = np.zeros(3)
+            k = int(np.argmin(depth))
+            inward[k] = np.sign(x[k]) or 1.0
+        else:
+            rho = math.hypot(x[0], x[1])
+            scale = min(1.0, s[0] / rho) if rho > 0 else 1.0
+            q = np.array([x[0] * scale, x[1] * scale, np.clip(x[2], -s[1], s[1])])
+            side, cap = s[0] - rho, s[1] - abs(x[2])
+            inward = (np.array([x[0], x[1], 0.0]) if side < cap and rho > 0
+                      else np.array([0.0, 0.0, np.sign(x[2]) or 1.0]))
+        v = x - q if np.any(x != q) else inward
     else:
         raise MjcfError(f"geom {_name(m, mujoco.mjtObj.mjOBJ_GEOM, g)!r}: type {T(t).name} is not supported "
                         f"(sphere, capsule, ellipsoid, cylinder or box)")
