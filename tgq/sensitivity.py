@@ -370,13 +370,22 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> np.ndarray:
     upper = np.concatenate([lp.b, np.zeros(k), [inf]])
     h = _highs(dim, np.zeros(dim), np.full(dim, -inf), np.full(dim, inf), A, lower, upper, maximize=False)
     size = max(float(np.abs(lp.tmax).max()), float(np.abs(lp.W).max()) * float(np.abs(lp.tmax).max()), 1e-300)
-    active = []
+    active = set()
+    # The rows a dual optimum of the contact's own program rests on are active on the whole
+    # face (complementary slackness). Taking them whatever their computed slack keeps g in
+    # the cone of the chosen rows, so the first-order program stays bounded even where
+    # conditioning makes a slack look larger than it is.
+    h.changeColsCost(dim, np.arange(dim), -g)
+    _solve(h, "a contact's support program")
+    duals = np.asarray(h.getSolution().row_dual[:m], dtype=float)
+    scale = max(float(np.abs(duals).max()), 1e-300)
+    active.update(int(i) for i in np.nonzero(np.abs(duals) > 1e-9 * scale)[0])
     for i in range(m):
         h.changeColsCost(dim, np.arange(dim), lp.A[i])
         least = _solve(h, "the face of a contact's set")       # min A_i x over the face
         if lp.b[i] - least <= 1e-7 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
-            active.append(i)
-    return np.array(active, dtype=int)
+            active.add(i)
+    return np.array(sorted(active), dtype=int)
 
 
 class _FacetProgram:
@@ -611,9 +620,10 @@ class _LocalModel:
         return max(v, 1e-3 * max(peers + [0.0])) or 1.0
 
     def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
-        # The programs are solved along a direction scaled to move the data by about its
-        # own size (see the bound on eta in _FacetProgram), then scaled back.
-        scale = max((abs(float(w)) * self._size(p) for p, w in direction.items() if p in self.inputs), default=0.0)
+        # The programs are solved along the direction scaled so that its largest move of an
+        # input is that input's own size (the programs are positively homogeneous in the
+        # direction, and this keeps their coefficients near the data's), then scaled back.
+        scale = max((abs(float(w)) / self._size(p) for p, w in direction.items() if p in self.inputs), default=0.0)
         if scale == 0.0:
             unknown = [p for p in direction if p not in self.inputs]
             if unknown:
