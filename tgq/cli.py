@@ -86,6 +86,57 @@ def _plot(args) -> int:
     return 0
 
 
+def _floats(text: str, what: str, count: int):
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != count:
+        raise ValueError(f"{what}: expected {count} comma-separated numbers, got {text!r}")
+    return values
+
+
+def _optimize(args) -> int:
+    import tgq
+    from tgq.optimize import GraspInputs, optimize, write_result
+
+    try:
+        box = _floats(args.box, "--box", 2)
+        if args.case:
+            from tgq.paper import PaperDesign
+
+            if args.grasp or args.vary:
+                raise ValueError("--case: expected either --case or a grasp file with --vary, got both")
+            design, _, fingers = args.case.partition("/")
+            if not fingers.isdigit():
+                raise ValueError(f"--case: expected DESIGN/FINGERS such as N+1/2, got {args.case!r}")
+            names = args.params or None
+            space = PaperDesign(design, int(fingers), names, box=box, budget=args.budget,
+                                posture_range=args.posture_range * 3.141592653589793 / 180.0)
+        else:
+            if not args.grasp:
+                raise ValueError("grasp: expected a grasp file (with --vary) or --case, got neither")
+            if not args.vary:
+                raise ValueError("--vary: expected at least one input pattern, e.g. 'fingers[*].max_tensions'")
+            space = GraspInputs(tgq.read_grasp(args.grasp), args.vary, box=box, budget=args.budget)
+        from pathlib import Path
+
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        result = optimize(space, evaluations=args.evaluations, seed=args.seed, workers=args.workers,
+                          dask=args.dask, store=str(out / "optimize.sqlite"), resume=not args.no_resume)
+        paths = write_result(result, space, out)
+    except (tgq.TgqError, ValueError) as e:
+        print(f"tgq: error: {e}", file=sys.stderr)
+        return 2
+    print(f"{space.label}: quality {result.quality:.6g} N (start {result.start_quality:.6g} N) after "
+          f"{result.evaluations} evaluations and {result.gradients} gradients in {result.seconds:.1f} s; "
+          f"locally optimal: {'yes' if result.locally_optimal else 'no, ' + ', '.join(result.improving_directions)}")
+    for p in paths:
+        print(p)
+    return 0
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="tgq", description="Grasp quality of tendon-driven hands (float and exact).")
@@ -120,6 +171,28 @@ def main(argv=None) -> int:
     pl.add_argument("file", help="tgq-grasp/1 file")
     pl.add_argument("--contact", type=int, default=0, help="contact index (default 0)")
     pl.add_argument("-o", "--output", required=True, help="PNG file to write")
+    op = sub.add_parser("optimize", help="maximise the quality over design parameters in a box",
+                        description="Maximise the quality of one of the paper's design families (--case) or "
+                        "of a grasp file over some of its inputs (--vary): CMA-ES, then SLSQP with the exact "
+                        "one-sided derivatives. Writes OUT/optimized.json (tgq-grasp/1) and OUT/result.json; "
+                        "OUT/optimize.sqlite keeps every evaluation, so a killed run resumes.")
+    op.add_argument("grasp", nargs="?", help="tgq-grasp/1 file to optimise (with --vary)")
+    op.add_argument("--case", help="a paper case, DESIGN/FINGERS: 2N/2, N+1/2, 2N/3 or N+1/3")
+    op.add_argument("--vary", action="append", default=[], metavar="PATTERN",
+                    help="input paths of the grasp file to vary, [*] for any index "
+                    "(e.g. 'fingers[*].max_tensions'; repeatable)")
+    op.add_argument("--params", nargs="+", metavar="NAME", help="--case: the parameters to vary (default all: "
+                    "link1.., tension1.., arm1,1..; also q1..q4, the joint angles)")
+    op.add_argument("--box", default="0.8,1.2", help="LOWER,UPPER factors of each start value (default 0.8,1.2)")
+    op.add_argument("--posture-range", type=float, default=20.0, help="--case: joint angles vary by +- this many "
+                    "degrees (default 20)")
+    op.add_argument("--budget", type=float, help="sum of each finger's maximal tensions <= BUDGET (N)")
+    op.add_argument("--evaluations", type=int, default=2000, help="quality evaluations at most (default 2000)")
+    op.add_argument("--seed", type=int, default=2012)
+    op.add_argument("--workers", type=int, default=1, help="local processes evaluating CMA-ES populations")
+    op.add_argument("--dask", help="Dask scheduler address, instead of local processes")
+    op.add_argument("--no-resume", action="store_true", help="start afresh instead of continuing OUT's store")
+    op.add_argument("--out", required=True, help="output directory")
     if argv[:1] == ["paper"]:
         from . import reproduce
 
@@ -133,6 +206,8 @@ def main(argv=None) -> int:
         return _import_mjcf(args)
     if args.command == "plot":
         return _plot(args)
+    if args.command == "optimize":
+        return _optimize(args)
     return 1
 
 

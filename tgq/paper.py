@@ -422,16 +422,22 @@ def write_baselines(directory, fmt="json") -> list[Path]:
 
 def _parameter_direction(design, fingers, name, model):
     """The change of every grasp input per unit of paper parameter ``name``: the parameter
-    is shared by every finger, and a link length also moves each base, since grasp_dict
-    places the base so that the fingertip stays on its contact point."""
+    is shared by every finger, and a link length or a joint angle (``q1``..``q4``) also
+    moves each base, since grasp_dict places the base so that the fingertip stays on its
+    contact point."""
     pattern = routing_pattern(design)
     direction = {}
     for f in range(fingers):
-        if name.startswith("link"):
-            i = int(name[4:])
-            direction[f"fingers[{f}].dh[{i}][0]"] = 1.0
+        if name.startswith("link") or name.startswith("q"):
             jets = model.jets[f]
-            d_tip = jets.d_tip[jets.index[("dh", (i, 0))]]
+            if name.startswith("link"):
+                i = int(name[4:])
+                path, key = f"fingers[{f}].dh[{i}][0]", ("dh", (i, 0))
+            else:
+                i = int(name[1:]) - 1
+                path, key = f"fingers[{f}].posture[{i}]", ("posture", (i,))
+            direction[path] = 1.0
+            d_tip = jets.d_tip[jets.index[key]]
             for r in range(3):
                 direction[f"fingers[{f}].base[{r}][3]"] = -float(d_tip[r])
         elif name.startswith("tension"):
@@ -470,3 +476,121 @@ def sensitivity(design, fingers, params=None, *, names=None, **kwargs) -> dict:
                      "elasticity_plus": v / q * up if q else math.nan,
                      "elasticity_minus": v / q * down if q else math.nan}
     return out
+
+
+# ----------------------------------------------------------------------- optimisation
+
+POSTURE_NAMES = ("q1", "q2", "q3", "q4")
+
+
+class _PaperEvaluator:
+    """Picklable: the float quality of one of the paper's grasps with some parameters (and
+    joint angles q1..q4) replaced; certified when the float path gives up."""
+
+    def __init__(self, design, fingers, gamma):
+        self.design, self.fingers, self.gamma = design, int(fingers), float(gamma)
+
+    def __call__(self, params):
+        from tgq import _core
+
+        posture = list(BASELINE_POSTURE)
+        design_params = {}
+        for k, v in params.items():
+            if k in POSTURE_NAMES:
+                posture[POSTURE_NAMES.index(k)] = v
+            else:
+                design_params[k] = v
+        g = _core.parse_grasp(json.dumps(grasp_dict(self.design, self.fingers, design_params, gamma=self.gamma,
+                                                    posture=posture)), "json")
+        try:
+            r = _core.quality(g, "float")
+        except _core.NumericalError:
+            r = _core.quality(g, "float", True)
+        return float(r.value), bool(r.force_closure)
+
+
+def _design_space_base():
+    from tgq.optimize import DesignSpace
+
+    return DesignSpace
+
+
+class PaperDesign(_design_space_base()):
+    """One of the paper's design families as a ``tgq.optimize`` search space.
+
+    ``names``: a subset of ``parameter_names(design)`` (default all) and of the joint
+    angles ``q1``..``q4`` (shared by every finger; the bases follow so that the fingertips
+    stay on the sphere). Design parameters get the box ``box`` x baseline (the Monte Carlo
+    box by default), joint angles baseline +- ``posture_range`` radians. ``budget`` adds
+    sum of the design's maximal tensions (one finger's; every finger shares them) <= budget.
+    """
+
+    def __init__(self, design, fingers, names=None, *, box=PAPER_MC_RANGE, budget=None,
+                 posture_range=math.radians(20.0), gamma=RECONSTRUCTED_GAMMA):
+        _check_design(design)
+        if fingers not in FINGER_COUNTS:
+            raise ValueError(f"fingers: expected one of {FINGER_COUNTS}, got {fingers!r}")
+        from tgq import _core
+
+        self.design, self.fingers, self.gamma = design, int(fingers), float(gamma)
+        known = parameter_names(design) + list(POSTURE_NAMES)
+        self.names = list(names) if names else parameter_names(design)
+        for n in self.names:
+            if n not in known:
+                raise _core.InvalidInputError(f"params: unknown parameter {n!r} for design {design}; "
+                                              f"expected some of {known}")
+        if len(set(self.names)) != len(self.names):
+            raise _core.InvalidInputError(f"params: expected distinct names, got {self.names}")
+        a, b = float(box[0]), float(box[1])
+        if not (0 < a < b and math.isfinite(b)):
+            raise _core.InvalidInputError(f"box: expected 0 < lower < upper (factors of the baseline), got {box!r}")
+        base = baseline_parameters(design)
+        x0, lo, hi = [], [], []
+        for n in self.names:
+            if n in POSTURE_NAMES:
+                v = BASELINE_POSTURE[POSTURE_NAMES.index(n)]
+                x0.append(v), lo.append(v - posture_range), hi.append(v + posture_range)
+            else:
+                x0.append(base[n]), lo.append(a * base[n]), hi.append(b * base[n])
+        self.x0, self.lower, self.upper = (np.array(v, dtype=float) for v in (x0, lo, hi))
+        self.constraints = []
+        if budget is not None:
+            from tgq.optimize import LinearConstraint
+
+            coef = tuple(1.0 if n.startswith("tension") else 0.0 for n in self.names)
+            if not any(coef):
+                raise _core.InvalidInputError("budget: expected some tension parameters to constrain, got none")
+            # Tensions that are not varied keep their baseline values, which use up budget.
+            fixed = sum(v for k, v in base.items() if k.startswith("tension") and k not in self.names)
+            self.constraints.append(LinearConstraint(coef, float(budget) - fixed, f"budget {budget:g} N"))
+        self.label = f"{design}/{fingers}"
+        self.check()
+
+    @property
+    def settings(self):
+        return dict(super().settings, gamma=self.gamma)
+
+    def _split(self, x):
+        posture = list(BASELINE_POSTURE)
+        params = {}
+        for n, v in zip(self.names, x):
+            if n in POSTURE_NAMES:
+                posture[POSTURE_NAMES.index(n)] = float(v)
+            else:
+                params[n] = float(v)
+        return params, posture
+
+    def document(self, x):
+        params, posture = self._split(x)
+        return grasp_dict(self.design, self.fingers, params, gamma=self.gamma, posture=posture)
+
+    def grasp(self, x):
+        from tgq import _core
+
+        return _core.parse_grasp(json.dumps(self.document(x)), "json")
+
+    def evaluator(self):
+        return _PaperEvaluator(self.design, self.fingers, self.gamma)
+
+    def directions(self, model):
+        return [_parameter_direction(self.design, self.fingers, n, model) for n in self.names]

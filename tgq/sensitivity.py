@@ -217,8 +217,7 @@ class _ContactLP:
     A: np.ndarray         # inequality rows A x <= b
     b: np.ndarray
     Eq: np.ndarray        # equality rows Eq x = 0
-    h: float = 0.0        # support value in the facet direction (set per facet)
-    tol: float = 0.0
+    tol: float = 0.0      # width of the face's slab {g.x >= h - tol} (set per facet)
 
     @property
     def dim(self) -> int:
@@ -356,17 +355,19 @@ def _solve(h, what: str) -> float:
     return float(h.getInfo().objective_function_value)
 
 
-def _face_rows(lp: _ContactLP, g: np.ndarray) -> np.ndarray:
-    """Indices of the inequality rows active on the whole face of contact ``lp`` in the
-    direction whose objective is ``g``: the rows whose largest slack over the face is below
-    rounding. Only they bind the first-order motion (module docstring): the dual optimal
-    set is {y >= 0 on these rows, 0 elsewhere}."""
+def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
+    """The inequality rows active on the whole face of contact ``lp`` in the direction whose
+    objective is ``g`` (the rows whose largest slack over the face is below rounding), and
+    the face's floor h - tol, h being the program's own optimum. Only those rows bind the first-order motion (module
+    docstring): the dual optimal set is {y >= 0 on these rows, 0 elsewhere}. The face is
+    {g.x >= h - tol} with h from this program, not from the C++ vertex sets, so that it is
+    never empty by a rounding difference between the two."""
     import highspy
 
     inf = highspy.kHighsInf
     m, k, dim = lp.A.shape[0], lp.Eq.shape[0], lp.dim
     A = np.vstack([lp.A, lp.Eq, g.reshape(1, -1)])
-    lower = np.concatenate([np.full(m, -inf), np.zeros(k), [lp.h - lp.tol]])
+    lower = np.concatenate([np.full(m, -inf), np.zeros(k), [-inf]])
     upper = np.concatenate([lp.b, np.zeros(k), [inf]])
     h = _highs(dim, np.zeros(dim), np.full(dim, -inf), np.full(dim, inf), A, lower, upper, maximize=False)
     size = max(float(np.abs(lp.tmax).max()), float(np.abs(lp.W).max()) * float(np.abs(lp.tmax).max()), 1e-300)
@@ -376,16 +377,27 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> np.ndarray:
     # the cone of the chosen rows, so the first-order program stays bounded even where
     # conditioning makes a slack look larger than it is.
     h.changeColsCost(dim, np.arange(dim), -g)
-    _solve(h, "a contact's support program")
+    best = -_solve(h, "a contact's support program")
     duals = np.asarray(h.getSolution().row_dual[:m], dtype=float)
     scale = max(float(np.abs(duals).max()), 1e-300)
     active.update(int(i) for i in np.nonzero(np.abs(duals) > 1e-9 * scale)[0])
-    for i in range(m):
-        h.changeColsCost(dim, np.arange(dim), lp.A[i])
-        least = _solve(h, "the face of a contact's set")       # min A_i x over the face
-        if lp.b[i] - least <= 1e-7 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
-            active.add(i)
-    return np.array(sorted(active), dtype=int)
+    # The slab is widened where HiGHS, within its own tolerances, finds a face of nearly
+    # one point empty.
+    for widen in (1.0, 1e2, 1e4):
+        tol = lp.tol * widen
+        h.changeRowBounds(m + k, best - tol, inf)
+        try:
+            found = set()
+            for i in range(m):
+                h.changeColsCost(dim, np.arange(dim), lp.A[i])
+                least = _solve(h, "the face of a contact's set")       # min A_i x over the face
+                if lp.b[i] - least <= 1e-7 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
+                    found.add(i)
+            break
+        except _core.NumericalError:
+            if widen == 1e4:
+                raise
+    return np.array(sorted(active | found), dtype=int), best - tol
 
 
 class _FacetProgram:
@@ -424,12 +436,12 @@ class _FacetProgram:
             x, dx = np.arange(o, o + dim), np.arange(o + dim, o + 2 * dim)
             g = lp.W.T @ a
             cost[dx] = g
-            active = _face_rows(lp, g)
+            active, floor = _face_rows(lp, g)
             # x in the contact's set and on its face in direction a (within tolerance).
             block = np.zeros((m + 1, N))
             block[:m, x] = lp.A
             block[m, x] = g
-            add(block, [-inf] * m + [lp.h - lp.tol], list(lp.b) + [inf])
+            add(block, [-inf] * m + [floor], list(lp.b) + [inf])
             block = np.zeros((k, N))
             block[:, x] = lp.Eq
             add(block, [0.0] * k, [0.0] * k)
@@ -597,7 +609,6 @@ class _LocalModel:
             self._facet_programs = []
             for a in self.normals:
                 for lp, w in zip(self.lps, self.wrenches):
-                    lp.h = float((w @ a).max())
                     lp.tol = 1e-12 * max(float(np.abs(w).max()), 1e-300)
                 self._facet_programs.append(_FacetProgram(self.lps, a))
         return self._facet_programs
