@@ -160,6 +160,36 @@ def fig8_histograms(q_2n: Sequence[float], q_np1: Sequence[float], baseline_2n: 
     return _save(fig, path)
 
 
+def fig_optimization(curves, path, *, title="tgq optimize against the Monte Carlo study") -> str:
+    """Best quality against evaluations, one panel per case: the optimiser's best so far and
+    the Monte Carlo study's best so far over its designs, with the study's best of all as a
+    line. ``curves``: case -> (optimizer history, Monte Carlo qualities in index order)."""
+    n = len(curves)
+    cols = 2 if n > 1 else 1
+    rows = (n + cols - 1) // cols
+    fig = _figure((5.2 * cols, 3.6 * rows))
+    for k, (case, (history, mc)) in enumerate(curves.items()):
+        ax = fig.add_subplot(rows, cols, k + 1)
+        h = np.asarray(history, dtype=float)
+        q = np.asarray(mc, dtype=float)
+        running = np.fmax.accumulate(np.where(np.isfinite(q), q, -np.inf)) if q.size else q
+        x_h = np.arange(1, h.size + 1)
+        ax.plot(x_h, h, color=_ORANGE, linewidth=2, label=f"tgq optimize ({h[-1]:.3g} N)")
+        if q.size:
+            ax.plot(np.arange(1, q.size + 1), running, color=_BLUE, linewidth=1.5,
+                    label=f"Monte Carlo, best so far ({q.size} designs)")
+            ax.axhline(np.nanmax(q), color="k", linestyle="--", linewidth=1,
+                       label=f"Monte Carlo best ({np.nanmax(q):.3g} N)")
+        ax.set_xscale("log")
+        ax.set_xlabel("quality evaluations (designs)")
+        ax.set_ylabel("best grasp quality (N)")
+        ax.set_title(case)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="best", fontsize=8, framealpha=0.9)
+    fig.suptitle(title)
+    return _save(fig, path, rect=(0, 0, 1, 0.96))
+
+
 def _save(fig, path, rect=None) -> str:
     path = os.fspath(path)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)

@@ -563,7 +563,7 @@ class PaperDesign(_design_space_base()):
             # Tensions that are not varied keep their baseline values, which use up budget.
             fixed = sum(v for k, v in base.items() if k.startswith("tension") and k not in self.names)
             self.constraints.append(LinearConstraint(coef, float(budget) - fixed, f"budget {budget:g} N"))
-        self.label = f"{design}/{fingers}"
+        self.label = f"{design}/{fingers}" + (f" budget {budget:g} N" if budget is not None else "")
         self.check()
 
     @property

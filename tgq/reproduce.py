@@ -41,6 +41,8 @@ __all__ = ["CASES", "run_paper", "main"]
 CASES = (("2N", 2), ("N+1", 2), ("2N", 3), ("N+1", 3))
 QUICK_N = 40
 SIMPLIFY_K = 12
+OPTIMIZE_EVALUATIONS = 2000
+OPTIMIZE_QUICK = 150
 #: Fig. 4b of the paper shows a set simplified to 10 vertices.
 FIG4B_K = 10
 
@@ -257,6 +259,61 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
     return {"k": k, "available": True, "store": os.path.basename(store),
             "table3": _table3(paper, simplified, f"regression, k = {k},"), "montecarlo": _montecarlo(paper, simplified, table1),
             "error_vs_unsimplified": errors}
+
+
+def _optimization(paper, studies, table1, store: str, *, evaluations: int, workers, dask, progress) -> dict:
+    """``tgq optimize`` on every case in the Monte Carlo box, beside the study's best design,
+    and N+1 under the 2N tension budget beside the 2N baseline (the paper's question)."""
+    from .optimize import optimize
+
+    def run(space):
+        r = optimize(space, evaluations=evaluations, workers=workers, dask=dask, store=store,
+                     progress=progress)
+        return {"quality": r.quality, "quality_squared_exact": r.quality_squared_exact,
+                "certificate": r.certificate, "evaluations": r.evaluations, "gradients": r.gradients,
+                "seconds": r.seconds, "active_bounds": r.active_bounds,
+                "active_constraints": r.active_constraints, "locally_optimal": r.locally_optimal,
+                "improving_directions": r.improving_directions,
+                "relative": {n: v / b for n, v, b in zip(r.names, r.x.tolist(), space.x0.tolist())},
+                "history": r.history}
+
+    out = {"evaluations": evaluations, "cases": {}, "budget": {}}
+    for design, fingers in CASES:
+        key = case_name(design, fingers)
+        _say(f"optimising {key} ({evaluations} evaluations at most)")
+        row = run(paper.PaperDesign(design, fingers))
+        res = studies[(design, fingers)]
+        mc_best = mc.best_design(res)
+        row["montecarlo_best"] = {"quality": mc_best["quality"], "index": mc_best["index"], "n": int(res.ok.sum())}
+        row["montecarlo_quality"] = res.quality.tolist()
+        out["cases"][key] = row
+    for fingers in (2, 3):
+        key = case_name("N+1", fingers)
+        _say(f"optimising {key} under the 2N tension budget (1000 N)")
+        row = run(paper.PaperDesign("N+1", fingers, budget=paper.BASELINE_TENSION_SUM))
+        row["baseline_2N"] = table1[case_name("2N", fingers)]["float"]
+        out["budget"][key] = row
+    return out
+
+
+def _sensitivities(paper, table3, table4) -> dict:
+    """The exact one-sided elasticities of the N+1 two-finger baseline beside the paper's
+    regression (Table III) and ours, and the +-10 % predictions they make beside Table IV."""
+    sens = paper.sensitivity("N+1", 2)
+    rows = {}
+    for name, s in sens.items():
+        rows[name] = {**s, "paper": paper.PAPER_TABLE3.get(name),
+                      "regression": table3["N+1/2"]["coefficients"].get(name)}
+    q0 = table4["baseline"]["ours"]
+    predictions = []
+    for r in table4["rows"]:
+        s = sens[r["parameter"]]
+        e = s["elasticity_plus"] if r["change"] > 0 else s["elasticity_minus"]
+        predictions.append({"parameter": r["parameter"], "change": r["change"],
+                            "predicted": e * r["change"], "actual": r["actual"],
+                            "regression_expected": r["expected"], "paper_actual": r["paper_actual"],
+                            "quality": r["quality"], "baseline": q0})
+    return {"case": "N+1/2", "elasticities": rows, "table4": predictions}
 
 
 def _cone_edges(contact: dict) -> np.ndarray:
@@ -526,6 +583,11 @@ def _report(info, results, figs) -> str:
                 f"{1e3 * s['seconds_simplified']:.3g} | {s['time_saved']:.0%} | {paper_saved} |")
     add("")
 
+    if results.get("sensitivity"):
+        _report_sensitivity(add, results["sensitivity"])
+    if results.get("optimization"):
+        _report_optimization(add, results["optimization"], figs)
+
     add("## Figures 3 and 4b\n")
     for key, caption in (("fig3", "Fig. 3: a fingertip force set and its cut by the friction cone"),
                          ("fig4b", "Fig. 4b: an object force set before and after simplification")):
@@ -534,6 +596,55 @@ def _report(info, results, figs) -> str:
         else:
             add(f"{caption}: not available ({figs.get(key + '_unavailable', '')}).\n")
     return "\n".join(L) + "\n"
+
+
+def _report_sensitivity(add, sens) -> None:
+    add("## Exact sensitivities of the N+1 two-finger baseline (beside Table III)\n")
+    add("One-sided elasticities p/q dq/dp from the binding facets' first-order programs "
+        "(`tgq.paper.sensitivity`), not from a regression: + for an increase of the "
+        "parameter, - for a decrease (they differ at a kink). Every finger shares the design. "
+        "Beside them, the paper's stepwise regression (Table III) and ours over the Monte Carlo "
+        "designs; a regression averages over the whole +-20 % box, the elasticity is local.\n")
+    add("| parameter | elasticity + | elasticity - | paper (regression) | ours (regression) |")
+    add("|---|---|---|---|---|")
+    for name, r in sens["elasticities"].items():
+        add(f"| {name} | {_f(r['elasticity_plus'], 3)} | {_f(r['elasticity_minus'], 3)} | "
+            f"{_f(r['paper'], 3)} | {_f(r['regression'], 3)} |")
+    add("\n### Table IV: +-10 % changes predicted by the elasticities\n")
+    add("| change | predicted by the elasticity | predicted by our regression | actual (tgq) | "
+        "paper actual |")
+    add("|---|---|---|---|---|")
+    for r in sens["table4"]:
+        add(f"| {r['parameter']} {r['change']:+.0%} | {_pct(r['predicted'])} | "
+            f"{_pct(r['regression_expected'])} | {_pct(r['actual'])} | {_pct(r['paper_actual'])} |")
+    add("")
+
+
+def _report_optimization(add, opt, figs) -> None:
+    add("## Optimisation: the best design in the Monte Carlo box\n")
+    add(f"`tgq optimize`: CMA-ES in the [0.8, 1.2] x baseline box, then SLSQP with the exact "
+        f"one-sided derivatives, at most {opt['evaluations']} quality evaluations (gradients "
+        f"counted apart). The Monte Carlo best is the best of this report's study.\n")
+    add("| case | Monte Carlo best (N) | designs | optimized (N) | evaluations | gradients | seconds | "
+        "parameters at a bound | locally optimal |")
+    add("|---|---|---|---|---|---|---|---|---|")
+    for key, r in opt["cases"].items():
+        m = r["montecarlo_best"]
+        add(f"| {key} | {_f(m['quality'], 4)} | {m['n']} | {_f(r['quality'], 5)} | {r['evaluations']} | "
+            f"{r['gradients']} | {r['seconds']:.1f} | {len(r['active_bounds'])} of {len(r['relative'])} | "
+            f"{'yes' if r['locally_optimal'] else 'no: ' + ', '.join(r['improving_directions'])} |")
+    add("")
+    if figs.get("optimization"):
+        add(f"![best quality against evaluations]({figs['optimization']})\n")
+    add("### Can N+1 match 2N with the same tension budget?\n")
+    add("N+1 optimised with each finger's maximal tensions summing to at most 1000 N, the 2N "
+        "baseline's total, against the 2N baseline.\n")
+    add("| case | 2N baseline (N) | N+1 optimized under 1000 N (N) | evaluations | seconds | active constraints |")
+    add("|---|---|---|---|---|---|")
+    for key, r in opt["budget"].items():
+        add(f"| {key} | {_f(r['baseline_2N'], 4)} | {_f(r['quality'], 5)} | {r['evaluations']} | "
+            f"{r['seconds']:.1f} | {', '.join(r['active_constraints']) or 'none'} |")
+    add("")
 
 
 # --- entry points ------------------------------------------------------------------------
@@ -607,9 +718,26 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
                "montecarlo": montecarlo, "simplification": simplification}
     if protocol is not None:
         results["simplified_protocol"] = protocol
+    if evaluator is None:
+        # Optimisation and sensitivities need the real core (a test's stand-in evaluator
+        # has neither derivatives nor grasps).
+        _say("sensitivities (exact one-sided elasticities)")
+        results["sensitivity"] = _sensitivities(paper, table3, table4)
+        results["optimization"] = _optimization(
+            paper, studies, table1, os.path.join(out_dir, "optimize.sqlite"),
+            evaluations=OPTIMIZE_QUICK if quick else OPTIMIZE_EVALUATIONS, workers=workers, dask=dask,
+            progress=progress)
     results = _jsonable(results)
     _say("figures")
     figs = _figures(out_dir, paper, studies, table1)
+    if "optimization" in results:
+        from . import figures
+
+        curves = {k: (v["history"], v["montecarlo_quality"]) for k, v in results["optimization"]["cases"].items()}
+        figs["optimization"] = os.path.basename(figures.fig_optimization(
+            curves, os.path.join(out_dir, "optimization.png")))
+        for v in results["optimization"]["cases"].values():
+            del v["montecarlo_quality"]  # the study's qualities are in the store already
     with open(os.path.join(out_dir, "results.json"), "w") as fh:
         json.dump(results, fh, indent=2)
         fh.write("\n")
