@@ -138,3 +138,14 @@ def test_cli_writes_the_contract(tmp_path):
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "budget" in bad.stderr
     bad = _cli("--case", "N+2/2", "--out", str(tmp_path))
     assert bad.returncode == 2 and "design" in bad.stderr
+
+
+def test_posture_mode_keeps_the_fingertips_on_the_sphere():
+    space = paper.PaperDesign("N+1", 2, ["q2", "q3", "q4"], posture_range=math.radians(15.0))
+    r = optimize(space, evaluations=60, progress=False, exact=False)
+    assert r.quality >= r.start_quality
+    g = space.grasp(r.x)
+    for finger in g.fingers:
+        tip = np.asarray(tgq.finger_kinematics(finger).fingertip).ravel()
+        assert np.linalg.norm(tip) == pytest.approx(paper.BASELINE_RADIUS, rel=1e-12)
+    assert np.all(np.abs(r.x - space.x0) <= math.radians(15.0) + 1e-12)

@@ -196,3 +196,46 @@ def test_paths_round_trip():
     assert g2.contacts[2].friction == 0.25
     with pytest.raises(tgq.InvalidInputError, match="path"):
         with_inputs(g, {"fingers[0].name": 1.0})
+
+
+@pytest.mark.parametrize("case", [("N+1", 2), ("2N", 3)])
+def test_paper_parameters_match_differences_of_rebuilt_grasps(case):
+    """tgq.paper.sensitivity against quotients of grasps rebuilt by grasp_dict (which moves
+    every finger's copy and re-places the bases), an independent route to the same change."""
+    design, fingers = case
+    names = ["link1", "link2", "tension1", "arm1,1", "arm2,3"]
+    s = paper.sensitivity(design, fingers, names=[n for n in names if n in paper.parameter_names(design)])
+    s.update(_posture_sensitivity(design, fingers))
+    q0 = _q(paper.baseline(design, fingers))
+    for name, r in s.items():
+        v = r["value"]
+        h = 1e-5 * abs(v)
+
+        def q_at(x):
+            if name.startswith("q"):
+                posture = list(paper.BASELINE_POSTURE)
+                posture[int(name[1]) - 1] = x
+                return _q(paper.baseline(design, fingers, posture=posture))
+            return _q(paper.baseline(design, fingers, params={name: x}))
+
+        for sign, d in ((1, r["d_plus"]), (-1, r["d_minus"])):
+            def quotient(step):
+                return sign * (q_at(v + sign * step) - q0) / step
+            fd = 2 * quotient(h / 2) - quotient(h)
+            assert abs(fd - d) <= 1e-5 * max(abs(d), q0 / abs(v)), (name, sign, d, fd)
+        if name in paper.PAPER_TABLE3 and case == ("N+1", 2):
+            # the local elasticity and the paper's regression coefficient agree in sign
+            assert math.copysign(1, r["elasticity_plus"]) == math.copysign(1, paper.PAPER_TABLE3[name])
+
+
+def _posture_sensitivity(design, fingers):
+    """The joint angles' one-sided derivatives along the directions PaperDesign uses."""
+    g = paper.baseline(design, fingers)
+    r = tgq.sensitivity(g, paths=[])
+    out = {}
+    for name in ("q2", "q3"):
+        up, down = r.derivative(paper._parameter_direction(design, fingers, name, r._model))
+        v = paper.BASELINE_POSTURE[int(name[1]) - 1]
+        out[name] = {"value": v, "d_plus": up, "d_minus": down,
+                     "elasticity_plus": v / r.quality * up, "elasticity_minus": v / r.quality * down}
+    return out
