@@ -457,24 +457,30 @@ class _FacetProgram:
             coupling[:, x] = basis @ lp.W
         add(coupling, [0.0] * 5, [0.0] * 5)
         self.h = _highs(N, cost, np.full(N, -inf), np.full(N, inf), np.vstack(rows), lower, upper, maximize=True)
+        self._last: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}   # contact -> last derivative blocks sent
 
     def value(self, deltas: Sequence[_Delta]) -> float:
         import highspy
 
         h, inf = self.h, highspy.kHighsInf
-        for lp, dl, (x, dx_a, dx_eq, active) in zip(self.lps, deltas, self.slots):
+        for c, (lp, dl, (x, dx_a, dx_eq, active)) in enumerate(zip(self.lps, deltas, self.slots)):
             h.changeColsCost(len(x), x, dl.W.T @ self.a)
             if len(active):
                 h.changeRowsBounds(len(dx_a), dx_a, np.full(len(dx_a), -inf), dl.b[active])
             # Of A only the torsion rows move (with gamma and the pyramid); of Eq, the
-            # beta and t columns (with J, the pyramid and R).
-            for r_local, r in zip(dx_a, active):
-                if lp.soft and r >= lp.A.shape[0] - 2:
-                    for j in range(lp.kE):
-                        h.changeCoeff(int(r_local), int(x[j]), float(dl.A[r, j]))
-            for r in range(dl.Eq.shape[0]):
-                for j in range(lp.kE + lp.l):
-                    h.changeCoeff(int(dx_eq[r]), int(x[j]), float(dl.Eq[r, j]))
+            # beta and t columns (with J, the pyramid and R). Only the coefficients that
+            # differ from the last direction's are sent.
+            block = np.zeros((len(active), lp.kE))
+            torsion = [k for k, r in enumerate(active) if lp.soft and r >= lp.A.shape[0] - 2]
+            for k in torsion:
+                block[k] = dl.A[active[k], :lp.kE]
+            eq = dl.Eq[:, :lp.kE + lp.l]
+            last_a, last_eq = self._last.get(c, (np.zeros_like(block), np.zeros_like(eq)))
+            for r, j in zip(*np.nonzero(block != last_a)):
+                h.changeCoeff(int(dx_a[r]), int(x[j]), float(block[r, j]))
+            for r, j in zip(*np.nonzero(eq != last_eq)):
+                h.changeCoeff(int(dx_eq[r]), int(x[j]), float(eq[r, j]))
+            self._last[c] = (block, eq.copy())
         return _solve(h, "the first-order program at a binding facet")
 
 
@@ -564,6 +570,7 @@ class _LocalModel:
                          for c in range(len(grasp.contacts))]
         self.inputs = {x.path: x for x in _inputs(grasp)}
         self._facet_programs: Optional[List[_FacetProgram]] = None
+        self._sizes: Dict[str, float] = {}
 
     def _deltas(self, direction: Mapping[str, float]) -> List[_Delta]:
         coef_f: List[Dict[int, float]] = [dict() for _ in self.grasp.fingers]
@@ -622,13 +629,18 @@ class _LocalModel:
         """The magnitude an input's direction is scaled to: an angle's is at least 1 rad;
         any other input's is its value, but at least 1e-3 of the largest input of its kind
         in its owner (a zero or tiny input), and 1 when all of those are zero."""
+        if path in self._sizes:
+            return self._sizes[path]
         x = self.inputs[path]
         v = abs(_input_value(self.grasp, x))
         if x.kind == "posture" or (x.kind == "dh" and x.local[1] in (1, 3)):
-            return max(v, 1.0)
-        peers = [abs(_input_value(self.grasp, y)) for y in self.inputs.values()
-                 if y.kind == x.kind and y.owner == x.owner and (y.kind != "dh" or y.local[1] == x.local[1])]
-        return max(v, 1e-3 * max(peers + [0.0])) or 1.0
+            size = max(v, 1.0)
+        else:
+            peers = [abs(_input_value(self.grasp, y)) for y in self.inputs.values()
+                     if y.kind == x.kind and y.owner == x.owner and (y.kind != "dh" or y.local[1] == x.local[1])]
+            size = max(v, 1e-3 * max(peers + [0.0])) or 1.0
+        self._sizes[path] = size
+        return size
 
     def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
         # The programs are solved along the direction scaled so that its largest move of an
