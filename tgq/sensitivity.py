@@ -378,7 +378,9 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
     # conditioning makes a slack look larger than it is.
     h.changeColsCost(dim, np.arange(dim), -g)
     best = -_solve(h, "a contact's support program")
-    duals = np.asarray(h.getSolution().row_dual[:m], dtype=float)
+    solution = h.getSolution()
+    x_opt = np.asarray(solution.col_value, dtype=float)
+    duals = np.asarray(solution.row_dual[:m], dtype=float)
     scale = max(float(np.abs(duals).max()), 1e-300)
     active.update(int(i) for i in np.nonzero(np.abs(duals) > 1e-9 * scale)[0])
     # The slab is widened where HiGHS, within its own tolerances, finds a face of nearly
@@ -389,6 +391,8 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
         try:
             found = set()
             for i in range(m):
+                if lp.b[i] - lp.A[i] @ x_opt > 1e-6 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
+                    continue  # inactive at an optimal point: not active on the whole face
                 h.changeColsCost(dim, np.arange(dim), lp.A[i])
                 least = _solve(h, "the face of a contact's set")       # min A_i x over the face
                 if lp.b[i] - least <= 1e-7 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
@@ -503,8 +507,9 @@ class InputSensitivity:
 
     @property
     def smooth(self) -> bool:
-        """True when the two one-sided derivatives agree (to 1e-9 of their size)."""
-        return abs(self.d_plus - self.d_minus) <= 1e-9 * max(abs(self.d_plus), abs(self.d_minus), 1e-300)
+        """True when the two one-sided derivatives agree to 1e-6 of their size (the
+        first-order programs are solved to about 1e-9 of the data's scale)."""
+        return abs(self.d_plus - self.d_minus) <= 1e-6 * max(abs(self.d_plus), abs(self.d_minus)) + 1e-12
 
 
 def _elasticity(value, q, d):
