@@ -381,7 +381,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
     to_x = lambda z: lo + np.clip(z, 0.0, 1.0) * span          # noqa: E731
     to_z = lambda x: (np.asarray(x, dtype=float) - lo) / span  # noqa: E731
     polish_budget = min(max(evaluations // 4, 20), evaluations // 2) if polish else 0
-    cma_budget = evaluations - polish_budget - 2
+    cma_budget = evaluations - polish_budget - 2   # the start and the corner
 
     tmp = None
     if store is None:
@@ -409,13 +409,8 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                 if _feasible(space, corner):
                     run([corner])
                     starts.append(to_z(corner))
-                else:
-                    run([space.x0])  # keep the evaluation count (and replay) the same either way
 
                 q_ref = q_start if math.isfinite(q_start) and q_start > 0 else 1.0
-
-                def fitness(z):
-                    return to_x(z)
 
                 def penalty(x):
                     total = 0.0
@@ -433,7 +428,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                     while not es.stop() and used < per_start:
                         zs = es.ask()
                         zs = zs[:max(1, per_start - used)] if used + len(zs) > per_start else zs
-                        xs = [fitness(z) for z in zs]
+                        xs = [to_x(z) for z in zs]
                         qs = run(xs)
                         used += len(xs)
                         if len(zs) < es.popsize:
