@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 
@@ -16,7 +17,9 @@ def _quality(args) -> int:
             g = tgq.read_grasp(path)
             r = tgq.quality(g, exact=args.exact, certified=args.certified)
         except tgq.TgqError as e:
-            print(f"tgq: error: {path}: {e}", file=sys.stderr)
+            # A file name that is not UTF-8 is shown as the core shows it: \xNN per bad byte.
+            shown = os.fsencode(path).decode("utf-8", "backslashreplace")
+            print(f"tgq: error: {shown}: {e}", file=sys.stderr)
             status = 2
             continue
         d = r.to_dict()

@@ -376,7 +376,10 @@ void bind_grasp(py::module_& m) {
         [](py::handle path) {
             py::object p = py::module_::import("os").attr("fspath")(path);
             if (!py::isinstance<py::str>(p)) throw tgq::InvalidInput("file", "a path given as str", short_repr(path));
-            return tgq::read_grasp(p.cast<std::string>());
+            // The file system's bytes, not UTF-8: a Linux file name need not be
+            // UTF-8, and Python hands such a name over with surrogate escapes,
+            // which a str-to-std::string cast refuses with a traceback.
+            return tgq::read_grasp(py::module_::import("os").attr("fsencode")(p).cast<std::string>());
         },
         "path"_a, "Reads a tgq-grasp/1 file (.json or .toml) and validates it.");
     m.def("parse_grasp", &tgq::parse_grasp, "text"_a, "format"_a = "json",

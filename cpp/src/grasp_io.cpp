@@ -9,6 +9,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -38,6 +39,13 @@ constexpr double kScaleAgreement = 1e-12;  // keep the message in parse_scaling 
 
 const std::string kMissing = "nothing (missing key)";
 
+// Deepest array/table nesting a file may have. A grasp file needs 5 (the
+// top-level table, fingers, a finger, its dh, a row); toml11 parses nested
+// arrays by recursion and the tree conversion below recurses too, so a file
+// of 200,000 nested brackets overflowed the stack (a segfault) before this
+// limit existed. 64 is far above any real file and far below the stack.
+constexpr int kMaxNesting = 64;  // docs/limits.md
+
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 std::string idx(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
@@ -48,6 +56,16 @@ std::string describe(const json& v) {
     constexpr std::size_t kMax = 80;
     if (s.size() > kMax) s = s.substr(0, kMax - 3) + "...";
     return s;
+}
+
+// A key as a field path shows it: as written, unless it holds characters a
+// one-line message cannot carry (control characters, a NUL that would cut the
+// message short) or is very long; then as an escaped, shortened JSON string.
+std::string key_text(const std::string& key) {
+    const bool plain = key.size() <= 80 && std::none_of(key.begin(), key.end(), [](char ch) {
+                           return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F;
+                       });
+    return plain ? key : describe(json(key));
 }
 
 std::string key_list(std::initializer_list<const char*> keys) {
@@ -61,7 +79,7 @@ std::string key_list(std::initializer_list<const char*> keys) {
 void check_keys(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) {
     for (auto it = obj.begin(); it != obj.end(); ++it) {
         const bool known = std::any_of(allowed.begin(), allowed.end(), [&](const char* k) { return it.key() == k; });
-        if (!known) throw InvalidInput(join(path, it.key()), "one of the keys " + key_list(allowed), "an unknown key");
+        if (!known) throw InvalidInput(join(path, key_text(it.key())), "one of the keys " + key_list(allowed), "an unknown key");
     }
 }
 
@@ -254,18 +272,149 @@ std::string strip_json_tag(const std::string& what) {
     return what;
 }
 
+// Length of the UTF-8 sequence that starts at text[i], 0 if none does
+// (overlong forms, UTF-16 surrogates and code points past U+10FFFF are not
+// UTF-8 either).
+std::size_t utf8_length(const std::string& text, std::size_t i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (len == 0 || i + len > text.size()) return 0;
+    for (std::size_t j = 1; j < len; ++j)
+        if ((static_cast<unsigned char>(text[i + j]) >> 6) != 0x2) return 0;
+    if (len == 1) return 1;
+    const auto c1 = static_cast<unsigned char>(text[i + 1]);
+    const bool bad = c == 0xC0 || c == 0xC1 || (c == 0xE0 && c1 < 0xA0) || (c == 0xED && c1 >= 0xA0) ||
+                     (c == 0xF0 && c1 < 0x90) || c > 0xF4 || (c == 0xF4 && c1 >= 0x90);
+    return bad ? 0 : len;
+}
+
+std::string hex_byte(char ch) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(ch));
+    return hex;
+}
+
+// Bytes that are not UTF-8 would end up in error messages (an unknown key,
+// a bad literal), which Python cannot decode; both formats are UTF-8 by
+// definition, so reject such text first, saying where the bad byte is.
+void require_utf8(const std::string& text) {
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i < text.size();) {
+        const std::size_t len = utf8_length(text, i);
+        if (len == 0)
+            throw InvalidInput("file", "UTF-8 text",
+                               "the byte " + hex_byte(text[i]) + " at line " + std::to_string(line) + ", column " +
+                                   std::to_string(column) + ", which is not UTF-8 (a binary file?)");
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+        i += len;
+    }
+}
+
+// Text as a message can carry it: bytes that are not UTF-8 (in a Linux file
+// name, or a parser's quote of a partly read character) are written as \xNN.
+std::string printable(const std::string& name) {
+    std::string out;
+    for (std::size_t i = 0; i < name.size();) {
+        const std::size_t len = utf8_length(name, i);
+        if (len == 0) {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", static_cast<unsigned char>(name[i]));
+            out += hex;
+            ++i;
+        } else {
+            out += name.substr(i, len);
+            i += len;
+        }
+    }
+    return out;
+}
+
+[[noreturn]] void too_deep(std::size_t line) {
+    throw InvalidInput("file", "arrays and tables nested at most " + std::to_string(kMaxNesting) + " deep",
+                       "deeper nesting at line " + std::to_string(line));
+}
+
+// TOML's bracket depth outside strings and comments, checked before toml11
+// sees the text (see kMaxNesting). The depth starts at 1, the implicit
+// top-level table, so that both formats count the levels of the same tree.
+// Table headers ([a], [[a]]) count as one or two levels on their line, which
+// only makes the count an upper bound of the value nesting. Dotted keys nest
+// too (a.b.c = 1), without brackets, and toml11 took minutes on a key of
+// 200,000 parts, so every run of dots between separators is bounded as well.
+// The lexing follows TOML 1.0: basic strings with escapes, literal strings
+// without, both in one-line and multi-line form, and comments from # to the
+// end of the line.
+void check_toml_nesting(const std::string& text) {
+    int depth = 1, dots = 0;
+    std::size_t line = 1;
+    const std::size_t n = text.size();
+    auto at = [&](std::size_t i, const char* s) { return text.compare(i, std::char_traits<char>::length(s), s) == 0; };
+    for (std::size_t i = 0; i < n; ++i) {
+        const char c = text[i];
+        if (c == '\n') {
+            ++line;
+        } else if (c == '#') {
+            while (i + 1 < n && text[i + 1] != '\n') ++i;
+        } else if (c == '"' || c == '\'') {
+            const bool multi = at(i, c == '"' ? "\"\"\"" : "'''");
+            const bool escapes = c == '"';
+            i += multi ? 3 : 1;
+            for (; i < n; ++i) {
+                if (text[i] == '\n') {
+                    ++line;
+                    if (!multi) break;  // an unterminated one-line string: the parser reports it
+                } else if (escapes && text[i] == '\\') {
+                    if (i + 1 < n && text[i + 1] == '\n') ++line;
+                    ++i;
+                } else if (text[i] == c && (!multi || at(i, c == '"' ? "\"\"\"" : "'''"))) {
+                    if (multi) {
+                        // Up to two quotes may end the content right before
+                        // the closing three: skip the whole run.
+                        while (i + 1 < n && text[i + 1] == c) ++i;
+                    }
+                    break;
+                }
+            }
+        } else if (c == '[' || c == '{') {
+            if (++depth > kMaxNesting) too_deep(line);
+        } else if (c == ']' || c == '}') {
+            --depth;
+        } else if (c == '.') {
+            if (++dots > kMaxNesting)
+                throw InvalidInput("file", "dotted keys of at most " + std::to_string(kMaxNesting) + " parts",
+                                   "a longer one at line " + std::to_string(line));
+            continue;  // a dot does not end a run of dots
+        }
+        // Keys, and so runs of dots, end at these; elsewhere (a number's
+        // decimal point) a dot is one of a handful.
+        if (c == '=' || c == ',' || c == '\n' || c == '[' || c == ']' || c == '{' || c == '}') dots = 0;
+    }
+}
+
 json parse_json_text(const std::string& text) {
     // JSON objects may legally repeat a key and nlohmann keeps the last one;
     // a grasp file with two "friction" entries is a mistake, so reject it.
     std::vector<std::set<std::string>> open_objects;
-    const json::parser_callback_t on_event = [&](int, json::parse_event_t event, json& parsed) {
+    // nlohmann's parser itself is iterative, but the tree it builds is
+    // walked recursively later (by this reader and by dump), so the nesting
+    // is bounded here, through the depth the parser reports.
+    const json::parser_callback_t on_event = [&](int depth, json::parse_event_t event, json& parsed) {
+        if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+            depth >= kMaxNesting)
+            throw InvalidInput("file", "arrays and tables nested at most " + std::to_string(kMaxNesting) + " deep",
+                               "deeper nesting");
         switch (event) {
         case json::parse_event_t::object_start: open_objects.emplace_back(); break;
         case json::parse_event_t::object_end: open_objects.pop_back(); break;
         case json::parse_event_t::key:
             if (!open_objects.back().insert(parsed.get<std::string>()).second)
                 throw InvalidInput("file", "valid JSON without repeated keys",
-                                   "the key \"" + parsed.get<std::string>() + "\" twice in one object");
+                                   "the key " + json(parsed.get<std::string>()).dump() + " twice in one object");
             break;
         default: break;
         }
@@ -274,7 +423,9 @@ json parse_json_text(const std::string& text) {
     try {
         return json::parse(text, on_event);
     } catch (const json::exception& e) {
-        throw InvalidInput("file", "valid JSON", strip_json_tag(e.what()));
+        // The parser quotes what it last read, which can end inside a
+        // multi-byte character: keep the message UTF-8.
+        throw InvalidInput("file", "valid JSON", printable(strip_json_tag(e.what())));
     }
 }
 
@@ -334,12 +485,13 @@ json toml_to_tree(const toml::value& v, const std::string& path) {
 }
 
 json parse_toml_text(const std::string& text) {
+    check_toml_nesting(text);
     toml::value root;
     try {
         std::istringstream in(text);
         root = toml::parse(in, "grasp.toml");
     } catch (const std::exception& e) {
-        throw InvalidInput("file", "valid TOML", toml_one_line(e.what()));
+        throw InvalidInput("file", "valid TOML", printable(toml_one_line(e.what())));
     }
     return toml_to_tree(root, "");
 }
@@ -373,6 +525,7 @@ std::string write_string(const std::string& s) { return json(s).dump(); }
 }  // namespace
 
 Grasp parse_grasp(const std::string& text, const std::string& format) {
+    if (format == "json" || format == "toml") require_utf8(text);
     if (format == "json") return from_tree(parse_json_text(text));
     if (format == "toml") return from_tree(parse_toml_text(text));
     throw InvalidInput("parse_grasp(format)", "\"json\" or \"toml\"", write_string(format));
@@ -381,15 +534,15 @@ Grasp parse_grasp(const std::string& text, const std::string& format) {
 Grasp read_grasp(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
-    if (ext != ".json" && ext != ".toml") throw InvalidInput("file", "a .json or .toml file", path);
+    if (ext != ".json" && ext != ".toml") throw InvalidInput("file", "a .json or .toml file", printable(path));
 
     std::error_code ec;
     // A directory opens as a stream on Linux and only fails on read.
-    if (!std::filesystem::is_regular_file(path, ec)) throw InvalidInput("file", "a readable file", path);
+    if (!std::filesystem::is_regular_file(path, ec)) throw InvalidInput("file", "a readable file", printable(path));
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InvalidInput("file", "a readable file", path);
+    if (!in) throw InvalidInput("file", "a readable file", printable(path));
     std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-    if (in.bad()) throw InvalidInput("file", "a readable file", path);
+    if (in.bad()) throw InvalidInput("file", "a readable file", printable(path));
     return parse_grasp(text, ext.substr(1));
 }
 
