@@ -7,6 +7,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 
@@ -20,6 +21,24 @@ namespace {
 // 16-17 digits, or composed from a few double rotations, stay far below it;
 // anything above it is a real modelling mistake (a scaled or sheared frame).
 constexpr double kOrthonormalTol = 1e-9;  // keep the message in validate_base in step
+
+// Size limits (docs/limits.md has the measurements behind them). Each keeps
+// one grasp's work bounded, so a mistyped count fails at once with the field
+// named instead of running for hours. The tendon count has its own limit in
+// the fingertip-force-set stage.
+//
+// Friction pyramid edges: every edge cuts the fingertip set, and the exact
+// cut grows faster than linearly (two contacts: 0.5 s at 128 edges, 6 s at
+// 256, 22 s at 512). 128 edges already approximate the cone to 3e-4
+// relative (1 - cos(pi/128)), far finer than any friction coefficient is known.
+constexpr int kMaxConeEdges = 128;
+// Revolute joints per finger: a hand's finger has 3-7 (with the wrist); the
+// kinematics cost O(n^2) and a longer chain is almost surely a wrong file.
+constexpr Eigen::Index kMaxJoints = 64;
+// Fingers, and so contacts (one finger each): parsing and validation cost
+// O(fingers^2) through finger-name lookups, the float quality O(contacts)
+// (8,000 contacts: 0.7 s to parse, 1.4 s for the quality).
+constexpr std::size_t kMaxFingers = 10000;
 
 // A cone reference within this angle (as sin) of the normal would make the
 // tangent direction t-hat the quotient of two rounding errors.
@@ -52,7 +71,26 @@ std::string shape(const Eigen::MatrixXd& m) {
            (m.cols() == 1 ? " number" : " numbers");
 }
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+// A user's string in a message: quoted, with control characters escaped (a
+// NUL would cut the message short where C strings carry it) and cut to 80
+// characters, so that one odd name cannot flood or garble a one-line error.
+std::string quoted(const std::string& s) {
+    std::string out = "\"";
+    for (std::size_t i = 0; i < s.size() && i < 80; ++i) {
+        const auto c = static_cast<unsigned char>(s[i]);
+        if (c < 0x20 || c == 0x7F) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", c);
+            out += buf;
+        } else if (c == '"' || c == '\\') {
+            out += '\\';
+            out += static_cast<char>(c);
+        } else {
+            out += static_cast<char>(c);
+        }
+    }
+    return out + (s.size() > 80 ? "...\"" : "\"");
+}
 
 std::string idx(const std::string& path, Eigen::Index i) { return path + "[" + std::to_string(i) + "]"; }
 
@@ -96,6 +134,9 @@ void validate_finger(const Finger& f, const std::string& path) {
     const Eigen::Index n = f.dh.rows();
     if (n < 1 || f.dh.cols() != 4)
         throw InvalidInput(path + ".dh", "n >= 1 rows of [a, alpha, d, theta_offset]", shape(f.dh));
+    if (n > kMaxJoints)
+        throw InvalidInput(path + ".dh", "at most " + std::to_string(kMaxJoints) + " rows (joints)",
+                           std::to_string(n) + " rows");
     require_finite(f.dh, path + ".dh");
 
     if (f.posture.size() != n)
@@ -148,7 +189,9 @@ void validate_contact(const Grasp& g, std::size_t ci, std::vector<int>& used_by)
     const int fi = g.finger_index(c.finger);
     if (fi < 0) {
         std::string names;
-        for (const Finger& f : g.fingers) names += (names.empty() ? "" : ", ") + quoted(f.name);
+        for (std::size_t i = 0; i < g.fingers.size() && i < 10; ++i)
+            names += (i ? ", " : "") + quoted(g.fingers[i].name);
+        if (g.fingers.size() > 10) names += ", ... (" + std::to_string(g.fingers.size()) + " fingers)";
         throw InvalidInput(path + ".finger", "the name of a finger (one of " + names + ")", quoted(c.finger));
     }
     // The spec gives each fingertip one contact point, and every contact
@@ -173,6 +216,9 @@ void validate_contact(const Grasp& g, std::size_t ci, std::vector<int>& used_by)
         throw InvalidInput(path + ".friction", "a finite number > 0", num(c.friction));
     if (c.cone_edges < 3)
         throw InvalidInput(path + ".cone_edges", "an integer >= 3", std::to_string(c.cone_edges));
+    if (c.cone_edges > kMaxConeEdges)
+        throw InvalidInput(path + ".cone_edges", "an integer <= " + std::to_string(kMaxConeEdges),
+                           std::to_string(c.cone_edges));
 
     if (c.has_cone_reference) {
         require_finite(Eigen::VectorXd(c.cone_reference), path + ".cone_reference");
@@ -205,6 +251,9 @@ void validate(const Grasp& g) {
         throw InvalidInput("grasp.torque_scale", "a finite number > 0", num(g.torque_scale));
 
     if (g.fingers.empty()) throw InvalidInput("fingers", "at least one finger", "none");
+    if (g.fingers.size() > kMaxFingers)
+        throw InvalidInput("fingers", "at most " + std::to_string(kMaxFingers) + " fingers",
+                           std::to_string(g.fingers.size()));
     std::set<std::string> names;
     for (std::size_t i = 0; i < g.fingers.size(); ++i) {
         const std::string path = idx("fingers", static_cast<Eigen::Index>(i));
@@ -217,6 +266,9 @@ void validate(const Grasp& g) {
     }
 
     if (g.contacts.empty()) throw InvalidInput("contacts", "at least one contact", "none");
+    if (g.contacts.size() > kMaxFingers)
+        throw InvalidInput("contacts", "at most " + std::to_string(kMaxFingers) + " contacts (one per finger)",
+                           std::to_string(g.contacts.size()));
     std::vector<int> used_by(g.fingers.size(), -1);
     for (std::size_t i = 0; i < g.contacts.size(); ++i)
         validate_contact(g, i, used_by);
