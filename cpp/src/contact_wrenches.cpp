@@ -1,7 +1,10 @@
 #include "tgq/contact_wrenches.hpp"
 
+#include <cmath>
+
 #include "stages.hpp"
 #include "tgq/errors.hpp"
+#include "unit_scale.hpp"
 
 namespace tgq::detail {
 
@@ -37,6 +40,10 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
     std::vector<FingerKinematics> kin(nf);
     std::vector<Hull3<NT>> tips(nf);
     std::vector<bool> done(nf, false);
+    // Float: each finger's 3-D sets are built from its tensions normalised
+    // by a power of two and brought back exactly (unit_scale.hpp), so a
+    // finger far stronger or weaker than 1 N gets the same sets, scaled.
+    std::vector<int> shift(nf, 0);
     std::vector<ContactSets<NT>> out(grasp.contacts.size());
     for (std::size_t c = 0; c < grasp.contacts.size(); ++c) {
         const Contact& contact = grasp.contacts[c];
@@ -46,7 +53,12 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
         if (!done[fi]) {
             const std::string field = "fingers[" + std::to_string(fi) + "]";
             kin[fi] = finger_kinematics(grasp.fingers[fi], field);
-            tips[fi] = fingertip_set<NT>(grasp.fingers[fi], kin[fi], field);
+            if constexpr (Num<NT>::exact) {
+                tips[fi] = fingertip_set<NT>(grasp.fingers[fi], kin[fi], field);
+            } else {
+                shift[fi] = tension_exponent(grasp.fingers[fi]);
+                tips[fi] = fingertip_set<NT>(scale_tensions(grasp.fingers[fi], -shift[fi]), kin[fi], field);
+            }
             done[fi] = true;
         }
         const Cone cone = friction_cone_of(contact);
@@ -55,6 +67,12 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
         out[c].object = object_set(tips[fi], cone);
         if (options.simplify != 0) out[c].object = simplify_set(out[c].object, options.simplify, options.conservative);
         out[c].wrenches = wrenches_of(out[c].object, contact, cone, kin[fi].fingertip, grasp);
+        if constexpr (!Num<NT>::exact) {
+            unscale(out[c].fingertip, shift[fi]);
+            unscale(out[c].object, shift[fi]);
+            for (auto& w : out[c].wrenches)
+                for (double& x : w) x = std::ldexp(x, shift[fi]);
+        }
     }
     return out;
 }

@@ -1,6 +1,9 @@
 #include "tgq/quality.hpp"
 
+#include <gmp.h>
+
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <queue>
@@ -10,6 +13,7 @@
 #include "hull6.hpp"
 #include "stages.hpp"
 #include "tgq/errors.hpp"
+#include "unit_scale.hpp"
 
 namespace tgq::detail {
 namespace {
@@ -198,7 +202,8 @@ double wrench_scale(const std::vector<std::vector<detail::V6<double>>>& sets) {
 }
 }  // namespace
 
-QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
+namespace {
+QualityResult quality_at_unit_scale(const Grasp& grasp, const QualityOptions& options) {
     using namespace detail;
     if (options.ties && (options.arithmetic != Arithmetic::Float || options.certified))
         throw InvalidInput("ties", "float arithmetic without certified mode",
@@ -301,6 +306,39 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     r.binding = BindingFacet{};
     fill_result(r, e, support);
     r.exact_route = "search";
+    return r;
+}
+
+// "p/q" times 2^e, exactly.
+std::string times_power_of_two(const std::string& pq, long e) {
+    detail::Exact q(pq);
+    mpq_ptr m = q.mpq();
+    if (e >= 0) mpq_mul_2exp(m, m, static_cast<mp_bitcnt_t>(e));
+    else mpq_div_2exp(m, m, static_cast<mp_bitcnt_t>(-e));
+    return detail::to_string(q);
+}
+}  // namespace
+
+// Every arithmetic runs on the tensions normalised by 2^-k (unit_scale.hpp)
+// and the answer is scaled back: the float 6-D stage cannot form its facet
+// normals at forces of 1e+-100, and for the exact path the scaling is exact
+// anyway (q^2 scales by exactly 4^k) while its float helpers then work too.
+QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
+    // A Grasp built field by field in C++ (or changed after construction)
+    // has not met validate(); its size limits are what keeps this bounded.
+    validate(grasp);
+    const int k = detail::tension_exponent(grasp);
+    if (k == 0) return quality_at_unit_scale(grasp, options);
+    QualityResult r = quality_at_unit_scale(detail::scale_tensions(grasp, -k), options);
+    r.value = std::ldexp(r.value, k);
+    r.float_value = std::ldexp(r.float_value, k);  // NaN stays NaN
+    r.binding.offset = std::ldexp(r.binding.offset, k);
+    if (!r.value_squared.empty() && r.value_squared != "0") {
+        r.value_squared = times_power_of_two(r.value_squared, 2L * k);
+        // Correctly rounded from the scaled rational itself, so a result
+        // that lands among the subnormals is still rounded once.
+        r.value = detail::sqrt_correctly_rounded(detail::Exact(r.value_squared));
+    }
     return r;
 }
 

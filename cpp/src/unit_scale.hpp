@@ -1,0 +1,72 @@
+// Power-of-two normalisation of the tensions (private).
+//
+// Every set tgq builds is homogeneous of degree 1 in the tensions (forces,
+// wrenches, the ball's radius), so the answer at tensions x s is s times the
+// answer at the natural scale. The float geometry, however, only works in a
+// band of scales: hull3's triple test squares cross products (degree 4 in
+// the forces) and hull6's facet normals are 5x5 minors (degree 5, squared
+// degree 10), so at forces of 1e+-80 those products overflow to inf or
+// underflow to 0 and the sets silently come out wrong (measured on main: the
+// N+1 fingertip set had 8 vertices instead of 17 at tensions x 1e80, and the
+// float quality was 0 without force closure at x 1e+-100). Its tolerances are
+// already relative (eps times the data's own magnitude); the range is what
+// breaks.
+//
+// Multiplying a double by 2^k is exact as long as the result stays a normal
+// number, and + - * / sqrt and every relative tolerance commute with it. So
+// the float stages run on tensions times 2^-k, with k the exponent of the
+// largest tension (the largest scaled tension lies in [1, 2)), and their
+// results are multiplied by 2^k: for every s = 2^j that is bit for bit the
+// computation at s = 1, and for other s it differs only by the rounding of
+// the scaled inputs. A tension below 2^-1022 times the largest one would lose
+// bits when scaled; it is then far below the others' rounding error.
+#pragma once
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+
+#include "hull3.hpp"
+#include "tgq/grasp.hpp"
+
+namespace tgq::detail {
+
+/// Exponent k with 2^k <= the finger's largest maximal tension < 2^(k+1);
+/// 0 when every tension is 0 (nothing to normalise).
+inline int tension_exponent(const Finger& f) {
+    double m = 0;
+    for (Eigen::Index j = 0; j < f.max_tensions.size(); ++j) m = std::max(m, f.max_tensions(j));
+    return m > 0 && std::isfinite(m) ? std::ilogb(m) : 0;
+}
+
+inline int tension_exponent(const Grasp& g) {
+    int k = INT_MIN;
+    for (const Finger& f : g.fingers)
+        if (f.max_tensions.size() && f.max_tensions.maxCoeff() > 0) k = std::max(k, tension_exponent(f));
+    return k == INT_MIN ? 0 : k;
+}
+
+/// The finger with every tension limit multiplied by 2^k.
+inline Finger scale_tensions(Finger f, int k) {
+    auto by = [k](double x) { return std::ldexp(x, k); };
+    f.max_tensions = f.max_tensions.unaryExpr(by);
+    if (f.min_tensions.size()) f.min_tensions = f.min_tensions.unaryExpr(by);
+    return f;
+}
+
+inline Grasp scale_tensions(Grasp g, int k) {
+    for (Finger& f : g.fingers) f = scale_tensions(std::move(f), k);
+    return g;
+}
+
+/// A float 3-D set built from tensions times 2^-k, brought back to the
+/// original scale: points and offsets are multiplied by 2^k, normals keep
+/// their direction (they are not unit, so leaving them as they are is exact).
+inline void unscale(Hull3<double>& h, int k) {
+    for (auto& v : h.vertices)
+        for (double& x : v) x = std::ldexp(x, k);
+    for (auto& f : h.facets) f.b = std::ldexp(f.b, k);
+    for (auto& f : h.halfspaces) f.b = std::ldexp(f.b, k);
+}
+
+}  // namespace tgq::detail
