@@ -370,3 +370,93 @@ TEST_CASE("read_grasp: extensions and unreadable files", "[grasp_io]") {
     std::filesystem::remove(dir);
     CHECK_THROWS_WITH(tgq::parse_grasp("{}", "yaml"), "parse_grasp(format): expected \"json\" or \"toml\", got \"yaml\"");
 }
+
+TEST_CASE("nesting deeper than 64 levels is refused before parsing, not a stack overflow", "[grasp_io][hostile]") {
+    const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+    std::string field;
+    CHECK_THAT(error_of(deep, "json", &field), Catch::Contains("nested at most 64 deep"));
+    CHECK(field == "file");
+    CHECK_THAT(error_of("a = " + deep + "\n", "toml", &field), Catch::Contains("nested at most 64 deep"));
+    CHECK(field == "file");
+    std::string tables;
+    for (int i = 0; i < 100000; ++i) tables += "{b = ";
+    CHECK_THAT(error_of("a = " + tables + "1" + std::string(100000, '}') + "\n", "toml"),
+               Catch::Contains("nested at most 64 deep"));
+    // 64 levels (the top-level table counts in both formats) pass this check.
+    const std::string inner = std::string(63, '[') + std::string(63, ']');
+    CHECK_THAT(error_of("{\"x\": " + inner + "}", "json"), Catch::StartsWith("x: expected one of the keys"));
+    CHECK_THAT(error_of("x = " + inner + "\n", "toml"), Catch::StartsWith("x: expected one of the keys"));
+    CHECK_THAT(error_of("x = [" + inner + "]\n", "toml"), Catch::Contains("nested at most 64 deep"));
+}
+
+TEST_CASE("TOML dotted keys are bounded like brackets", "[grasp_io][hostile]") {
+    std::string key = "a";
+    for (int i = 0; i < 200000; ++i) key += ".a";
+    CHECK_THAT(error_of(key + " = 1\n", "toml"), Catch::Contains("dotted keys of at most 64 parts"));
+    CHECK_THAT(error_of("[" + key + "]\n", "toml"), Catch::Contains("dotted keys of at most 64 parts"));
+    // Decimal points and dots inside strings and comments are no keys.
+    CHECK_THAT(error_of("x = [1.5, 2.5, 3.5]  # a.b.c.d\ny = \"" + key + "\"\n", "toml"),
+               Catch::StartsWith("x: expected one of the keys"));
+}
+
+TEST_CASE("text that is not UTF-8 is refused with the byte and its place", "[grasp_io][hostile]") {
+    std::string field;
+    CHECK(error_of("{\"format\":\n \"tgq\xe9\"}", "json", &field) ==
+          "file: expected UTF-8 text, got the byte 0xE9 at line 2, column 6, which is not UTF-8 (a binary file?)");
+    CHECK(field == "file");
+    CHECK_THAT(error_of("format = \"\xc0\xaf\"", "toml"), Catch::Contains("0xC0 at line 1, column 11"));
+    CHECK_THAT(error_of("{\"\xed\xa0\x80\": 1}", "json"), Catch::Contains("0xED"));      // a UTF-16 surrogate
+    CHECK_THAT(error_of("{\"\xf4\x90\x80\x80\": 1}", "json"), Catch::Contains("0xF4"));  // past U+10FFFF
+    CHECK_THAT(error_of("{\"a\": \"\xe2\x82", "json"), Catch::Contains("0xE2"));        // cut short
+    // A syntax error right at a multi-byte character: the parser's quote of what it read
+    // stops inside the character, and the message must still be UTF-8 (it was not, and Python
+    // raised UnicodeDecodeError instead of tgq.InvalidInputError).
+    const std::string cut = error_of("[0\xd2\x9f]", "json");
+    CHECK_THAT(cut, Catch::StartsWith("file: expected valid JSON, got "));
+    CHECK_THAT(cut, Catch::Contains("\\xd2"));
+    // Valid multi-byte text passes this check and fails later for what it says.
+    CHECK_THAT(error_of("{\"pr\xc3\xa9" "cis\": 1}", "json"), Catch::StartsWith("pr\xc3\xa9" "cis: expected one of"));
+}
+
+TEST_CASE("keys and names with control characters keep the message whole", "[grasp_io][hostile]") {
+    const std::string nul("a\0b", 3);
+    const std::string msg = error_after([&](json& j) { j[nul] = 1; });
+    CHECK(std::strlen(msg.c_str()) == msg.size());
+    CHECK_THAT(msg, Catch::StartsWith("\"a\\u0000b\": expected one of the keys"));
+    const std::string named = error_after([&](json& j) { j["contacts"][0]["finger"] = nul; });
+    CHECK(std::strlen(named.c_str()) == named.size());
+    CHECK_THAT(named, Catch::EndsWith("got \"a\\u0000b\""));
+}
+
+TEST_CASE("read_grasp shows a file name that is not UTF-8 with \\x escapes", "[grasp_io][hostile]") {
+    try {
+        tgq::read_grasp("/nonexistent/\xff\xfe.json");
+        FAIL("read a file that does not exist");
+    } catch (const tgq::InvalidInput& e) {
+        CHECK(std::string(e.what()) == "file: expected a readable file, got /nonexistent/\\xff\\xfe.json");
+    }
+}
+
+TEST_CASE("size fields have limits that name the field", "[grasp_io][hostile]") {
+    std::string field;
+    CHECK(error_after([](json& j) { j["contacts"][1]["cone_edges"] = 2147483647; }, &field) ==
+          "contacts[1].cone_edges: expected an integer <= 128, got 2147483647");
+    CHECK(field == "contacts[1].cone_edges");
+    CHECK_NOTHROW(tgq::parse_grasp([] { json j = valid_tree(); j["contacts"][1]["cone_edges"] = 128; return j.dump(); }(),
+                                   "json"));
+    CHECK(error_after([](json& j) {
+              json& f = j["fingers"][0];
+              const json row = f["dh"][0];
+              for (int i = 0; i < 70; ++i) f["dh"].push_back(row);
+          }) == "fingers[0].dh: expected at most 64 rows (joints), got " +
+                    std::to_string(70 + valid_tree()["fingers"][0]["dh"].size()) + " rows");
+    CHECK(error_after([](json& j) {
+              const json f = j["fingers"][0];
+              j["fingers"] = json::array();
+              for (int i = 0; i < 10001; ++i) {
+                  json g = f;
+                  g["name"] = "f" + std::to_string(i);
+                  j["fingers"].push_back(g);
+              }
+          }) == "fingers: expected at most 10000 fingers, got 10001");
+}

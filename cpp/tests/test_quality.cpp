@@ -2,6 +2,8 @@
 // and the degenerate cases (no force closure, a finger that cannot push).
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "tgq/grasp_io.hpp"
 #include "tgq/quality.hpp"
 
@@ -70,4 +72,32 @@ TEST_CASE("near-degenerate soft contacts keep the float hull convex", "[quality]
         CHECK(r.force_closure);
         CHECK(r.value == Approx(0.21246795122867532).epsilon(1e-9));
     }
+}
+
+TEST_CASE("quality validates the grasp it is given", "[quality][hostile]") {
+    // A Grasp assembled in C++ never met validate(); a cone of 2^31 - 1 edges would run for
+    // hours instead of failing.
+    tgq::Grasp g = tgq::read_grasp(paper_file("N+1_2finger.json"));
+    g.contacts[0].cone_edges = 2147483647;
+    CHECK_THROWS_WITH(tgq::quality(g), "contacts[0].cone_edges: expected an integer <= 128, got 2147483647");
+}
+
+TEST_CASE("float quality scales with the tensions from 1e-300 to 1e300", "[quality][scale]") {
+    const tgq::Grasp g = tgq::read_grasp(paper_file("N+1_2finger.json"));
+    const tgq::QualityResult base = tgq::quality(g);
+    tgq::QualityOptions exact;
+    exact.arithmetic = tgq::Arithmetic::Exact;
+    for (int e : {-300, -150, -100, 100, 150, 300}) {
+        tgq::Grasp s = g;
+        for (auto& f : s.fingers) f.max_tensions *= std::pow(10.0, e);
+        const tgq::QualityResult r = tgq::quality(s);
+        CAPTURE(e);
+        CHECK(r.force_closure);
+        CHECK(r.value == Approx(base.value * std::pow(10.0, e)).epsilon(1e-12));
+        CHECK(r.value == Approx(tgq::quality(s, exact).value).epsilon(1e-12));
+    }
+    // A power of two is exact: bit for bit the answer at the natural scale.
+    tgq::Grasp s = g;
+    for (auto& f : s.fingers) f.max_tensions *= std::ldexp(1.0, -700);
+    CHECK(tgq::quality(s).value == std::ldexp(base.value, -700));
 }
