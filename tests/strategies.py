@@ -319,3 +319,102 @@ def degenerate_grasp_dicts(draw):
     f["moment_arms"] = np.column_stack([J_obj.T @ (-d) for d in dirs]).tolist()
     f["max_tensions"] = [100.0] * len(dirs)
     return kind, g
+
+
+# ----------------------------------------------------------------------------- search size
+
+
+def examples(n: int) -> int:
+    """``max_examples`` for a test that sets its own: n in CI, ten times n in the randomized
+    ``explore`` profile (tests/conftest.py)."""
+    import os
+
+    return n * 10 if os.environ.get("TGQ_HYPOTHESIS_PROFILE", "ci") == "explore" else n
+
+
+# ----------------------------------------------------------------------------- scale and symmetry
+# Transformations of a grasp dict under which the quality is known exactly: it scales with the
+# tensions, does not depend on the unit of length, on the order of fingers and contacts, on
+# the fingers' names or on the order of a finger's tendons.
+
+
+@st.composite
+def scale_factors(draw, min_exp=-150, max_exp=150):
+    """s = m * 10^e with a random mantissa m in [1, 10), e in [min_exp, max_exp]."""
+    return draw(st.floats(1.0, 9.999)) * 10.0 ** draw(st.integers(min_exp, max_exp))
+
+
+def scale_tensions(grasp, s):
+    """A copy with every maximal and minimal tension times s: the quality is s times as large."""
+    out = dict(grasp, fingers=[dict(f) for f in grasp["fingers"]])
+    for f in out["fingers"]:
+        for key in ("max_tensions", "min_tensions"):
+            if key in f:
+                f[key] = [t * s for t in f[key]]
+    return out
+
+
+def scale_lengths(grasp, s):
+    """A copy with every length times s (the unit of length divided by s): DH a and d, base
+    translations, moment arms, the torque origin and torsional friction; the torque scale
+    (1/length) divided by s. Forces and hence the quality do not change."""
+    g = dict(grasp["grasp"])
+    if "torque_origin" in g:
+        g["torque_origin"] = [x * s for x in g["torque_origin"]]
+    if "torque_scale" in g:
+        g["torque_scale"] = g["torque_scale"] / s
+    if "characteristic_length" in g:
+        g["characteristic_length"] = g["characteristic_length"] * s
+    fingers = []
+    for f in grasp["fingers"]:
+        f = dict(f)
+        f["base"] = [list(r[:3]) + [r[3] * s] if i < 3 else list(r) for i, r in enumerate(f["base"])]
+        f["dh"] = [[a * s, alpha, d * s, theta] for a, alpha, d, theta in f["dh"]]
+        f["moment_arms"] = [[x * s for x in row] for row in f["moment_arms"]]
+        fingers.append(f)
+    contacts = []
+    for c in grasp["contacts"]:
+        c = dict(c)
+        if "torsional_friction" in c:
+            c["torsional_friction"] = c["torsional_friction"] * s
+        contacts.append(c)
+    return dict(grasp, grasp=g, fingers=fingers, contacts=contacts)
+
+
+def permute_grasp(grasp, finger_order, contact_order, names=None):
+    """A copy with the fingers and the contacts listed in other orders (and, with ``names``,
+    the fingers renamed old -> new); it is the same grasp."""
+    names = names or {}
+    fingers = [dict(grasp["fingers"][i]) for i in finger_order]
+    for f in fingers:
+        f["name"] = names.get(f["name"], f["name"])
+    contacts = [dict(grasp["contacts"][i]) for i in contact_order]
+    for c in contacts:
+        c["finger"] = names.get(c["finger"], c["finger"])
+    return dict(grasp, fingers=fingers, contacts=contacts)
+
+
+def relabel_tendons(grasp, orders):
+    """A copy with each finger's tendons renumbered (orders[i] permutes finger i's moment-arm
+    columns and tension limits alike); it is the same hand."""
+    fingers = []
+    for f, order in zip(grasp["fingers"], orders):
+        f = dict(f)
+        f["moment_arms"] = [[row[j] for j in order] for row in f["moment_arms"]]
+        for key in ("max_tensions", "min_tensions"):
+            if key in f:
+                f[key] = [f[key][j] for j in order]
+        fingers.append(f)
+    return dict(grasp, fingers=fingers)
+
+
+@st.composite
+def grasp_relabellings(draw, grasp):
+    """Random finger order, contact order, finger names and tendon orders for ``grasp``."""
+    nf, nc = len(grasp["fingers"]), len(grasp["contacts"])
+    finger_order = draw(st.permutations(range(nf)))
+    contact_order = draw(st.permutations(range(nc)))
+    new = draw(st.lists(st.text("abcxyz0123", min_size=1, max_size=6), min_size=nf, max_size=nf, unique=True))
+    names = {f["name"]: n for f, n in zip(grasp["fingers"], new)}
+    orders = [draw(st.permutations(range(len(f["max_tensions"])))) for f in grasp["fingers"]]
+    return finger_order, contact_order, names, orders

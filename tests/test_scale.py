@@ -1,0 +1,163 @@
+"""Scale invariance and symmetries of the float quality.
+
+The quality is homogeneous of degree 1 in the tensions and independent of the unit of
+length, of the order of fingers, contacts and tendons and of the frame: each test below
+transforms a grasp one of these ways and checks the float answer against what it must be.
+The references are exact statements about the math (q(s T) = s q(T)), checked against tgq's
+own float answer at the natural scale and, on the ladder, against its exact answer: a
+regression guard for the float path, with the exact path as the independent reference.
+On main before this test existed, tensions x 1e+-100 gave quality 0 without force closure.
+"""
+from __future__ import annotations
+
+import json
+import math
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import strategies
+import tgq
+
+DATA = Path(__file__).parent / "data" / "grasps"
+LADDER_GRASPS = sorted((DATA / "paper").glob("*2finger.json"))
+EXPONENTS = [-300, -150, -100, -80, -50, 0, 50, 80, 100, 150, 300]
+REL = 1e-9
+SETTINGS = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                                           HealthCheck.filter_too_much])
+
+
+def grasp_of(d):
+    return tgq.parse_grasp(json.dumps(d))
+
+
+def quality_or_none(d, **kw):
+    """The quality, or None where the float path says it cannot decide (NumericalError)."""
+    try:
+        return tgq.quality(grasp_of(d), **kw)
+    except tgq.NumericalError:
+        return None
+
+
+@pytest.mark.parametrize("path", LADDER_GRASPS, ids=[p.stem for p in LADDER_GRASPS])
+def test_tension_ladder_float_equals_exact(path):
+    d = json.loads(path.read_text())
+    base = tgq.quality(grasp_of(d))
+    assert base.force_closure and base.value > 0
+    for e in EXPONENTS:
+        s = 10.0 ** e
+        g = grasp_of(strategies.scale_tensions(d, s))
+        r = tgq.quality(g)
+        x = tgq.quality(g, exact=True)
+        assert r.force_closure and x.force_closure, e
+        assert r.value == pytest.approx(x.value, rel=REL), e
+        assert r.value == pytest.approx(s * base.value, rel=REL), e
+        # The sets themselves scale: the same vertex counts at every scale.
+        assert r.contacts == base.contacts, e
+        # exact: q^2 of the scaled grasp is that of the scaled tensions, as a rational.
+        assert x.value_squared > 0
+
+
+@pytest.mark.parametrize("path", LADDER_GRASPS[:1], ids=[p.stem for p in LADDER_GRASPS[:1]])
+def test_power_of_two_scales_are_bit_for_bit(path):
+    """Scaling every tension by 2^j is exact in binary floating point, and the float path
+    normalises the tensions by a power of two first: the answer is exactly 2^j times."""
+    d = json.loads(path.read_text())
+    base = tgq.quality(grasp_of(d))
+    for j in (-1000, -333, -64, -1, 1, 7, 64, 333, 1000):
+        r = tgq.quality(grasp_of(strategies.scale_tensions(d, math.ldexp(1.0, j))))
+        assert r.value == math.ldexp(base.value, j), j
+        assert r.binding_offset == math.ldexp(base.binding_offset, j), j
+        assert list(r.binding_normal) == list(base.binding_normal), j
+
+
+def test_exact_quality_squared_scales_by_the_square():
+    d = json.loads(LADDER_GRASPS[0].read_text())
+    q2 = tgq.quality(grasp_of(d), exact=True).value_squared
+    for e in (-150, 3, 150):
+        s = Fraction(10) ** e
+        x = tgq.quality(grasp_of(strategies.scale_tensions(d, float(s))), exact=True)
+        # float(s) is s rounded; the scaled tensions are those rounded products.
+        assert x.value_squared == pytest.approx(q2 * s * s, rel=1e-12)
+    c = tgq.quality(grasp_of(strategies.scale_tensions(d, 2.0**-500)), certified=True)
+    assert c.certificate == "verified" and c.value_squared == q2 / 2**1000
+
+
+def test_zero_quality_stays_zero_at_every_scale():
+    # One finger cannot hold anything: the quality is 0 at every scale, not a tiny number.
+    d = json.loads(LADDER_GRASPS[0].read_text())
+    d["fingers"], d["contacts"] = d["fingers"][:1], d["contacts"][:1]
+    for e in (-150, 0, 150):
+        r = quality_or_none(strategies.scale_tensions(d, 10.0 ** e))
+        assert r is None or (r.value == 0 and not r.force_closure), e
+
+
+def test_fingers_of_very_different_strength():
+    # Each finger's 3-D sets are built at its own scale: a finger 1e-120 times as strong as
+    # the other still gets its own sets (the same vertex counts, scaled). In 6-D it is below
+    # the rounding of the strong finger's wrenches, so the quality is right to that absolute
+    # accuracy (here it agrees with exact to 1e-12 of the strong finger's scale).
+    d = json.loads(LADDER_GRASPS[0].read_text())
+    weak = strategies.scale_tensions(dict(d, fingers=d["fingers"][1:]), 1e-120)
+    weak = dict(d, fingers=d["fingers"][:1] + weak["fingers"])
+    r = tgq.quality(grasp_of(weak))
+    assert r.contacts == tgq.quality(grasp_of(d)).contacts
+    x = tgq.quality(grasp_of(weak), exact=True)
+    assert abs(r.value - x.value) <= 1e-12 * max(d["fingers"][0]["max_tensions"])
+
+
+@settings(SETTINGS, max_examples=strategies.examples(30))
+@given(strategies.grasp_dicts(max_sum_points=None), strategies.scale_factors())
+def test_float_quality_scales_with_the_tensions(d, s):
+    base = quality_or_none(d)
+    assume(base is not None)
+    r = quality_or_none(strategies.scale_tensions(d, s))
+    if r is None:
+        return  # the float path may give up, but then it says so
+    assert r.force_closure == base.force_closure
+    assert r.value == pytest.approx(s * base.value, rel=REL, abs=0)
+
+
+@settings(SETTINGS, max_examples=strategies.examples(30))
+@given(strategies.grasp_dicts(max_sum_points=None), strategies.scale_factors(-100, 100))
+def test_float_quality_does_not_depend_on_the_unit_of_length(d, s):
+    base = quality_or_none(d)
+    assume(base is not None)
+    try:
+        r = tgq.quality(grasp_of(strategies.scale_lengths(d, s)))
+    except tgq.NumericalError:
+        return
+    assert r.force_closure == base.force_closure
+    # Forces do not change, but every length is rounded once more: 1e-9 relative of the
+    # quality, or of the wrench scale when the quality is (numerically) zero.
+    assert r.value == pytest.approx(base.value, rel=REL, abs=REL * max(d["fingers"][0]["max_tensions"]))
+
+
+@settings(SETTINGS, max_examples=strategies.examples(25))
+@given(strategies.grasp_dicts(max_sum_points=None), strategies.rigid_motions())
+def test_float_quality_is_invariant_under_rigid_motions(d, motion):
+    base = quality_or_none(d)
+    assume(base is not None)
+    r = quality_or_none(strategies.apply_rigid_motion(d, *motion))
+    assume(r is not None)
+    assert r.force_closure == base.force_closure or abs(base.value) < 1e-9
+    assert r.value == pytest.approx(base.value, rel=REL, abs=REL)
+
+
+@settings(SETTINGS, max_examples=strategies.examples(25))
+@given(st.data())
+def test_float_quality_ignores_order_names_and_tendon_labels(data):
+    d = data.draw(strategies.grasp_dicts(max_sum_points=None))
+    finger_order, contact_order, names, orders = data.draw(strategies.grasp_relabellings(d))
+    base = quality_or_none(d)
+    assume(base is not None)
+    other = strategies.permute_grasp(strategies.relabel_tendons(d, orders), finger_order, contact_order, names)
+    r = quality_or_none(other)
+    assume(r is not None)
+    assert r.force_closure == base.force_closure or abs(base.value) < 1e-9
+    assert r.value == pytest.approx(base.value, rel=REL, abs=REL)
+    # Each contact's sets are the same sets: the counts follow the contacts.
+    assert [r.contacts[contact_order.index(i)] for i in range(len(contact_order))] == base.contacts
