@@ -77,6 +77,13 @@ assert out.stderr == ref.stderr and out.stderr.count("\n") == 1, (out.stderr, re
 print(f"consumer {bad}: {out.stderr.strip()}")
 PY
 
+# Hypothesis runs derandomized (profile "ci" in tests/conftest.py) and the fuzz
+# test on a fixed seed, so a failure here repeats anywhere with the same seed.
+# The randomized, larger search is run by hand (see tests/conftest.py):
+#   TGQ_HYPOTHESIS_PROFILE=explore TGQ_FUZZ_SEED=$RANDOM TGQ_FUZZ_CASES=50000 python3 -P -m pytest -q tests
+export TGQ_HYPOTHESIS_PROFILE=ci TGQ_FUZZ_SEED="${TGQ_FUZZ_SEED:-0}"
+echo "hypothesis profile: $TGQ_HYPOTHESIS_PROFILE (derandomized); fuzz seed: $TGQ_FUZZ_SEED"
+
 # -P: do not put the source tree first on sys.path, so the tests import the
 # installed package (with its compiled core), not ./tgq.
 python3 -P -m pytest -q tests

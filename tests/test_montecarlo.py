@@ -44,13 +44,28 @@ class LinearQuality:
 
 
 class SlowQuality(LinearQuality):
-    """LinearQuality that takes ``delay`` seconds per design (a long-running study)."""
+    """LinearQuality that takes ``delay`` seconds per design (a long-running study).
 
-    def __init__(self, delay, **kw):
+    With ``gate`` (a file path), only the first ``open_for`` evaluations, counted over all
+    processes, return; every later one blocks until the process is killed. A kill then lands
+    midway for certain, however fast or slow the machine is.
+    """
+
+    def __init__(self, delay, gate=None, open_for=0, **kw):
         super().__init__({"tension1": 1.0, "arm1,1": 1.0, "link2": -0.4}, BASE, **kw)
-        self.delay = delay
+        self.delay, self.gate, self.open_for = delay, gate, open_for
 
     def __call__(self, params):
+        if self.gate is not None:
+            # O_APPEND writes are atomic, so the file's size counts the calls of every worker.
+            fd = os.open(self.gate, os.O_WRONLY | os.O_APPEND | os.O_CREAT)
+            try:
+                os.write(fd, b".")
+            finally:
+                os.close(fd)
+            if os.path.getsize(self.gate) > self.open_for:
+                while True:
+                    time.sleep(3600)
         time.sleep(self.delay)
         return super().__call__(params)
 
@@ -156,21 +171,26 @@ def count_rows(path):
 
 
 def test_killed_run_resumes_to_exactly_the_uninterrupted_result(tmp_path):
-    n, delay, store = 120, 0.03, str(tmp_path / "killed.sqlite")
+    # 20 evaluations return, then every worker blocks: with chunks of 2 on 2 workers at least
+    # 9 chunks (18 rows) and at most 20 rows are stored when the kill comes, whatever the timing.
+    n, delay, store, open_for = 120, 0.03, str(tmp_path / "killed.sqlite"), 20
+    gate = str(tmp_path / "gate")
     script = textwrap.dedent(f"""
         import sys
         sys.path[:0] = [{HERE!r}]  # the installed tgq, not the source tree
         from test_montecarlo import SlowQuality
         from tgq.montecarlo import run_study
         run_study({DESIGN!r}, {FINGERS}, n={n}, seed=11, store={store!r}, workers=2, chunk=2,
-                  evaluate=SlowQuality({delay}, sd=0.01), progress=False)
+                  evaluate=SlowQuality({delay}, gate={gate!r}, open_for={open_for}, sd=0.01),
+                  progress=False)
     """)
     # Own session, so the kill reaches the pool workers too (a real crash takes them all).
     proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True, cwd=tmp_path,
                             stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 60
-        while count_rows(store) < 10:
+        # The deadline only turns a hang into a failure; no outcome depends on it.
+        deadline = time.monotonic() + 300
+        while count_rows(store) < (open_for - 2) or os.path.getsize(gate) <= open_for + 1:
             assert proc.poll() is None, proc.stderr.read().decode()
             assert time.monotonic() < deadline, "the study never got going"
             time.sleep(0.02)
@@ -180,8 +200,11 @@ def test_killed_run_resumes_to_exactly_the_uninterrupted_result(tmp_path):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    done_before = count_rows(store)
-    assert 0 < done_before < n, "kill should land midway"
+    con = sqlite3.connect(store)
+    kept = dict(con.execute('SELECT "index", seconds FROM results').fetchall())
+    con.close()
+    done_before = len(kept)
+    assert open_for - 2 <= done_before <= open_for, "the gate lets exactly open_for evaluations through"
 
     resumed = mc.run_study(DESIGN, FINGERS, n=n, seed=11, store=store, workers=2,
                            evaluate=SlowQuality(0.0, sd=0.01), progress=False)
@@ -189,9 +212,12 @@ def test_killed_run_resumes_to_exactly_the_uninterrupted_result(tmp_path):
                              workers=1, evaluate=SlowQuality(0.0, sd=0.01), progress=False)
     assert resumed.indices.tolist() == list(range(n))  # none missing, none twice
     assert as_tuple(resumed) == as_tuple(reference)
-    # Rows stored before the kill were kept, not recomputed: they carry the slow timings.
-    slow = resumed.seconds >= delay
-    assert slow.sum() == done_before
+    # Rows stored before the kill were kept, not recomputed: they carry their first timings
+    # (slow: the killed run slept `delay` per design) unchanged.
+    kept_rows = [i for i in resumed.indices.tolist() if i in kept]
+    assert len(kept_rows) == done_before
+    for i in kept_rows:
+        assert resumed.seconds[i] == kept[i] and kept[i] >= delay
     con = sqlite3.connect(store)
     assert con.execute('SELECT COUNT(*), COUNT(DISTINCT "index") FROM results').fetchone() == (n, n)
     con.close()

@@ -27,6 +27,10 @@ needs_lrs = pytest.mark.skipif(shutil.which("lrs") is None, reason="lrs (lrslib)
 # coordinates have ~240-digit denominators), so runs here cap them at 2 s: a timeout is no failure.
 SMALL = PAPER[0]
 CAP = "2"
+# Where a test needs lrs's answer for the 3-D sets (milliseconds), it must not depend on lrs
+# finishing within CAP on a loaded machine: such tests take this cap, which only turns a hang
+# into a failure, and skip the 6-D run, which never finishes anyway (_lrs_3d_only).
+HANG_GUARD = 300.0
 
 
 def _fractions(rows):
@@ -70,12 +74,25 @@ def _drop_a_vertex(real):
     return corrupted
 
 
+def _lrs_3d_only(real):
+    """lrs on the 3-D sets, under the hang guard only; the 6-D sum reported as timed out at once
+    (which is what it does under any cap a test can afford)."""
+    def lrs(rows, timeout=20.0):
+        if len(rows[0]) > 3:
+            raise __import__("subprocess").TimeoutExpired("lrs", timeout)
+        return real(rows, HANG_GUARD)
+
+    return lrs
+
+
 @needs_lrs
 def test_verify_flags_a_corrupted_lrs_answer(monkeypatch):
-    clean = tv.verify(SMALL, tools=("exact", "lrs"), timeout=2)
+    monkeypatch.setattr(tv, "lrs_hull", _lrs_3d_only(tv.lrs_hull))
+    clean = tv.verify(SMALL, tools=("lrs",), timeout=HANG_GUARD)
     assert clean.ok, clean.table()
+    assert any(r.tool == "lrs" and r.status == "ok" for r in clean.results), clean.table()
     monkeypatch.setattr(tv, "lrs_hull", _drop_a_vertex(tv.lrs_hull))
-    bad = tv.verify(SMALL, tools=("exact", "lrs"), timeout=2)
+    bad = tv.verify(SMALL, tools=("lrs",), timeout=HANG_GUARD)
     assert not bad.ok
     assert all(r.tool == "lrs" for r in bad.failures)
     assert "!" in bad.table() and "DISAGREEMENT" in bad.table()
@@ -94,7 +111,8 @@ def test_verify_flags_a_slightly_wrong_float_quality(monkeypatch):
 
 
 def test_timeouts_are_listed_not_failures(monkeypatch):
-    monkeypatch.setattr(tv, "cdd_hull", lambda rows: __import__("time").sleep(5))
+    # cdd never answers (the child waits forever), so the cap is certain to expire.
+    monkeypatch.setattr(tv, "cdd_hull", lambda rows: __import__("threading").Event().wait())
     report = tv.verify(PAPER[0], tools=("exact", "cddlib"), timeout=0.5)
     assert report.timeouts and all(r.tool == "cddlib" for r in report.timeouts)
     assert report.ok
@@ -111,8 +129,15 @@ def test_cli_verify_ok_json(capsys):
     assert d["ok"] and {r["tool"] for r in d["results"]} == set(tv.TOOLS)
 
 
+@needs_lrs
 def test_cli_verify_exit_1_on_disagreement(monkeypatch, capsys):
-    monkeypatch.setattr(tv, "lrs_hull", _drop_a_vertex(tv.lrs_hull))
+    # The CLI's part is the exit status and the table; finding the disagreement is
+    # test_verify_flags_a_corrupted_lrs_answer's. So the report comes from that same check,
+    # without the other tools' capped runs.
+    real = tv.verify
+    monkeypatch.setattr(tv, "lrs_hull", _drop_a_vertex(_lrs_3d_only(tv.lrs_hull)))
+    monkeypatch.setattr(tv, "verify", lambda path, tolerance, timeout: real(path, tools=("lrs",), tolerance=tolerance,
+                                                                            timeout=HANG_GUARD))
     assert main(["verify", str(SMALL), "--timeout", CAP]) == 1
     assert "DISAGREEMENT" in capsys.readouterr().out
 
