@@ -58,7 +58,7 @@ def test_lrs_confirms_fingertip_vertices(path):
     for i in range(len(g.fingers)):
         s = tgq.fingertip_force_set(g, i, exact=True)
         exact = _fractions(s.exact_vertices)
-        facets, equations, vertices = tv.lrs_hull(sorted(exact), timeout=30)
+        facets, equations, vertices = tv.lrs_hull(sorted(exact), timeout=HANG_GUARD)
         assert set(vertices) == exact
         assert not equations and len(facets) == len(s.faces)
 
