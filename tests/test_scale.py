@@ -74,6 +74,21 @@ def test_power_of_two_scales_are_bit_for_bit(path):
         assert list(r.binding_normal) == list(base.binding_normal), j
 
 
+@pytest.mark.parametrize("path", LADDER_GRASPS, ids=[p.stem for p in LADDER_GRASPS])
+def test_length_ladder(path):
+    # Lengths in units from 1e-300 m to 1e300 m: the forces do not change. On main the
+    # fingertip Jacobian's J J^T left the double range at 1e+-200 and the posture was
+    # reported singular.
+    d = json.loads(path.read_text())
+    base = tgq.quality(grasp_of(d))
+    for e in (-300, -200, -100, 100, 200, 300):
+        r = tgq.quality(grasp_of(strategies.scale_lengths(d, 10.0 ** e)))
+        assert r.force_closure and r.value == pytest.approx(base.value, rel=REL), e
+        assert r.contacts == base.contacts, e
+    for j in (-900, -1, 1, 900):  # a power of two: bit for bit
+        assert tgq.quality(grasp_of(strategies.scale_lengths(d, math.ldexp(1.0, j)))).value == base.value, j
+
+
 def test_exact_quality_squared_scales_by_the_square():
     d = json.loads(LADDER_GRASPS[0].read_text())
     q2 = tgq.quality(grasp_of(d), exact=True).value_squared
@@ -122,7 +137,7 @@ def test_float_quality_scales_with_the_tensions(d, s):
 
 
 @settings(SETTINGS, max_examples=strategies.examples(30))
-@given(strategies.grasp_dicts(max_sum_points=None), strategies.scale_factors(-100, 100))
+@given(strategies.grasp_dicts(max_sum_points=None), strategies.scale_factors(-200, 200))
 def test_float_quality_does_not_depend_on_the_unit_of_length(d, s):
     base = quality_or_none(d)
     assume(base is not None)

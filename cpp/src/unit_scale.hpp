@@ -59,6 +59,31 @@ inline Grasp scale_tensions(Grasp g, int k) {
     return g;
 }
 
+// Lengths (DH a and d, the base translation, moment arms) enter a finger's
+// force set only as the ratio of moment arms to the Jacobian: f solves
+// J^T f = R t, and J and R both scale with the unit of length. The same
+// power-of-two normalisation therefore leaves the force set bit for bit as it
+// is while keeping J J^T (degree 2 in lengths) inside the double range; at
+// lengths of 1e+-200 it underflowed and the posture was reported singular.
+
+/// Exponent m with 2^m <= the finger's largest length < 2^(m+1); 0 if all are 0.
+inline int length_exponent(const Finger& f) {
+    double m = f.base.topRightCorner<3, 1>().cwiseAbs().maxCoeff();
+    if (f.moment_arms.size()) m = std::max(m, f.moment_arms.cwiseAbs().maxCoeff());
+    if (f.dh.rows()) m = std::max({m, f.dh.col(0).cwiseAbs().maxCoeff(), f.dh.col(2).cwiseAbs().maxCoeff()});
+    return m > 0 && std::isfinite(m) ? std::ilogb(m) : 0;
+}
+
+/// The finger with every length multiplied by 2^m (its force sets are unchanged).
+inline Finger scale_lengths(Finger f, int m) {
+    auto by = [m](double x) { return std::ldexp(x, m); };
+    f.base.topRightCorner<3, 1>() = f.base.topRightCorner<3, 1>().unaryExpr(by);
+    f.dh.col(0) = f.dh.col(0).unaryExpr(by);
+    f.dh.col(2) = f.dh.col(2).unaryExpr(by);
+    f.moment_arms = f.moment_arms.unaryExpr(by);
+    return f;
+}
+
 /// A float 3-D set built from tensions times 2^-k, brought back to the
 /// original scale: points and offsets are multiplied by 2^k, normals keep
 /// their direction (they are not unit, so leaving them as they are is exact).
