@@ -89,6 +89,20 @@ def test_length_ladder(path):
         assert tgq.quality(grasp_of(strategies.scale_lengths(d, math.ldexp(1.0, j)))).value == base.value, j
 
 
+def test_tied_binding_facets_scale_too():
+    # tgq.sensitivity reads every binding facet (QualityOptions::ties); their offsets are
+    # quality-sized and must come back at the caller's scale like the quality's own.
+    from tgq import _core
+
+    d = json.loads(LADDER_GRASPS[0].read_text())
+    base = _core.quality(grasp_of(d), "float", ties=True)
+    assert base.ties
+    for j in (-500, 3, 500):
+        r = _core.quality(grasp_of(strategies.scale_tensions(d, math.ldexp(1.0, j))), "float", ties=True)
+        assert [t.offset for t in r.ties] == [math.ldexp(t.offset, j) for t in base.ties], j
+        assert [list(t.normal) for t in r.ties] == [list(t.normal) for t in base.ties], j
+
+
 def test_exact_quality_squared_scales_by_the_square():
     d = json.loads(LADDER_GRASPS[0].read_text())
     q2 = tgq.quality(grasp_of(d), exact=True).value_squared

@@ -333,6 +333,7 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     r.value = std::ldexp(r.value, k);
     r.float_value = std::ldexp(r.float_value, k);  // NaN stays NaN
     r.binding.offset = std::ldexp(r.binding.offset, k);
+    for (auto& t : r.ties) t.offset = std::ldexp(t.offset, k);  // normals are unit, supports indices
     if (!r.value_squared.empty() && r.value_squared != "0") {
         r.value_squared = times_power_of_two(r.value_squared, 2L * k);
         // Correctly rounded from the scaled rational itself, so a result
