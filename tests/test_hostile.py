@@ -509,6 +509,28 @@ WORKER = textwrap.dedent(r"""
 """)
 
 
+def _line_reader(fd):
+    """next_line(deadline): the worker's next line, None past the deadline, "" at its end.
+    It reads the pipe itself: select() on a buffered reader misses lines already buffered."""
+    buf = bytearray()
+
+    def next_line(deadline):
+        while b"\n" not in buf:
+            ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
+            if not ready:
+                return None
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                return ""
+            buf.extend(chunk)
+        i = buf.index(b"\n")
+        line = bytes(buf[: i + 1]).decode()
+        del buf[: i + 1]
+        return line
+
+    return next_line
+
+
 def run_fuzz(cases, limit=TIME_LIMIT):
     """Runs every case; returns (results by index, problems)."""
     results, problems = {}, []
@@ -519,12 +541,13 @@ def run_fuzz(cases, limit=TIME_LIMIT):
         # writing them while the worker blocks writing its reports.
         manifest.write_text("".join(f"{i}\t{cases[i][0]}\n" for i in todo))
         proc = subprocess.Popen([sys.executable, "-P", "-c", WORKER, str(manifest)], stdin=subprocess.DEVNULL,
-                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1)
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, bufsize=0)
+        next_line = _line_reader(proc.stdout.fileno())
         current, started = None, None
         while True:
-            wait = 120.0 if current is None else max(0.0, started + limit - time.monotonic())
-            ready, _, _ = select.select([proc.stdout], [], [], wait)
-            line = proc.stdout.readline() if ready else None
+            # Between cases only the worker's start-up is timed (a generous hang guard).
+            deadline = time.monotonic() + 300.0 if current is None else started + limit
+            line = next_line(deadline)
             if line is None:  # no word within the limit: a hang (or a worker that never starts)
                 proc.kill()
                 proc.wait()
@@ -534,17 +557,17 @@ def run_fuzz(cases, limit=TIME_LIMIT):
                 break
             if line == "":  # the worker died
                 rc = proc.wait()
-                if current is None:
-                    break
-                problems.append((current, f"crash: exit status {rc}"))
+                if current is not None:
+                    problems.append((current, f"crash: exit status {rc}"))
                 break
-            tag, rest = line.split(" ", 1)
+            tag, rest = line.rstrip("\n").split(" ", 1)
             if tag == "B":
                 current, started = int(rest), time.monotonic()
             else:
                 i, payload = rest.split(" ", 1)
                 results[int(i)] = json.loads(payload)
                 current = None
+        proc.stdout.close()
         proc.wait()
         done = set(results) | {i for i, _ in problems}
         todo = [i for i in todo if i not in done]
@@ -606,7 +629,9 @@ def test_fuzz_structure_aware_mutations(tmp_path):
 
 def test_fuzz_harness_catches_a_crash_and_a_hang(tmp_path):
     """The harness itself: a segfault and a hang in the worker are reported, and the run
-    goes on with the next case (tgq has neither, so they are simulated)."""
+    goes on with the next case (tgq has neither, so they are simulated). The hang is told by
+    the same 10 s limit as in the fuzz test: with a shorter one, a loaded machine made a valid
+    case look like a hang."""
     good = tmp_path / "good.json"
     good.write_text(VALID.read_text())
     cases = [(good, "valid"), (tmp_path / "SEGV.json", "crash"), (good, "valid"), (tmp_path / "HANG.json", "hang"),
@@ -620,14 +645,14 @@ def test_fuzz_harness_catches_a_crash_and_a_hang(tmp_path):
                             "real = tgq.cli.main\n"
                             "def main(argv):\n"
                             "    if 'SEGV' in argv[-1]: ctypes.string_at(0)\n"
-                            "    if 'HANG' in argv[-1]: time.sleep(60)\n"
+                            "    if 'HANG' in argv[-1]: time.sleep(3600)\n"
                             "    return real(argv)\n"
                             "tgq.cli.main = main")
     try:
-        results, problems = run_fuzz(cases, limit=3.0)
+        results, problems = run_fuzz(cases)
     finally:
         WORKER = saved
     assert real is cli.main
     assert sorted(results) == [0, 2, 4] and all(r[0] == 0 for r in results.values())
     assert problems[0][0] == 1 and problems[0][1].startswith("crash: exit status -11")
-    assert problems[1] == (3, "no answer within 3 s")
+    assert problems[1] == (3, f"no answer within {TIME_LIMIT:g} s")
