@@ -1,7 +1,10 @@
 #include "tgq/contact_wrenches.hpp"
 
+#include <cmath>
+
 #include "stages.hpp"
 #include "tgq/errors.hpp"
+#include "unit_scale.hpp"
 
 namespace tgq::detail {
 
@@ -37,6 +40,10 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
     std::vector<FingerKinematics> kin(nf);
     std::vector<Hull3<NT>> tips(nf);
     std::vector<bool> done(nf, false);
+    // Float: each finger's 3-D sets are built from its tensions normalised
+    // by a power of two and brought back exactly (unit_scale.hpp), so a
+    // finger far stronger or weaker than 1 N gets the same sets, scaled.
+    std::vector<int> shift(nf, 0);
     std::vector<ContactSets<NT>> out(grasp.contacts.size());
     for (std::size_t c = 0; c < grasp.contacts.size(); ++c) {
         const Contact& contact = grasp.contacts[c];
@@ -45,8 +52,25 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
             throw InvalidInput("contacts[" + std::to_string(c) + "].finger", "the name of a finger", "\"" + contact.finger + "\"");
         if (!done[fi]) {
             const std::string field = "fingers[" + std::to_string(fi) + "]";
-            kin[fi] = finger_kinematics(grasp.fingers[fi], field);
-            tips[fi] = fingertip_set<NT>(grasp.fingers[fi], kin[fi], field);
+            if constexpr (Num<NT>::exact) {
+                kin[fi] = finger_kinematics(grasp.fingers[fi], field);
+                tips[fi] = fingertip_set<NT>(grasp.fingers[fi], kin[fi], field);
+            } else {
+                // Tensions and lengths normalised (unit_scale.hpp); only the
+                // tension scale reaches the forces, the length scale only the
+                // fingertip position, which is brought back exactly.
+                shift[fi] = tension_exponent(grasp.fingers[fi]);
+                const int m = length_exponent(grasp.fingers[fi]);
+                const Finger unit = scale_lengths(scale_tensions(grasp.fingers[fi], -shift[fi]), -m);
+                try {
+                    kin[fi] = finger_kinematics(unit, field);
+                } catch (const DegenerateInput&) {
+                    finger_kinematics(grasp.fingers[fi], field);  // the message in the file's units
+                    throw;
+                }
+                tips[fi] = fingertip_set<NT>(unit, kin[fi], field);
+                kin[fi].fingertip = kin[fi].fingertip.unaryExpr([m](double x) { return std::ldexp(x, m); });
+            }
             done[fi] = true;
         }
         const Cone cone = friction_cone_of(contact);
@@ -55,6 +79,12 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
         out[c].object = object_set(tips[fi], cone);
         if (options.simplify != 0) out[c].object = simplify_set(out[c].object, options.simplify, options.conservative);
         out[c].wrenches = wrenches_of(out[c].object, contact, cone, kin[fi].fingertip, grasp);
+        if constexpr (!Num<NT>::exact) {
+            unscale(out[c].fingertip, shift[fi]);
+            unscale(out[c].object, shift[fi]);
+            for (auto& w : out[c].wrenches)
+                for (double& x : w) x = std::ldexp(x, shift[fi]);
+        }
     }
     return out;
 }
