@@ -32,13 +32,14 @@ std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact,
 }
 
 template <class NT>
-std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options) {
+std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options, int only) {
     const int nf = static_cast<int>(grasp.fingers.size());
     std::vector<FingerKinematics> kin(nf);
     std::vector<Hull3<NT>> tips(nf);
     std::vector<bool> done(nf, false);
     std::vector<ContactSets<NT>> out(grasp.contacts.size());
     for (std::size_t c = 0; c < grasp.contacts.size(); ++c) {
+        if (only >= 0 && static_cast<int>(c) != only) continue;
         const Contact& contact = grasp.contacts[c];
         const int fi = grasp.finger_index(contact.finger);
         if (fi < 0)
@@ -87,8 +88,8 @@ Polytope3 to_public(const Hull3<NT>& h) {
     return p;
 }
 
-template std::vector<ContactSets<double>> contact_sets(const Grasp&, const StageOptions&);
-template std::vector<ContactSets<Exact>> contact_sets(const Grasp&, const StageOptions&);
+template std::vector<ContactSets<double>> contact_sets(const Grasp&, const StageOptions&, int);
+template std::vector<ContactSets<Exact>> contact_sets(const Grasp&, const StageOptions&, int);
 template Polytope3 to_public(const Hull3<double>&);
 template Polytope3 to_public(const Hull3<Exact>&);
 
@@ -123,8 +124,8 @@ ContactWrenches contact_wrenches(const Grasp& grasp, int contact, Arithmetic ari
             }
         }
     };
-    if (arithmetic == Arithmetic::Exact) fill(detail::contact_sets<detail::Exact>(grasp));
-    else fill(detail::contact_sets<double>(grasp));
+    if (arithmetic == Arithmetic::Exact) fill(detail::contact_sets<detail::Exact>(grasp, {}, contact));
+    else fill(detail::contact_sets<double>(grasp, {}, contact));
     return out;
 }
 

@@ -140,8 +140,8 @@ namespace tgq {
 Polytope3 object_force_set(const Grasp& grasp, int contact, Arithmetic arithmetic) {
     if (contact < 0 || contact >= static_cast<int>(grasp.contacts.size()))
         throw InvalidInput("contact", "an index in [0, " + std::to_string(grasp.contacts.size()) + ")", std::to_string(contact));
-    if (arithmetic == Arithmetic::Exact) return detail::to_public(detail::contact_sets<detail::Exact>(grasp)[contact].object);
-    return detail::to_public(detail::contact_sets<double>(grasp)[contact].object);
+    if (arithmetic == Arithmetic::Exact) return detail::to_public(detail::contact_sets<detail::Exact>(grasp, {}, contact)[contact].object);
+    return detail::to_public(detail::contact_sets<double>(grasp, {}, contact)[contact].object);
 }
 
 }  // namespace tgq

@@ -206,8 +206,8 @@ Polytope3 simplified_object_force_set(const Grasp& grasp, int contact, int max_v
     detail::StageOptions o;
     o.simplify = max_vertices;
     o.conservative = conservative;
-    if (arithmetic == Arithmetic::Exact) return detail::to_public(detail::contact_sets<detail::Exact>(grasp, o)[contact].object);
-    return detail::to_public(detail::contact_sets<double>(grasp, o)[contact].object);
+    if (arithmetic == Arithmetic::Exact) return detail::to_public(detail::contact_sets<detail::Exact>(grasp, o, contact)[contact].object);
+    return detail::to_public(detail::contact_sets<double>(grasp, o, contact)[contact].object);
 }
 
 }  // namespace tgq

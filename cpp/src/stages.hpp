@@ -59,9 +59,11 @@ struct StageOptions {
 };
 
 /// contact_wrenches.cpp: runs stages 1-4 for every contact (the Grasp is
-/// valid by construction), each finger's force set computed once.
+/// valid by construction), each finger's force set computed once. With
+/// `only` >= 0, for that contact alone (the others stay empty): asking for
+/// one contact's set must not cost every contact's.
 template <class NT>
-std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options = {});
+std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options = {}, int only = -1);
 
 /// Converts an internal hull to the public result type.
 template <class NT>
