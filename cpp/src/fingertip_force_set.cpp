@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <numeric>
+#include <set>
 #include <sstream>
 
 #include "linalg.hpp"
@@ -12,8 +14,8 @@
 namespace tgq::detail {
 namespace {
 
-// Upper bound on candidate basic solutions; beyond it the enumeration would
-// take minutes, and the user should hear that instead of waiting.
+// Upper bound on candidate basic solutions of the reference enumeration;
+// beyond it the enumeration would take minutes.
 constexpr double kMaxCandidates = 5e7;
 
 double choose(int n, int k) {
@@ -22,89 +24,757 @@ double choose(int n, int k) {
     return r;
 }
 
-}  // namespace
+// The fingertip force set is the image under f = G T, G = (J J^T)^-1 J R,
+// of the tension polytope P = {T in [lo, hi] : A T = 0}, A = N^T R with N
+// spanning null(J) (J the 3 x k Jacobian): those are exactly the tensions
+// whose joint torques a fingertip force can balance.
+template <class NT>
+struct Slice {
+    int l = 0;
+    Matrix<NT> a;  // rank x l, independent balance rows (reduced row echelon form)
+    Matrix<NT> g;  // 3 x l, tensions -> fingertip force
+    std::vector<NT> lo, hi;
+    double tscale = 1;   // largest max tension (float tolerances)
+    double a_scale = 0;  // largest |A| entry
+};
 
 template <class NT>
-Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const std::string& field) {
-    // The set is the image under f = (J J^T)^-1 J R T of the tension polytope
-    // P = {T in [lo, hi] : N^T R T = 0}, N spanning null(J): those are exactly
-    // the tensions whose joint torques a fingertip force can balance. Every
-    // vertex of P is a basic solution (r free tensions, the rest at a bound),
-    // so enumerating bases finds them all, for any null-space dimension.
+Slice<NT> slice_of(const Finger& finger, const FingerKinematics& kin, const std::string& field) {
     const int n = finger.joints();
     const int l = finger.tendons();
     const bool coupled = finger.coupling.size() > 0;
     const int k = coupled ? static_cast<int>(finger.coupling.cols()) : n;
+    Slice<NT> s;
+    s.l = l;
 
     Matrix<NT> jac(3, k), arms(k, l);
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < k; ++j) {
             if (!coupled) { jac(i, j) = Num<NT>::from(kin.joint_jacobian(i, j)); continue; }
-            NT s(0);
-            for (int q = 0; q < n; ++q) s += Num<NT>::from(kin.joint_jacobian(i, q)) * Num<NT>::from(finger.coupling(q, j));
-            jac(i, j) = s;
+            NT sum(0);
+            for (int q = 0; q < n; ++q) sum += Num<NT>::from(kin.joint_jacobian(i, q)) * Num<NT>::from(finger.coupling(q, j));
+            jac(i, j) = sum;
         }
     for (int i = 0; i < k; ++i)
         for (int j = 0; j < l; ++j) {
             if (!coupled) { arms(i, j) = Num<NT>::from(finger.moment_arms(i, j)); continue; }
-            NT s(0);
-            for (int q = 0; q < n; ++q) s += Num<NT>::from(finger.coupling(q, i)) * Num<NT>::from(finger.moment_arms(q, j));
-            arms(i, j) = s;
+            NT sum(0);
+            for (int q = 0; q < n; ++q) sum += Num<NT>::from(finger.coupling(q, i)) * Num<NT>::from(finger.moment_arms(q, j));
+            arms(i, j) = sum;
         }
-    std::vector<NT> lo(l), hi(l);
+    s.lo.resize(l);
+    s.hi.resize(l);
     double tscale = 0;
     for (int j = 0; j < l; ++j) {
-        lo[j] = Num<NT>::from(finger.min_tensions.size() ? finger.min_tensions(j) : 0.0);
-        hi[j] = Num<NT>::from(finger.max_tensions(j));
+        s.lo[j] = Num<NT>::from(finger.min_tensions.size() ? finger.min_tensions(j) : 0.0);
+        s.hi[j] = Num<NT>::from(finger.max_tensions(j));
         tscale = std::max(tscale, finger.max_tensions(j));
     }
-    if (tscale == 0) tscale = 1;
+    s.tscale = tscale == 0 ? 1 : tscale;
 
     // Constraint rows A = N^T R, reduced to independent rows.
     const auto null = null_space(jac);
     Matrix<NT> a(static_cast<int>(null.size()), l);
     for (int r = 0; r < a.rows; ++r)
         for (int j = 0; j < l; ++j) {
-            NT s(0);
-            for (int q = 0; q < k; ++q) s += null[r][q] * arms(q, j);
-            a(r, j) = s;
+            NT sum(0);
+            for (int q = 0; q < k; ++q) sum += null[r][q] * arms(q, j);
+            a(r, j) = sum;
         }
     const int rank_a = a.rows ? static_cast<int>(rref(a).size()) : 0;
-    const double a_scale = max_magnitude(a);
+    s.a_scale = max_magnitude(a);
     if constexpr (!Num<NT>::exact) {
         // Rounding residue of entries that are zero in exact arithmetic
         // (e.g. a tendon that does not cross the null-space joints) must not
         // act as a pivot: it would turn noise into a spurious vertex.
         for (auto& x : a.a)
-            if (Num<NT>::sign(x, a_scale) == 0) x = NT(0);
+            if (Num<NT>::sign(x, s.a_scale) == 0) x = NT(0);
+    }
+    s.a = Matrix<NT>(rank_a, l);
+    for (int r = 0; r < rank_a; ++r)
+        for (int j = 0; j < l; ++j) s.a(r, j) = a(r, j);
+
+    Matrix<NT> jjt(3, 3);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            NT sum(0);
+            for (int q = 0; q < k; ++q) sum += jac(i, q) * jac(j, q);
+            jjt(i, j) = sum;
+        }
+    s.g = Matrix<NT>(3, l);
+    for (int j = 0; j < l; ++j) {
+        std::vector<NT> b(3);
+        for (int i = 0; i < 3; ++i) {
+            NT sum(0);
+            for (int q = 0; q < k; ++q) sum += jac(i, q) * arms(q, j);
+            b[i] = sum;
+        }
+        if (!solve(jjt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
+        for (int i = 0; i < 3; ++i) s.g(i, j) = b[i];
+    }
+    return s;
+}
+
+// ---------------------------------------------------------------------------
+// The support oracle: a bounded-variable simplex over the slice.
+//
+// max c.T over {T in [lo, hi] : A T = 0} is a linear program with a box and
+// rank(A) equality rows (one row for the paper's 4-joint fingers), so its
+// tableau is rank(A) x l and a pivot costs O(rank(A) l). Objectives are
+// lexicographic: maximise c0, then c1 among the maximisers of c0, then c2.
+// With three independent force directions the optimum's image G T is one
+// point, a vertex of the force set, so every support point is a vertex and
+// exactly tied directions (the sets' big planar faces) still give vertices.
+// The lexicographic order is the simplex over the ordered field R(e) with
+// cost c0 + e c1 + e^2 c2, so a reduced cost's sign is that of its first
+// nonzero level and Bland's rule still terminates. The basis is kept between
+// queries: neighbouring facet normals start from a nearly optimal basis.
+// The same code runs on doubles (tolerances relative to each sum's terms)
+// and on rationals (exact signs).
+template <class NT>
+class SliceLP {
+public:
+    SliceLP(const Matrix<NT>& a, const std::vector<NT>& lo, const std::vector<NT>& hi, double tscale, double a_scale)
+        : r_(a.rows), l_(a.cols), nv_(a.cols + a.rows), tscale_(tscale), a_scale_(std::max(1.0, a_scale)) {
+        // Phase 1: every tension at its lower bound, and one artificial
+        // s_i >= 0 per row absorbing the residual: A T + D s = 0 with
+        // D = diag(-sign(A lo)), so s = |A lo| is a feasible basis.
+        tab_.assign(static_cast<std::size_t>(r_) * nv_, NT(0));
+        lo_ = lo;
+        hi_ = hi;
+        lo_.resize(nv_, NT(0));
+        hi_.resize(nv_, NT(0));
+        has_hi_.assign(nv_, 1);
+        upper_.assign(nv_, 0);
+        basic_.resize(r_);
+        row_of_.assign(nv_, -1);
+        x_.assign(nv_, NT(0));
+        for (int j = 0; j < l_; ++j) x_[j] = lo_[j];
+        for (int i = 0; i < r_; ++i) {
+            NT rho(0);
+            for (int j = 0; j < l_; ++j) rho += a(i, j) * lo_[j];
+            const bool neg = rho > NT(0);  // D_ii = -sign(rho): row i of D^-1 [A | D] = D_ii A_i | e_i
+            for (int j = 0; j < l_; ++j) at(i, j) = neg ? NT(-a(i, j)) : a(i, j);
+            at(i, l_ + i) = NT(1);
+            basic_[i] = l_ + i;
+            row_of_[l_ + i] = i;
+            has_hi_[l_ + i] = 0;
+        }
+        update_basics();
+        if (r_ == 0) { feasible_ = true; return; }
+        std::vector<std::vector<NT>> phase1(1, std::vector<NT>(nv_, NT(0)));
+        for (int i = 0; i < r_; ++i) phase1[0][l_ + i] = NT(-1);
+        run(phase1);
+        NT infeasibility(0);
+        for (int i = 0; i < r_; ++i) infeasibility += x_[l_ + i];
+        feasible_ = Num<NT>::sign(infeasibility, tscale_ * a_scale_) <= 0;
+        // From now on the artificials are fixed at zero: a basic one can
+        // only leave the basis by a degenerate pivot, never move.
+        for (int i = 0; i < r_; ++i) {
+            has_hi_[l_ + i] = 1;
+            hi_[l_ + i] = NT(0);
+            if (row_of_[l_ + i] < 0) { upper_[l_ + i] = 0; x_[l_ + i] = NT(0); }
+        }
+        update_basics();
     }
 
+    bool feasible() const { return feasible_; }
+    int variables() const { return nv_; }
+    /// The tensions of the last optimum.
+    const NT* tensions() const { return x_.data(); }
+
+    /// Lexicographic maximum of costs[0], costs[1], ... (each nv entries;
+    /// artificials cost 0).
+    void maximise(const std::vector<std::vector<NT>>& costs) { run(costs); }
+
+    /// Pivots and bound flips so far (all queries).
+    int pivots() const { return pivots_; }
+
+private:
+    NT& at(int i, int j) { return tab_[static_cast<std::size_t>(i) * nv_ + j]; }
+    const NT& at(int i, int j) const { return tab_[static_cast<std::size_t>(i) * nv_ + j]; }
+    bool fixed(int j) const { return has_hi_[j] && !(lo_[j] < hi_[j]); }
+
+    // x_B = -B^-1 N x_N, from the nonbasic values (no drift on doubles).
+    void update_basics() {
+        for (int i = 0; i < r_; ++i) {
+            NT s(0);
+            for (int j = 0; j < nv_; ++j)
+                if (row_of_[j] < 0 && x_[j] != NT(0) && at(i, j) != NT(0)) s -= at(i, j) * x_[j];
+            x_[basic_[i]] = s;
+        }
+    }
+
+    // Sign of the reduced cost of nonbasic j at level c: c_j - sum_i c_B(i) tab(i, j).
+    int reduced_sign(const std::vector<NT>& c, int j) const {
+        NT d = c[j];
+        double terms = 0;  // float: the tolerance is relative to the terms summed
+        if constexpr (!Num<NT>::exact) terms = std::fabs(c[j]);
+        for (int i = 0; i < r_; ++i) {
+            const NT& cb = c[basic_[i]];
+            if (cb == NT(0) || at(i, j) == NT(0)) continue;
+            const NT t = cb * at(i, j);
+            if constexpr (!Num<NT>::exact) terms += Num<NT>::magnitude(t);
+            d -= t;
+        }
+        if constexpr (Num<NT>::exact) return CGAL::sign(d);
+        else return Num<NT>::sign(d, terms);
+    }
+
+    void run(const std::vector<std::vector<NT>>& costs) {
+        const int cap = 200 * (nv_ + 10);
+        for (int iter = 0;; ++iter) {
+            if (iter > cap) throw NumericalFailure("fingertip force set: the support linear program did not converge");
+            // Entering variable: the first (Bland) nonbasic, non-fixed
+            // variable whose lexicographic reduced cost improves the
+            // objective in the direction it can move.
+            int q = -1, dir = 0;
+            for (int j = 0; j < nv_ && q < 0; ++j) {
+                if (row_of_[j] >= 0 || fixed(j)) continue;
+                int s = 0;
+                for (const auto& c : costs) {
+                    s = reduced_sign(c, j);
+                    if (s != 0) break;
+                }
+                if (s > 0 && !upper_[j]) { q = j; dir = 1; }
+                else if (s < 0 && upper_[j]) { q = j; dir = -1; }
+            }
+            if (q < 0) return;
+            ++pivots_;
+            // Ratio test: the entering variable moves by dir * theta; basic
+            // i changes by -tab(i, q) dir theta. Ties go to the smallest
+            // variable index (Bland), the entering one's own bound flip included.
+            int leave = -1;  // row; -1: bound flip of q
+            bool leave_up = false;
+            NT theta(0);
+            bool bounded = false;
+            if (has_hi_[q]) { theta = hi_[q] - lo_[q]; bounded = true; }
+            for (int i = 0; i < r_; ++i) {
+                const NT& t = at(i, q);
+                if (t == NT(0)) continue;
+                if constexpr (!Num<NT>::exact) {
+                    double rs = 0;
+                    for (int j = 0; j < nv_; ++j) rs = std::max(rs, std::fabs(at(i, j)));
+                    if (Num<NT>::sign(t, rs) == 0) continue;
+                }
+                const int b = basic_[i];
+                const bool up = (t < NT(0)) == (dir > 0);  // basic b increases
+                if (up && !has_hi_[b]) continue;
+                NT th = up ? NT((hi_[b] - x_[b]) / (t < NT(0) ? NT(-t) : t)) : NT((x_[b] - lo_[b]) / (t < NT(0) ? NT(-t) : t));
+                if constexpr (!Num<NT>::exact) th = std::max(th, 0.0);
+                const int cur = leave < 0 ? q : basic_[leave];
+                if (!bounded || th < theta || (th == theta && b < cur && (bounded))) {
+                    theta = th;
+                    leave = i;
+                    leave_up = up;
+                    bounded = true;
+                }
+            }
+            if (!bounded) throw NumericalFailure("fingertip force set: unbounded support program");
+            if (leave < 0) {
+                upper_[q] = dir > 0;
+                x_[q] = dir > 0 ? hi_[q] : lo_[q];
+                update_basics();
+                continue;
+            }
+            // Pivot: q enters at row `leave`, its basic variable leaves at the bound it reached.
+            const int b = basic_[leave];
+            const NT piv = at(leave, q);
+            for (int j = 0; j < nv_; ++j)
+                if (at(leave, j) != NT(0)) at(leave, j) /= piv;
+            for (int i = 0; i < r_; ++i) {
+                if (i == leave || at(i, q) == NT(0)) continue;
+                const NT f = at(i, q);
+                for (int j = 0; j < nv_; ++j)
+                    if (at(leave, j) != NT(0)) at(i, j) -= f * at(leave, j);
+                at(i, q) = NT(0);
+            }
+            basic_[leave] = q;
+            row_of_[q] = leave;
+            row_of_[b] = -1;
+            upper_[b] = leave_up;
+            x_[b] = leave_up ? hi_[b] : lo_[b];
+            upper_[q] = 0;
+            update_basics();
+        }
+    }
+
+    int r_, l_, nv_;
+    double tscale_, a_scale_;
+    std::vector<NT> tab_;       // r x nv: B^-1 [A | D]
+    std::vector<int> basic_;    // row -> variable
+    std::vector<int> row_of_;   // variable -> row, -1 when nonbasic
+    std::vector<char> upper_;   // nonbasic at its upper bound
+    std::vector<NT> lo_, hi_;
+    std::vector<char> has_hi_;  // artificials have none in phase 1
+    std::vector<NT> x_;
+    bool feasible_ = false;
+    int pivots_ = 0;
+};
+
+// Fingertip forces of lexicographic support queries: lexmax(u0, u1, u2) is
+// the point of the force set maximising u0.f, then u1.f, then u2.f.
+template <class NT>
+class ForceOracle {
+public:
+    explicit ForceOracle(const Slice<NT>& s)
+        : s_(s), lp_(s.a, s.lo, s.hi, s.tscale, s.a_scale), force_of_(s.g),
+          costs_(3, std::vector<NT>(lp_.variables(), NT(0))) {}
+    bool feasible() const { return lp_.feasible(); }
+    V3<NT> lexmax(const std::array<V3<NT>, 3>& u) {
+        // c_k = G^T u_k on the tensions, 0 on the artificials.
+        for (int k = 0; k < 3; ++k)
+            for (int j = 0; j < s_.l; ++j) {
+                const NT& gx = s_.g(0, j);
+                const NT& gy = s_.g(1, j);
+                const NT& gz = s_.g(2, j);
+                costs_[k][j] = gx * u[k][0] + gy * u[k][1] + gz * u[k][2];
+            }
+        lp_.maximise(costs_);
+        ++queries_;
+        V3<NT> f;
+        force_of_(lp_.tensions(), f.data());
+        return f;
+    }
+    int queries() const { return queries_; }
+    int pivots() const { return lp_.pivots(); }
+
+private:
+    const Slice<NT>& s_;
+    SliceLP<NT> lp_;
+    MatVec<NT> force_of_;
+    std::vector<std::vector<NT>> costs_;
+    int queries_ = 0;
+};
+
+// Two directions completing u to a basis, for the lexicographic tie-break.
+template <class NT>
+std::array<V3<NT>, 3> completed(const V3<NT>& u) {
+    const auto d = to_double(u);
+    int m = 0;
+    for (int k = 1; k < 3; ++k)
+        if (std::fabs(d[k]) < std::fabs(d[m])) m = k;
+    V3<NT> e{NT(0), NT(0), NT(0)};
+    e[m] = NT(1);
+    const V3<NT> v = cross(u, e);
+    return {u, v, cross(u, v)};
+}
+
+// The points found so far, each once (float: within eps * scale).
+template <class NT>
+class PointSet {
+public:
+    /// True when p is new; index() is then, or else, the index of p's point.
+    bool insert(const V3<NT>& p) {
+        if constexpr (Num<NT>::exact) {
+            auto [it, added] = seen_.emplace(p, static_cast<int>(pts_.size()));
+            last_ = it->second;
+            if (!added) return false;
+        } else {
+            // Only points within the tolerance in x can match: look there.
+            const double s = std::max(scale_, magnitude(p));
+            const double tol = Num<double>::eps * s;
+            for (auto it = by_x_.lower_bound(p[0] - tol); it != by_x_.end() && it->first <= p[0] + tol; ++it) {
+                const auto& q = pts_[it->second];
+                if (Num<NT>::compare(p[0], q[0], s) == 0 && Num<NT>::compare(p[1], q[1], s) == 0 &&
+                    Num<NT>::compare(p[2], q[2], s) == 0) {
+                    last_ = it->second;
+                    return false;
+                }
+            }
+            scale_ = s;
+            last_ = static_cast<int>(pts_.size());
+            by_x_.emplace(p[0], last_);
+        }
+        pts_.push_back(p);
+        return true;
+    }
+    int index() const { return last_; }
+    /// Sorted, so that the result does not depend on the order of discovery.
+    std::vector<V3<NT>> sorted() const {
+        std::vector<V3<NT>> v = pts_;
+        std::sort(v.begin(), v.end());
+        return v;
+    }
+    const std::vector<V3<NT>>& points() const { return pts_; }
+    double scale() const {
+        double s = 0;
+        for (const auto& p : pts_) s = std::max(s, magnitude(p));
+        return s > 0 ? s : 1.0;
+    }
+
+private:
+    std::vector<V3<NT>> pts_;
+    std::map<V3<NT>, int> seen_;      // exact
+    std::multimap<double, int> by_x_;  // float
+    double scale_ = 0;
+    int last_ = -1;
+};
+
+// The triangulated boundary of conv(S), grown point by point (beneath-
+// beyond): a point beyond a triangle replaces the connected region of
+// triangles it sees by a fan from the region's horizon. Visibility is
+// strict (exact: a point on a triangle's plane does not see it), so the
+// region is a union of whole faces of conv(S), a disk, and its horizon one
+// loop. On doubles the tolerance can break that; insert() then reports
+// failure before changing anything and the caller falls back to re-hulling.
+template <class NT>
+class GrowingHull {
+public:
+    struct Tri {
+        std::array<int, 3> v;   // counter-clockwise seen from outside
+        std::array<int, 3> nb;  // nb[i]: the triangle across edge v[i] -> v[i+1]
+        Halfspace3<NT> h;       // outward: h.a . x <= h.b
+        bool alive = true;
+    };
+
+    GrowingHull(const std::vector<V3<NT>>& pts, double scale) : p_(pts), scale_(scale) {}
+
+    /// The tetrahedron a, b, c, d (affinely independent).
+    void start(int a, int b, int c, int d) {
+        const Halfspace3<NT> h = plane(a, b, c);
+        if (dot(h.a, p_[d]) > h.b) std::swap(b, c);  // d must lie beneath abc (no tolerance: d is the farthest point)
+        const std::array<std::array<int, 3>, 4> faces{{{a, b, c}, {a, d, b}, {b, d, c}, {c, d, a}}};
+        for (const auto& f : faces) add(f[0], f[1], f[2]);
+        for (std::size_t t = 0; t < tris.size(); ++t)
+            for (int i = 0; i < 3; ++i)
+                for (std::size_t u = 0; u < tris.size(); ++u)
+                    for (int j = 0; j < 3; ++j)
+                        if (tris[u].v[j] == tris[t].v[(i + 1) % 3] && tris[u].v[(j + 1) % 3] == tris[t].v[i])
+                            tris[t].nb[i] = static_cast<int>(u);
+    }
+
+    int side(int t, const V3<NT>& q) const { return side_of(tris[t].h, q); }
+
+    /// Inserts point q, which lies beyond triangle t0; the new triangles'
+    /// indices are appended to `fresh`. False (nothing changed) when the
+    /// visible region is not a disk.
+    bool insert(int q, int t0, std::vector<int>& fresh) {
+        const V3<NT>& p = p_[q];
+        std::vector<int> region{t0};
+        visible_.resize(tris.size(), 0);
+        visible_[t0] = 1;
+        for (std::size_t k = 0; k < region.size(); ++k)
+            for (int n : tris[region[k]].nb)
+                if (!visible_[n] && side(n, p) > 0) { visible_[n] = 1; region.push_back(n); }
+        struct Edge { int a, b, outside; };
+        std::vector<Edge> horizon;
+        for (int t : region)
+            for (int i = 0; i < 3; ++i)
+                if (!visible_[tris[t].nb[i]]) horizon.push_back({tris[t].v[i], tris[t].v[(i + 1) % 3], tris[t].nb[i]});
+        // One simple loop: every horizon vertex starts exactly one edge, and
+        // walking from the first edge visits them all.
+        std::map<int, int> start_at;
+        bool ok = !horizon.empty();
+        for (std::size_t e = 0; e < horizon.size() && ok; ++e) ok = start_at.emplace(horizon[e].a, static_cast<int>(e)).second;
+        if (ok) {
+            std::size_t steps = 0;
+            int e = 0;
+            do {
+                auto it = start_at.find(horizon[e].b);
+                if (it == start_at.end()) { ok = false; break; }
+                e = it->second;
+            } while (++steps <= horizon.size() && e != 0);
+            ok = ok && steps == horizon.size();
+        }
+        if (!ok) {
+            for (int t : region) visible_[t] = 0;
+            return false;
+        }
+        const int first = static_cast<int>(tris.size());
+        for (const Edge& e : horizon) {
+            const int t = add(e.a, e.b, q);
+            tris[t].nb[0] = e.outside;
+            for (int j = 0; j < 3; ++j)
+                if (tris[e.outside].v[j] == e.b && tris[e.outside].v[(j + 1) % 3] == e.a) tris[e.outside].nb[j] = t;
+            fresh.push_back(t);
+        }
+        for (std::size_t e = 0; e < horizon.size(); ++e) {
+            const int t = first + static_cast<int>(e);
+            const int next = first + start_at[horizon[e].b];  // shares edge b -> q
+            tris[t].nb[1] = next;
+            tris[next].nb[2] = t;
+        }
+        for (int t : region) { tris[t].alive = false; visible_[t] = 0; }
+        return true;
+    }
+
+    /// The hull in hull3's form: coplanar neighbouring triangles merged into
+    /// faces (exact: on one plane; float: every vertex within the tolerance
+    /// of the first triangle's plane), each face's boundary loop, vertices
+    /// the points on three or more faces, in sorted order as hull3 gives them.
+    Hull3<NT> merged() const {
+        const int nt = static_cast<int>(tris.size());
+        std::vector<int> group(nt, -1);
+        std::vector<std::vector<int>> members;
+        for (int t0 = 0; t0 < nt; ++t0) {
+            if (!tris[t0].alive || group[t0] >= 0) continue;
+            const int g = static_cast<int>(members.size());
+            members.push_back({t0});
+            group[t0] = g;
+            const Halfspace3<NT>& h = tris[t0].h;
+            for (std::size_t k = 0; k < members[g].size(); ++k)
+                for (int n : tris[members[g][k]].nb) {
+                    if (group[n] >= 0) continue;
+                    bool flat = true;
+                    for (int v : tris[n].v) flat = flat && side_of(h, p_[v]) == 0;
+                    if (flat) { group[n] = g; members[g].push_back(n); }
+                }
+        }
+        std::vector<std::vector<int>> loops;  // point indices, counter-clockwise from outside
+        std::vector<int> loop_group;
+        for (std::size_t g = 0; g < members.size(); ++g) {
+            std::map<int, int> next;
+            for (int t : members[g])
+                for (int i = 0; i < 3; ++i)
+                    if (group[tris[t].nb[i]] != static_cast<int>(g)) next[tris[t].v[i]] = tris[t].v[(i + 1) % 3];
+            std::vector<int> loop;
+            int v = next.begin()->first;
+            do {
+                loop.push_back(v);
+                v = next[v];
+            } while (v != loop.front() && loop.size() <= next.size());
+            if constexpr (!Num<NT>::exact) {
+                // a boundary point within rounding of the line of its neighbours is no corner
+                for (bool changed = true; changed && loop.size() >= 3;) {
+                    changed = false;
+                    for (std::size_t k = 0; k < loop.size() && loop.size() >= 3; ++k) {
+                        const auto& a = p_[loop[(k + loop.size() - 1) % loop.size()]];
+                        const auto& b = p_[loop[k]];
+                        const auto& c = p_[loop[(k + 1) % loop.size()]];
+                        const V3<NT> d1 = sub(b, a), d2 = sub(c, b);
+                        const V3<NT> x = cross(d1, d2);
+                        if (dot(x, x) <= 1e-16 * scale_ * scale_ * std::max(dot(d1, d1), dot(d2, d2))) {
+                            loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(k));
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if (loop.size() < 3) continue;
+            loops.push_back(std::move(loop));
+            loop_group.push_back(static_cast<int>(g));
+        }
+        std::map<int, int> faces_at;
+        for (const auto& loop : loops)
+            for (int v : loop) ++faces_at[v];
+        std::vector<int> corners;
+        for (const auto& [v, count] : faces_at)
+            if (count >= 3) corners.push_back(v);
+        std::sort(corners.begin(), corners.end(), [&](int a, int b) { return p_[a] < p_[b]; });
+        std::map<int, int> index;
+        Hull3<NT> h;
+        h.dimension = 3;
+        for (int v : corners) {
+            index[v] = static_cast<int>(h.vertices.size());
+            h.vertices.push_back(p_[v]);
+        }
+        std::set<std::pair<int, int>> edge_set;
+        for (std::size_t f = 0; f < loops.size(); ++f) {
+            std::vector<int> face;
+            for (int v : loops[f]) {
+                auto it = index.find(v);
+                if (it != index.end()) face.push_back(it->second);
+            }
+            if (face.size() < 3) continue;
+            for (std::size_t k = 0; k < face.size(); ++k) {
+                const int a = face[k], b = face[(k + 1) % face.size()];
+                edge_set.emplace(std::min(a, b), std::max(a, b));
+            }
+            h.faces.push_back(std::move(face));
+            h.facets.push_back(tris[members[loop_group[f]].front()].h);
+        }
+        h.halfspaces = h.facets;
+        h.edges.assign(edge_set.begin(), edge_set.end());
+        return h;
+    }
+
+    std::vector<Tri> tris;
+
+private:
+    Halfspace3<NT> plane(int a, int b, int c) const {
+        const V3<NT> n = cross(sub(p_[b], p_[a]), sub(p_[c], p_[a]));
+        return {n, dot(n, p_[a])};
+    }
+    int side_of(const Halfspace3<NT>& h, const V3<NT>& q) const {
+        const auto ad = to_double(h.a);
+        return sign_affine(h.a, q, h.b, Num<double>::eps * std::sqrt(ad[0] * ad[0] + ad[1] * ad[1] + ad[2] * ad[2]) * scale_);
+    }
+    int add(int a, int b, int c) {
+        Tri t;
+        t.v = {a, b, c};
+        t.nb = {-1, -1, -1};
+        t.h = plane(a, b, c);
+        tris.push_back(std::move(t));
+        visible_.push_back(0);
+        return static_cast<int>(tris.size()) - 1;
+    }
+
+    const std::vector<V3<NT>>& p_;
+    double scale_;
+    std::vector<char> visible_;
+};
+
+// Four affinely independent points of pts (which span 3-D), as indices.
+template <class NT>
+std::array<int, 4> tetrahedron(const std::vector<V3<NT>>& pts) {
+    const int n = static_cast<int>(pts.size());
+    auto nonzero = [](const V3<NT>& v) { return !(v[0] == NT(0) && v[1] == NT(0) && v[2] == NT(0)); };
+    // Largest spread in doubles first; the exact test only confirms.
+    auto dd = [&](int i) { return to_double(pts[i]); };
+    int b = 1;
+    for (int i = 1; i < n; ++i) {
+        const auto d = sub(dd(i), dd(0)), e = sub(dd(b), dd(0));
+        if (dot(d, d) > dot(e, e)) b = i;
+    }
+    int c = -1;
+    double best = -1;
+    for (int i = 1; i < n; ++i) {
+        const auto x = cross(sub(dd(b), dd(0)), sub(dd(i), dd(0)));
+        if (i != b && dot(x, x) > best && nonzero(cross(sub(pts[b], pts[0]), sub(pts[i], pts[0])))) { best = dot(x, x); c = i; }
+    }
+    int d = -1;
+    best = -1;
+    const V3<NT> nrm = cross(sub(pts[b], pts[0]), sub(pts[c], pts[0]));
+    for (int i = 1; i < n; ++i) {
+        const double v = std::fabs(dot(to_double(nrm), sub(dd(i), dd(0))));
+        if (i != b && i != c && v > best && dot(nrm, sub(pts[i], pts[0])) != NT(0)) { best = v; d = i; }
+    }
+    return {0, b, c, d};
+}
+
+// The force set from its support function, output-sensitively: grow the
+// hull S of support points; query every facet of conv(S); a point beyond
+// one is a new vertex; when no facet is violated, F lies in conv(S) (it
+// lies in each of conv(S)'s halfspaces), and S is F's vertices. That
+// stopping argument needs no face to be complete when it is tested: a facet
+// whose plane supports F but holds only part of F's face there is passed,
+// and the missing vertices of that face, being outside conv(S), violate
+// some other facet and are found through it. So exact ties (the paper's
+// sets are full of coplanar vertices) need no special case, and the
+// rational run finds exactly F's vertex set, the enumeration's. Every point
+// is a lexicographic maximum, so a vertex of F, and every triangle is asked
+// once: about 3 |vert F| queries of 2 pivots each (measured, l = 8..40),
+// memory linear in the output.
+//
+// Solid sets grow in GrowingHull, whose triangles, merged, are the result
+// (hull3 on the final points would cost more than everything else: its
+// triple test is cubic in the vertex count). Sets that are still flat, and
+// float runs whose tolerances upset the incremental hull, take rounds of
+// hull3 (query every face of hull3(S), add what is beyond, repeat).
+template <class NT>
+Hull3<NT> support_hull(const Slice<NT>& slice) {
+    ForceOracle<NT> oracle(slice);
+    if (!oracle.feasible()) return hull3(std::vector<V3<NT>>{});
+    PointSet<NT> found;
+    for (int k = 0; k < 3; ++k)
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+            std::array<V3<NT>, 3> u;
+            for (int m = 0; m < 3; ++m) {
+                u[m] = {NT(0), NT(0), NT(0)};
+                u[m][(k + m) % 3] = NT(sgn);
+            }
+            found.insert(oracle.lexmax(u));
+        }
+    auto beyond = [&](const Halfspace3<NT>& hs, const V3<NT>& p) {
+        const auto ad = to_double(hs.a);
+        const double tol = Num<double>::eps * std::sqrt(ad[0] * ad[0] + ad[1] * ad[1] + ad[2] * ad[2]) * found.scale();
+        return sign_affine(hs.a, p, hs.b, tol) > 0;
+    };
+    // Rounds of hull3; with `until_solid`, returns as soon as S spans 3-D.
+    std::set<std::vector<V3<NT>>> supporting;
+    auto rounds = [&](bool until_solid) {
+        // Each round adds a vertex of F; the cap only guards the float path
+        // against a hull that keeps dropping a point it is given.
+        for (int round = 0; round < 100000; ++round) {
+            Hull3<NT> h = hull3(found.sorted());
+            if (until_solid && h.dimension == 3) return h;
+            bool grew = false;
+            auto query = [&](const Halfspace3<NT>& hs) {
+                // Beyond: a new vertex. On the plane: the halfspace holds,
+                // and p (a vertex of F's face there) is kept when new.
+                const V3<NT> p = oracle.lexmax(completed(hs.a));
+                if (found.insert(p)) grew = true;
+                return !beyond(hs, p);
+            };
+            if (h.dimension == 3) {
+                for (std::size_t f = 0; f < h.faces.size(); ++f) {
+                    std::vector<V3<NT>> key;
+                    for (int v : h.faces[f]) key.push_back(h.vertices[v]);
+                    std::sort(key.begin(), key.end());
+                    if (supporting.count(key)) continue;
+                    if (query(h.facets[f])) supporting.insert(std::move(key));
+                }
+            } else {
+                for (const auto& hs : h.halfspaces) query(hs);
+            }
+            if (!grew) return h;
+        }
+        throw NumericalFailure("fingertip force set: the support hull did not converge");
+    };
+    Hull3<NT> h = rounds(true);
+    if (h.dimension < 3) return h;  // F is flat (or a segment, or a point)
+
+    const std::vector<V3<NT>>& pts = found.points();
+    GrowingHull<NT> grow(pts, found.scale());
+    const std::array<int, 4> tet = tetrahedron(pts);
+    grow.start(tet[0], tet[1], tet[2], tet[3]);
+    std::vector<int> queue;
+    std::vector<char> in_hull(pts.size(), 0);
+    for (int v : tet) in_hull[v] = 1;
+    bool intact = true;
+    const std::size_t initial = pts.size();
+    for (std::size_t i = 0; i < initial && intact; ++i) {
+        if (in_hull[i]) continue;
+        for (std::size_t t = 0; t < grow.tris.size(); ++t)
+            if (grow.tris[t].alive && grow.side(static_cast<int>(t), pts[i]) > 0) {
+                intact = grow.insert(static_cast<int>(i), static_cast<int>(t), queue);
+                in_hull[i] = 1;
+                break;
+            }
+    }
+    queue.clear();
+    for (std::size_t t = 0; t < grow.tris.size(); ++t)
+        if (grow.tris[t].alive) queue.push_back(static_cast<int>(t));
+    while (!queue.empty() && intact) {
+        const int t = queue.back();
+        queue.pop_back();
+        if (!grow.tris[t].alive) continue;
+        const Halfspace3<NT> hs = grow.tris[t].h;
+        const V3<NT> p = oracle.lexmax(completed(hs.a));
+        // On the plane: the triangle supports F; p, a vertex of F's face
+        // there, is kept when new (it may lie outside this triangle, and is
+        // then found again, beyond a neighbour, and inserted).
+        if (found.insert(p)) in_hull.push_back(0);
+        const int i = found.index();
+        if (!beyond(hs, p) || in_hull[i]) continue;  // supports F (or, float: p is within rounding of a hull point)
+        intact = grow.insert(i, t, queue);
+        in_hull[i] = 1;
+    }
+    // Every triangle of a closed convex triangulation of conv(S) supports F
+    // (float: to within its tolerance), so S holds F's vertices.
+    if (intact) return grow.merged();
+    return rounds(false);
+}
+
+// The reference algorithm: every basic solution of P (r free tensions, the
+// rest at a bound) mapped to its force, then hulled. Exponential in l; kept
+// for the tests that check support_hull against it.
+template <class NT>
+Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
+    const int l = slice.l;
+    const int rank_a = slice.a.rows;
+    const Matrix<NT>& a = slice.a;
+    const std::vector<NT>& lo = slice.lo;
+    const std::vector<NT>& hi = slice.hi;
+    const double tscale = slice.tscale;
+    const double a_scale = slice.a_scale;
     const double work = choose(l, rank_a) * std::ldexp(1.0, l - rank_a);
     if (work > kMaxCandidates) {
         std::ostringstream got;
         got << l << " tendons with " << rank_a << " independent balance constraints ("
             << work << " candidate vertices)";
         throw InvalidInput(field + ".moment_arms", "a routing whose tension polytope has at most 5e7 candidate vertices", got.str());
-    }
-
-    // G = (J J^T)^-1 J R maps tensions to fingertip forces.
-    Matrix<NT> jjt(3, 3);
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            NT s(0);
-            for (int q = 0; q < k; ++q) s += jac(i, q) * jac(j, q);
-            jjt(i, j) = s;
-        }
-    Matrix<NT> g(3, l);
-    for (int j = 0; j < l; ++j) {
-        std::vector<NT> b(3);
-        for (int i = 0; i < 3; ++i) {
-            NT s(0);
-            for (int q = 0; q < k; ++q) s += jac(i, q) * arms(q, j);
-            b[i] = s;
-        }
-        if (!solve(jjt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
-        for (int i = 0; i < 3; ++i) g(i, j) = b[i];
     }
     // Degenerate vertices of P are reached from many bases (on the 2N
     // baseline 320 basic solutions are 43 distinct tensions). Exact: the
@@ -191,14 +861,48 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
                                [&](std::size_t a, std::size_t b) { return std::equal(row(a), row(a) + l, row(b)); }),
                    rows.end());
     }
-    const MatVec<NT> force_of(g);
+    const MatVec<NT> force_of(slice.g);
     std::vector<V3<NT>> forces(rows.size());
     for (std::size_t r = 0; r < rows.size(); ++r) force_of(&tensions[rows[r] * l], forces[r].data());
     return hull3(forces);
 }
 
+
+}  // namespace
+
+// Up to these many candidate bases (choose(l, r) 2^(l-r)) the enumeration is
+// faster than the support hull, whose queries each solve a linear program
+// (measured on random 4-joint fingers: float, l = 6 (192 candidates) 0.20
+// ms against 0.23 ms, l = 7 2.3 ms against 0.5-1.5 ms; exact, where every
+// query's rational pivots cost more, the two meet near l = 10). Both give
+// the same set, exactly in rationals.
+constexpr double kEnumerateFloat = 256;
+constexpr double kEnumerateExact = 8192;
+
+template <class NT>
+Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const std::string& field) {
+    const Slice<NT> slice = slice_of<NT>(finger, kin, field);
+    const double work = choose(slice.l, slice.a.rows) * std::ldexp(1.0, slice.l - slice.a.rows);
+    if (work <= (Num<NT>::exact ? kEnumerateExact : kEnumerateFloat)) return enumerated_hull(slice, field);
+    return support_hull(slice);
+}
+
+template <class NT>
+Hull3<NT> fingertip_set_support(const Finger& finger, const FingerKinematics& kin, const std::string& field) {
+    return support_hull(slice_of<NT>(finger, kin, field));
+}
+
+template <class NT>
+Hull3<NT> fingertip_set_enumerated(const Finger& finger, const FingerKinematics& kin, const std::string& field) {
+    return enumerated_hull(slice_of<NT>(finger, kin, field), field);
+}
+
 template Hull3<double> fingertip_set(const Finger&, const FingerKinematics&, const std::string&);
 template Hull3<Exact> fingertip_set(const Finger&, const FingerKinematics&, const std::string&);
+template Hull3<double> fingertip_set_enumerated(const Finger&, const FingerKinematics&, const std::string&);
+template Hull3<Exact> fingertip_set_enumerated(const Finger&, const FingerKinematics&, const std::string&);
+template Hull3<double> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
+template Hull3<Exact> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
 
 }  // namespace tgq::detail
 

@@ -14,9 +14,20 @@
 
 namespace tgq::detail {
 
-/// fingertip_force_set.cpp: the strong-sense fingertip force set of a finger.
+/// fingertip_force_set.cpp: the strong-sense fingertip force set of a finger:
+/// by enumeration for few tendons, else grown from support queries.
 template <class NT>
 Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const std::string& field);
+
+/// The same set by enumerating every basic solution of the tension slice
+/// (exponential in the tendon count; also the reference of the tests).
+template <class NT>
+Hull3<NT> fingertip_set_enumerated(const Finger& finger, const FingerKinematics& kin, const std::string& field);
+
+/// The same set grown from support queries, a linear program per query
+/// (cost follows the output, not 2^l), for any tendon count.
+template <class NT>
+Hull3<NT> fingertip_set_support(const Finger& finger, const FingerKinematics& kin, const std::string& field);
 
 /// friction_cone.cpp: unit normal and the k edge directions (doubles: they
 /// need a square root and trigonometry, so they are rounded once).
