@@ -370,6 +370,7 @@ public:
             auto [it, added] = seen_.emplace(p, static_cast<int>(pts_.size()));
             last_ = it->second;
             if (!added) return false;
+            scale_ = std::max(scale_, magnitude(p));
         } else {
             // Only points within the tolerance in x can match: look there.
             const double s = std::max(scale_, magnitude(p));
@@ -397,11 +398,8 @@ public:
         return v;
     }
     const std::vector<V3<NT>>& points() const { return pts_; }
-    double scale() const {
-        double s = 0;
-        for (const auto& p : pts_) s = std::max(s, magnitude(p));
-        return s > 0 ? s : 1.0;
-    }
+    /// Largest |coordinate| so far (1 while all are zero): the tolerances' scale.
+    double scale() const { return scale_ > 0 ? scale_ : 1.0; }
 
 private:
     std::vector<V3<NT>> pts_;
