@@ -3,7 +3,9 @@
 #include <CGAL/FPU.h>
 #include <CGAL/Interval_nt.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "stages.hpp"
 #include "tgq/errors.hpp"
@@ -106,10 +108,41 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
             if (in_cone(p)) cand.push_back(p);
         }
     }
+    // Of one ray's plane hits only the two ends of the ray's segment inside
+    // the set can be in it. The planes where the ray leaves and enters the
+    // set, found in doubles, reject the other hits with contains()'s own
+    // test (same tolerance, same scale) before contains() scans every
+    // halfspace, so the candidates are unchanged while a ray costs O(H), not
+    // O(H^2): most of the cut for the large sets of many tendons.
+    const std::size_t nh = fingertip.halfspaces.size();
+    double vscale = 0;
+    for (const auto& v : fingertip.vertices) vscale = std::max(vscale, magnitude(v));
+    std::vector<V3<double>> ha(nh);
+    std::vector<double> hb(nh), hnorm(nh);
+    for (std::size_t hi = 0; hi < nh; ++hi) {
+        ha[hi] = to_double(fingertip.halfspaces[hi].a);
+        hb[hi] = Num<NT>::to_double(fingertip.halfspaces[hi].b);
+        hnorm[hi] = std::sqrt(ha[hi][0] * ha[hi][0] + ha[hi][1] * ha[hi][1] + ha[hi][2] * ha[hi][2]);
+    }
+    auto outside = [&](int hi, const V3<NT>& p) {  // as contains() decides halfspace hi
+        double s = std::max(magnitude(p), vscale);
+        if (s == 0) s = 1;
+        const auto& h = fingertip.halfspaces[hi];
+        return sign_affine(h.a, p, h.b, Num<double>::eps * hnorm[hi] * s) > 0;
+    };
     const RayFilter<NT> filter(fingertip);
     for (int j = 0; j < k; ++j) {
         const V3<NT>& e = edges[j];
-        for (std::size_t hi = 0; hi < fingertip.halfspaces.size(); ++hi) {
+        int leave = -1, enter = -1;
+        double t_leave = 0, t_enter = 0;
+        for (std::size_t hi = 0; hi < nh; ++hi) {
+            const double ae = dot(ha[hi], cone.edges[j]);
+            if (ae == 0) continue;
+            const double t = hb[hi] / ae;
+            if (ae > 0 && (leave < 0 || t < t_leave)) { leave = static_cast<int>(hi); t_leave = t; }
+            if (ae < 0 && (enter < 0 || t > t_enter)) { enter = static_cast<int>(hi); t_enter = t; }
+        }
+        for (std::size_t hi = 0; hi < nh; ++hi) {
             if (filter.surely_misses(cone.edges[j], hi)) continue;
             const auto& h = fingertip.halfspaces[hi];
             const NT ae = dot(h.a, e);
@@ -117,6 +150,9 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
             const NT t = h.b / ae;
             if (t < NT(0)) continue;
             const V3<NT> p = scale_v(e, t);
+            if ((leave >= 0 && static_cast<int>(hi) != leave && outside(leave, p)) ||
+                (enter >= 0 && static_cast<int>(hi) != enter && outside(enter, p)))
+                continue;
             if (contains(fingertip, p)) cand.push_back(p);
         }
     }
