@@ -164,7 +164,8 @@ public:
         if (r_ == 0) { feasible_ = true; return; }
         std::vector<std::vector<NT>> phase1(1, std::vector<NT>(nv_, NT(0)));
         for (int i = 0; i < r_; ++i) phase1[0][l_ + i] = NT(-1);
-        run(phase1);
+        Given given{phase1};
+        run(given);
         NT infeasibility(0);
         for (int i = 0; i < r_; ++i) infeasibility += x_[l_ + i];
         feasible_ = Num<NT>::sign(infeasibility, tscale_ * a_scale_) <= 0;
@@ -183,14 +184,22 @@ public:
     /// The tensions of the last optimum.
     const NT* tensions() const { return x_.data(); }
 
-    /// Lexicographic maximum of costs[0], costs[1], ... (each nv entries;
-    /// artificials cost 0).
-    void maximise(const std::vector<std::vector<NT>>& costs) { run(costs); }
+    /// Lexicographic maximum of levels.level(0), level(1), ... (each nv
+    /// entries, artificials at 0; a level is asked for only when the ones
+    /// before it tie, so a lazy source never forms most tie-breakers).
+    template <class Levels>
+    void maximise(Levels& levels) { run(levels); }
 
     /// Pivots and bound flips so far (all queries).
     int pivots() const { return pivots_; }
 
 private:
+    struct Given {  // levels held in full
+        std::vector<std::vector<NT>>& c;
+        int count() const { return static_cast<int>(c.size()); }
+        const std::vector<NT>& level(int k) { return c[k]; }
+    };
+
     NT& at(int i, int j) { return tab_[static_cast<std::size_t>(i) * nv_ + j]; }
     const NT& at(int i, int j) const { return tab_[static_cast<std::size_t>(i) * nv_ + j]; }
     bool fixed(int j) const { return has_hi_[j] && !(lo_[j] < hi_[j]); }
@@ -221,7 +230,8 @@ private:
         else return Num<NT>::sign(d, terms);
     }
 
-    void run(const std::vector<std::vector<NT>>& costs) {
+    template <class Levels>
+    void run(Levels& levels) {
         const int cap = 200 * (nv_ + 10);
         for (int iter = 0;; ++iter) {
             if (iter > cap) throw NumericalFailure("fingertip force set: the support linear program did not converge");
@@ -232,10 +242,7 @@ private:
             for (int j = 0; j < nv_ && q < 0; ++j) {
                 if (row_of_[j] >= 0 || fixed(j)) continue;
                 int s = 0;
-                for (const auto& c : costs) {
-                    s = reduced_sign(c, j);
-                    if (s != 0) break;
-                }
+                for (int k = 0; k < levels.count() && s == 0; ++k) s = reduced_sign(levels.level(k), j);
                 if (s > 0 && !upper_[j]) { q = j; dir = 1; }
                 else if (s < 0 && upper_[j]) { q = j; dir = -1; }
             }
@@ -322,15 +329,8 @@ public:
           costs_(3, std::vector<NT>(lp_.variables(), NT(0))) {}
     bool feasible() const { return lp_.feasible(); }
     V3<NT> lexmax(const std::array<V3<NT>, 3>& u) {
-        // c_k = G^T u_k on the tensions, 0 on the artificials.
-        for (int k = 0; k < 3; ++k)
-            for (int j = 0; j < s_.l; ++j) {
-                const NT& gx = s_.g(0, j);
-                const NT& gy = s_.g(1, j);
-                const NT& gz = s_.g(2, j);
-                costs_[k][j] = gx * u[k][0] + gy * u[k][1] + gz * u[k][2];
-            }
-        lp_.maximise(costs_);
+        Lazy levels{*this, u, {false, false, false}};
+        lp_.maximise(levels);
         ++queries_;
         V3<NT> f;
         force_of_(lp_.tensions(), f.data());
@@ -340,6 +340,23 @@ public:
     int pivots() const { return lp_.pivots(); }
 
 private:
+    // c_k = G^T u_k on the tensions, 0 on the artificials, formed when the
+    // simplex first asks for level k.
+    struct Lazy {
+        ForceOracle& o;
+        const std::array<V3<NT>, 3>& u;
+        std::array<bool, 3> ready;
+        int count() const { return 3; }
+        const std::vector<NT>& level(int k) {
+            if (!ready[k]) {
+                for (int j = 0; j < o.s_.l; ++j)
+                    o.costs_[k][j] = o.s_.g(0, j) * u[k][0] + o.s_.g(1, j) * u[k][1] + o.s_.g(2, j) * u[k][2];
+                ready[k] = true;
+            }
+            return o.costs_[k];
+        }
+    };
+
     const Slice<NT>& s_;
     SliceLP<NT> lp_;
     MatVec<NT> force_of_;
@@ -462,19 +479,25 @@ public:
                 if (!visible_[tris[t].nb[i]]) horizon.push_back({tris[t].v[i], tris[t].v[(i + 1) % 3], tris[t].nb[i]});
         // One simple loop: every horizon vertex starts exactly one edge, and
         // walking from the first edge visits them all.
-        std::map<int, int> start_at;
+        // start_at_[v]: the horizon edge leaving v (-1: none), reset below.
+        start_at_.resize(p_.size(), -1);
         bool ok = !horizon.empty();
-        for (std::size_t e = 0; e < horizon.size() && ok; ++e) ok = start_at.emplace(horizon[e].a, static_cast<int>(e)).second;
+        for (std::size_t e = 0; e < horizon.size(); ++e) {
+            if (start_at_[horizon[e].a] >= 0) ok = false;
+            else start_at_[horizon[e].a] = static_cast<int>(e);
+        }
         if (ok) {
             std::size_t steps = 0;
             int e = 0;
             do {
-                auto it = start_at.find(horizon[e].b);
-                if (it == start_at.end()) { ok = false; break; }
-                e = it->second;
+                e = start_at_[horizon[e].b];
+                if (e < 0) { ok = false; break; }
             } while (++steps <= horizon.size() && e != 0);
             ok = ok && steps == horizon.size();
         }
+        std::vector<int> next(horizon.size());
+        for (std::size_t e = 0; e < horizon.size() && ok; ++e) next[e] = start_at_[horizon[e].b];
+        for (const Edge& e : horizon) start_at_[e.a] = -1;
         if (!ok) {
             for (int t : region) visible_[t] = 0;
             return false;
@@ -489,9 +512,9 @@ public:
         }
         for (std::size_t e = 0; e < horizon.size(); ++e) {
             const int t = first + static_cast<int>(e);
-            const int next = first + start_at[horizon[e].b];  // shares edge b -> q
-            tris[t].nb[1] = next;
-            tris[next].nb[2] = t;
+            const int after = first + next[e];  // shares edge b -> q
+            tris[t].nb[1] = after;
+            tris[after].nb[2] = t;
         }
         for (int t : region) { tris[t].alive = false; visible_[t] = 0; }
         return true;
@@ -521,17 +544,23 @@ public:
         }
         std::vector<std::vector<int>> loops;  // point indices, counter-clockwise from outside
         std::vector<int> loop_group;
+        const int np = static_cast<int>(p_.size());
+        std::vector<int> next(np, -1);  // boundary successor, reset per group
         for (std::size_t g = 0; g < members.size(); ++g) {
-            std::map<int, int> next;
+            std::vector<int> starts;
             for (int t : members[g])
                 for (int i = 0; i < 3; ++i)
-                    if (group[tris[t].nb[i]] != static_cast<int>(g)) next[tris[t].v[i]] = tris[t].v[(i + 1) % 3];
+                    if (group[tris[t].nb[i]] != static_cast<int>(g)) {
+                        next[tris[t].v[i]] = tris[t].v[(i + 1) % 3];
+                        starts.push_back(tris[t].v[i]);
+                    }
             std::vector<int> loop;
-            int v = next.begin()->first;
+            int v = *std::min_element(starts.begin(), starts.end());
             do {
                 loop.push_back(v);
                 v = next[v];
-            } while (v != loop.front() && loop.size() <= next.size());
+            } while (v >= 0 && v != loop.front() && loop.size() <= starts.size());
+            for (int u : starts) next[u] = -1;
             if constexpr (!Num<NT>::exact) {
                 // a boundary point within rounding of the line of its neighbours is no corner
                 for (bool changed = true; changed && loop.size() >= 3;) {
@@ -553,37 +582,46 @@ public:
             loops.push_back(std::move(loop));
             loop_group.push_back(static_cast<int>(g));
         }
-        std::map<int, int> faces_at;
+        std::vector<int> faces_at(np, 0);
         for (const auto& loop : loops)
             for (int v : loop) ++faces_at[v];
         std::vector<int> corners;
-        for (const auto& [v, count] : faces_at)
-            if (count >= 3) corners.push_back(v);
+        for (int v = 0; v < np; ++v)
+            if (faces_at[v] >= 3) corners.push_back(v);
         std::sort(corners.begin(), corners.end(), [&](int a, int b) { return p_[a] < p_[b]; });
-        std::map<int, int> index;
+        std::vector<int> index(np, -1);
         Hull3<NT> h;
         h.dimension = 3;
         for (int v : corners) {
             index[v] = static_cast<int>(h.vertices.size());
             h.vertices.push_back(p_[v]);
         }
-        std::set<std::pair<int, int>> edge_set;
+        std::vector<std::pair<int, int>> edges;
         for (std::size_t f = 0; f < loops.size(); ++f) {
             std::vector<int> face;
-            for (int v : loops[f]) {
-                auto it = index.find(v);
-                if (it != index.end()) face.push_back(it->second);
-            }
+            for (int v : loops[f])
+                if (index[v] >= 0) face.push_back(index[v]);
             if (face.size() < 3) continue;
             for (std::size_t k = 0; k < face.size(); ++k) {
                 const int a = face[k], b = face[(k + 1) % face.size()];
-                edge_set.emplace(std::min(a, b), std::max(a, b));
+                edges.emplace_back(std::min(a, b), std::max(a, b));
             }
             h.faces.push_back(std::move(face));
-            h.facets.push_back(tris[members[loop_group[f]].front()].h);
+            // Float: the plane of the face's largest triangle, the best
+            // conditioned (as hull3 takes it); exact: they are all the same.
+            int best = members[loop_group[f]].front();
+            double best_area = -1;
+            for (int t : members[loop_group[f]]) {
+                const auto a = to_double(tris[t].h.a);
+                const double area = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+                if (area > best_area) { best_area = area; best = t; }
+            }
+            h.facets.push_back(tris[best].h);
         }
+        std::sort(edges.begin(), edges.end());
+        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
         h.halfspaces = h.facets;
-        h.edges.assign(edge_set.begin(), edge_set.end());
+        h.edges = std::move(edges);
         return h;
     }
 
@@ -611,6 +649,7 @@ private:
     const std::vector<V3<NT>>& p_;
     double scale_;
     std::vector<char> visible_;
+    std::vector<int> start_at_;
 };
 
 // Four affinely independent points of pts (which span 3-D), as indices.
@@ -759,7 +798,7 @@ Hull3<NT> support_hull(const Slice<NT>& slice) {
 // rest at a bound) mapped to its force, then hulled. Exponential in l; kept
 // for the tests that check support_hull against it.
 template <class NT>
-Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
+std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string& field) {
     const int l = slice.l;
     const int rank_a = slice.a.rows;
     const Matrix<NT>& a = slice.a;
@@ -862,9 +901,14 @@ Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
     const MatVec<NT> force_of(slice.g);
     std::vector<V3<NT>> forces(rows.size());
     for (std::size_t r = 0; r < rows.size(); ++r) force_of(&tensions[rows[r] * l], forces[r].data());
-    return hull3(forces);
+    return forces;
 }
 
+
+template <class NT>
+Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
+    return hull3(enumerated_points(slice, field));
+}
 
 }  // namespace
 
@@ -874,7 +918,18 @@ Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
 // ms against 0.23 ms, l = 7 2.3 ms against 0.5-1.5 ms; exact, where every
 // query's rational pivots cost more, the two meet near l = 10). Both give
 // the same set, exactly in rationals.
+// Float, up to kEnumerateFloatFew bases (the paper's 8-tendon 2N finger),
+// the enumeration is also kept while its distinct forces are few (listing
+// them costs microseconds; hull3's triple test on them is cubic): the
+// paper's symmetric baselines and grasps near them (33 distinct forces on
+// the 2N baseline, 52 after a 5e-8 change of one moment arm), where it is
+// as fast as the support hull and gives the float bits that the golden
+// corpus and the finite-difference tests of tgq.sensitivity were measured
+// with. Monte Carlo designs split those forces into 168-196, where hull3
+// took milliseconds: the support hull takes those.
 constexpr double kEnumerateFloat = 256;
+constexpr double kEnumerateFloatFew = 1024;
+constexpr std::size_t kFewForces = 64;
 constexpr double kEnumerateExact = 8192;
 
 template <class NT>
@@ -882,6 +937,10 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
     const Slice<NT> slice = slice_of<NT>(finger, kin, field);
     const double work = choose(slice.l, slice.a.rows) * std::ldexp(1.0, slice.l - slice.a.rows);
     if (work <= (Num<NT>::exact ? kEnumerateExact : kEnumerateFloat)) return enumerated_hull(slice, field);
+    if (!Num<NT>::exact && work <= kEnumerateFloatFew) {
+        std::vector<V3<NT>> forces = enumerated_points(slice, field);
+        if (unique_points(forces).size() <= kFewForces) return hull3(forces);
+    }
     return support_hull(slice);
 }
 
