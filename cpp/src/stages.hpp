@@ -14,9 +14,20 @@
 
 namespace tgq::detail {
 
-/// fingertip_force_set.cpp: the strong-sense fingertip force set of a finger.
+/// fingertip_force_set.cpp: the strong-sense fingertip force set of a finger:
+/// by enumeration for few tendons, else grown from support queries.
 template <class NT>
 Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const std::string& field);
+
+/// The same set by enumerating every basic solution of the tension slice
+/// (exponential in the tendon count; also the reference of the tests).
+template <class NT>
+Hull3<NT> fingertip_set_enumerated(const Finger& finger, const FingerKinematics& kin, const std::string& field);
+
+/// The same set grown from support queries, a linear program per query
+/// (cost follows the output, not 2^l), for any tendon count.
+template <class NT>
+Hull3<NT> fingertip_set_support(const Finger& finger, const FingerKinematics& kin, const std::string& field);
 
 /// friction_cone.cpp: unit normal and the k edge directions (doubles: they
 /// need a square root and trigonometry, so they are rounded once).
@@ -59,9 +70,11 @@ struct StageOptions {
 };
 
 /// contact_wrenches.cpp: runs stages 1-4 for every contact (the Grasp is
-/// valid by construction), each finger's force set computed once.
+/// valid by construction), each finger's force set computed once. With
+/// `only` >= 0, for that contact alone (the others stay empty): asking for
+/// one contact's set must not cost every contact's.
 template <class NT>
-std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options = {});
+std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options = {}, int only = -1);
 
 /// Converts an internal hull to the public result type.
 template <class NT>
