@@ -22,6 +22,13 @@ For each grasp, ``tests/cdd_exact.py`` (the oracle: cddlib) computes, with no tg
 canonical text (one vertex per line, "p/q" coordinates, sorted), and the seconds each part took
 here. A case over ``--cap`` seconds (the whole case, in a child process) is recorded as
 "timeout". tgq's own answers are not stored: the tests compare them with these.
+
+Measured on the 2-core development machine (one process, niced, 2026-12-17): 127 cases, 32 min
+of wall time with ``--cap 120``; per case a median of 9 s (the 6-D proof 8.6 s, the 3-D stages
+0.2 s) and at most 100 s; cdd ran on subsets of 4-51 points (median 24) of sums of up to 36,864
+points, and the float-chosen subset was already exact on all but four cases (2-4 rounds there).
+The two cases over 120 s then (five_01, random_04, while the other core was busy) took 65 s and
+54 s when re-derived alone with ``--only five_01 random_04 --cap 300``.
 """
 from __future__ import annotations
 
@@ -204,9 +211,10 @@ def main(argv=None):
     old = {}
     if INDEX.exists():
         old = {c["name"]: c for c in json.loads(INDEX.read_text())["cases"]}
+    cases = all_cases()
     entries = []
     start = time.perf_counter()
-    for name, file, kinds in all_cases():
+    for k, (name, file, kinds) in enumerate(cases):
         if args.only and name not in args.only and name in old:
             entries.append(old[name])
             continue
@@ -225,7 +233,11 @@ def main(argv=None):
             vs = Fraction(tgq.quality(g, exact=True).value_squared or 0)
             agree = "agrees" if cdd_exact.ratio(vs) == entry["quality_squared_exact"] else "DISAGREES with tgq"
         print(f"{name}: {entry.get('status', entry.get('kind'))} {entry['seconds']} s {agree}", flush=True)
-        INDEX.write_text(json.dumps(_index(entries), indent=1) + "\n")
+        # Written after every case, with the stored entries of the cases still to come, so that an
+        # interrupted run loses nothing.
+        rest = [old[n] for n, _, _ in cases[k + 1:] if n in old]
+        INDEX.write_text(json.dumps(_index(entries + rest), indent=1) + "\n")
+    INDEX.write_text(json.dumps(_index(entries), indent=1) + "\n")
     print(f"{len(entries)} cases, wall {time.perf_counter() - start:.1f} s")
 
 
