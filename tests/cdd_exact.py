@@ -10,7 +10,9 @@ with cdd, and from tgq's exact contact wrenches it computes the exact q^2 of the
 ``fingertip_vertices(finger)``
     The strong-sense fingertip force set {f : J^T f = R t, t_min <= t <= t_max} as a polyhedron in
     (f, t) space (k balance equations, 2l bounds), whose vertices cdd enumerates; projected to f,
-    and cdd's redundancy removal keeps the vertices of their hull.
+    the vertices of their hull are the points where the tight facets of cdd's H-representation
+    have full rank (cdd's LP redundancy removal, as in tgq.verify.cdd_hull, took 18 s instead of
+    0.9 s on a 198-point projection).
 ``object_vertices(grasp, contact)``
     The same polyhedron with the friction pyramid's facets on f added (cdd turns the pyramid's
     edge rays into those facets), projected and reduced the same way.
@@ -21,7 +23,6 @@ with cdd, and from tgq's exact contact wrenches it computes the exact q^2 of the
 """
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from fractions import Fraction
@@ -52,24 +53,6 @@ def _h_to_v(eq_rows, ineq_rows):
             raise ValueError("the polyhedron is unbounded")
         out.append(tuple(Fraction(x) / Fraction(r[0]) for x in r[1:]))
     return out
-
-
-def hull(points):
-    """(facets, equations, vertices) of conv(points) with cdd: facet rows (b, a) meaning
-    b + a.x >= 0, the equations of the affine hull, and the irredundant points."""
-    if not points:
-        return [], [], []
-    array = [[1] + list(p) for p in points]
-    mat = gmp.matrix_from_array(array, rep_type=cdd.RepType.GENERATOR)
-    ineq = gmp.copy_inequalities(gmp.polyhedron_from_matrix(mat))
-    lin = set(ineq.lin_set)
-    rows = [tuple(Fraction(x) for x in r) for r in ineq.array]
-    facets = [r for i, r in enumerate(rows) if i not in lin and any(x != 0 for x in r[1:])]
-    equations = [r for i, r in enumerate(rows) if i in lin]
-    vmat = gmp.matrix_from_array(array, rep_type=cdd.RepType.GENERATOR)
-    gmp.matrix_redundancy_remove(vmat)
-    vertices = [tuple(Fraction(x) for x in r[1:]) for r in vmat.array if r[0] == 1]
-    return facets, equations, vertices
 
 
 def _rank(rows):
