@@ -45,6 +45,7 @@ def _dict(name):
 
 
 def test_the_cases_cover_the_features():
+    """The grasps compared with the oracle below really have the features they stand for."""
     covered = set().union(*(f for _, f in CASES.values()))
     assert {"coupled", "min_tensions", "soft", "3 contacts", "4 contacts"} <= covered
     for name, (_, features) in CASES.items():
