@@ -114,3 +114,52 @@ def test_certified_returns_the_stored_rationals(case):
     if r.certificate == "verified":
         # A verified float answer is the exact one to float accuracy.
         assert r.float_value == pytest.approx(exact, rel=1e-12, abs=1e-12 * case["wrench_scale"])
+
+
+# ----------------------------------------------------------------------------- provenance
+
+CDD_INDEX = Path(__file__).parent / "data" / "cdd" / "index.json"
+
+
+def test_every_stored_value_names_who_confirmed_it():
+    """Each case says, per expected value, which independent tools confirmed it (make_golden.py's
+    ``confirm``), and lists in ``tgq_only`` what only tgq produced."""
+    tools = INDEX["tools"]
+    assert set(tools) == {"cdd-exact", "oracle-qhull"}
+    for c in INDEX["cases"]:
+        assert set(c["confirmed_by"]) <= set(c), c["name"]
+        for key, by in c["confirmed_by"].items():
+            assert set(by) <= set(tools), c["name"]
+            assert (not by) == (key in c["tgq_only"]), (c["name"], key)
+        assert set(c["tgq_only"]) <= set(c), c["name"]
+    confirmed = [c for c in CASES if "cdd-exact" in c["confirmed_by"]["quality_squared_exact"]]
+    assert len(confirmed) >= 60
+    # Every exact q^2 is confirmed by at least one tool (cdd exactly, or the oracle's float value).
+    assert all(c["confirmed_by"]["quality_exact"] for c in CASES)
+
+
+def test_cdd_confirmations_are_the_cdd_corpus_answers():
+    """Oracle: cddlib (tests/data/cdd/index.json). A q^2 marked cdd-confirmed is cdd's answer, and
+    no case that cdd answered is left unconfirmed: that would be a disagreement."""
+    cdd = {c["file"]: c for c in json.loads(CDD_INDEX.read_text())["cases"] if "status" not in c}
+    for c in CASES:
+        ref = cdd.get("golden/" + c["file"])
+        if "cdd-exact" in c["confirmed_by"]["quality_squared_exact"]:
+            assert ref["quality_squared_exact"] == c["quality_squared_exact"], c["name"]
+            assert "cdd-exact" in c["confirmed_by"]["contacts"], c["name"]
+        else:
+            assert ref is None, c["name"]
+
+
+def test_oracle_confirmations_hold_on_the_cheapest_cases():
+    """Oracle: tests/oracle.py (Qhull over the explicit sum), re-run on three cheap cases that say
+    it confirmed their float quality and counts."""
+    import oracle
+
+    claimed = [c for c in CASES if "oracle-qhull" in c["confirmed_by"]["quality_float"]
+               and "oracle-qhull" in c["confirmed_by"]["contacts_float"] and c["quality_float"] > 0]
+    for c in sorted(claimed, key=lambda c: c["exact_seconds"])[:3]:
+        ref = oracle.evaluate(json.loads((GOLDEN / c["file"]).read_text()))
+        assert ref["quality"] == pytest.approx(c["quality_float"], rel=REL)
+        assert [(x["fingertip_vertices"], x["object_vertices"]) for x in ref["contacts"]] == \
+            [(x["fingertip_vertices"], x["object_vertices"]) for x in c["contacts_float"]]

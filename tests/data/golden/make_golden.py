@@ -32,6 +32,27 @@ random grasps 2-13 s, the ladder 0.7-21 s (coplanar_1 is the slowest); 103 cases
 exact time, about 5 minutes of wall time. ``exact_seconds`` in the index holds each case's.
 One rung, ``singular_near_straight_1e-6``, is rejected by tgq (DegenerateInputError: singular
 Jacobian); the index keeps its error message instead of answers.
+
+Provenance. tgq produces every stored value; each case's ``confirmed_by`` then names, per value,
+the independent tools that confirmed it, and ``tgq_only`` lists the values no tool confirmed:
+
+- ``cdd-exact``: cddlib's exact arithmetic (tests/cdd_exact.py, through tests/data/cdd/derive.py):
+  q^2 equal as rationals, and the exact vertex sets of every fingertip and object force set
+  equal (their digests), which confirms the exact vertex counts ``contacts``;
+- ``oracle-qhull``: the numpy/scipy oracle (tests/oracle.py, Qhull over the explicit sum): the
+  float and the exact quality within 1e-9 relative (1e-9 of the wrench scale at zero), force
+  closure, and the float vertex counts ``contacts_float``.
+
+Both confirmers run after the tgq answers, one case at a time, each under a time cap (``--cdd-cap``,
+``--oracle-cap``; a case over it stays unconfirmed by that tool). ``--cdd-from-index`` takes cdd's
+answers from tests/data/cdd/index.json (the same derivation, already run) instead of re-running it;
+``--provenance-only`` keeps the stored tgq answers and recomputes only the confirmations (of the
+cases named by ``--only``, if given). The index was confirmed with ``--provenance-only
+--cdd-from-index --oracle-cap 30`` (10 minutes here, one at a time), then ``--only`` with
+``--oracle-cap 120`` for the four cases whose explicit sums took the oracle longer (paper_2N_3finger
+90 s, edges_32_paper 34 s; mc_2N_3f_0 and random_14 still did not finish, so their float values are
+``tgq_only``). singular_near_straight_1e-3's float vertex counts differ from the oracle's, so they
+are ``tgq_only`` too; cdd confirms every exact q^2 and exact vertex set.
 """
 from __future__ import annotations
 
@@ -42,6 +63,7 @@ import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -332,10 +354,123 @@ def evaluate(item):
     return entry
 
 
+# ----------------------------------------------------------------------------- provenance
+
+CDD_INDEX = HERE.parent / "cdd" / "index.json"
+TOOLS = {
+    "cdd-exact": "cddlib via pycddlib cdd.gmp (tests/cdd_exact.py, tests/data/cdd/derive.py): exact q^2 equal as "
+                 "rationals; exact fingertip and object vertex sets equal",
+    "oracle-qhull": "tests/oracle.py (numpy/scipy, Qhull over the explicit Minkowski sum): quality within 1e-9 "
+                    "relative (1e-9 x wrench_scale at zero), force closure and float vertex counts equal",
+}
+CONFIRMABLE = ("quality_squared_exact", "quality_exact", "force_closure", "contacts", "quality_float",
+               "force_closure_float", "contacts_float")
+
+
+def _digest_sets(g):
+    sys.path.insert(0, str(HERE.parent / "cdd"))
+    import derive  # tests/data/cdd/derive.py
+
+    tips = [derive.digest(tgq.fingertip_force_set(g, i, exact=True).exact_vertices) for i in range(len(g.fingers))]
+    objs = [derive.digest(tgq.object_force_set(g, c, exact=True).exact_vertices) for c in range(len(g.contacts))]
+    return tips, objs
+
+
+def _cdd_answer(path, cap, from_index):
+    """cdd's answers for a grasp file: from the cdd corpus's index, or derived here under cap."""
+    if from_index:
+        if not CDD_INDEX.exists():
+            return None
+        rel = "golden/" + str(Path(path).relative_to(HERE))
+        for c in json.loads(CDD_INDEX.read_text())["cases"]:
+            if c["file"] == rel and "status" not in c:
+                return c
+        return None
+    sys.path.insert(0, str(HERE.parent / "cdd"))
+    import derive
+    from tgq.verify import _run_capped
+
+    status, value = _run_capped(derive.derive, (str(path),), cap)
+    return value if status == "ok" else None
+
+
+def _oracle_answer(d, cap):
+    import oracle  # tests/oracle.py
+    from tgq.verify import _run_capped
+
+    def run(d):
+        r = oracle.evaluate(d)
+        return {"quality": r["quality"], "force_closure": r["force_closure"], "contacts": r["contacts"]}
+
+    status, value = _run_capped(run, (d,), cap)
+    return value if status == "ok" else None
+
+
+def confirm(entry, *, cdd_cap=120.0, oracle_cap=60.0, cdd_from_index=False):
+    """Add ``confirmed_by`` and ``tgq_only`` to a case entry (see the module docstring)."""
+    path = HERE / entry["file"]
+    confirmed = {k: [] for k in CONFIRMABLE}
+    if "error" in entry:
+        entry["confirmed_by"], entry["tgq_only"] = {}, ["error"]
+        return entry
+    g = tgq.read_grasp(path)
+    cdd = _cdd_answer(path, cdd_cap, cdd_from_index)
+    if cdd is not None:
+        q2_ok = cdd["quality_squared_exact"] == entry["quality_squared_exact"]
+        tips, objs = _digest_sets(g)
+        sets_ok = (tips == [t["sha256"] for t in cdd["fingertips"]] and objs == [o["sha256"] for o in cdd["objects"]])
+        counts = [{"fingertip_vertices": cdd["fingertips"][g.finger_index(c.finger)]["vertices"],
+                   "object_vertices": cdd["objects"][i]["vertices"]} for i, c in enumerate(g.contacts)]
+        if q2_ok:
+            confirmed["quality_squared_exact"].append("cdd-exact")
+            q = math.sqrt(Fraction(cdd["quality_squared_exact"]))
+            if entry["quality_exact"] == q or math.isclose(entry["quality_exact"], q, rel_tol=1e-15):
+                confirmed["quality_exact"].append("cdd-exact")
+            if entry["force_closure"] == (cdd["kind"] == "positive"):
+                confirmed["force_closure"].append("cdd-exact")
+        if sets_ok and counts == entry["contacts"]:
+            confirmed["contacts"].append("cdd-exact")
+    d = json.loads(path.read_text())
+    ref = _oracle_answer(d, oracle_cap)
+    if ref is not None:
+        zero = 1e-9 * entry["wrench_scale"]
+
+        def close(q):
+            return (ref["quality"] <= zero and q <= zero) or math.isclose(q, ref["quality"], rel_tol=1e-9)
+
+        nonzero = ref["quality"] > zero
+        if close(entry["quality_float"]):
+            confirmed["quality_float"].append("oracle-qhull")
+        if close(entry["quality_exact"]):
+            confirmed["quality_exact"].append("oracle-qhull")
+        # Near zero the oracle's float closure test cannot decide (collinear_1: q ~ 1e-16).
+        if nonzero and ref["force_closure"] == entry["force_closure"]:
+            confirmed["force_closure"].append("oracle-qhull")
+        if (nonzero and ref["force_closure"] == entry["force_closure_float"]) or (not nonzero and not entry["force_closure_float"]):
+            confirmed["force_closure_float"].append("oracle-qhull")
+        oc = [{"fingertip_vertices": c["fingertip_vertices"], "object_vertices": c["object_vertices"]} for c in ref["contacts"]]
+        if oc == entry["contacts_float"]:
+            confirmed["contacts_float"].append("oracle-qhull")
+        if oc == entry["contacts"] and "cdd-exact" not in confirmed["contacts"]:
+            confirmed["contacts"].append("oracle-qhull")
+    entry["confirmed_by"] = confirmed
+    entry["tgq_only"] = [k for k in CONFIRMABLE if not confirmed[k]] + ["wrench_scale"]
+    return entry
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--cdd-cap", type=float, default=120.0, help="seconds per case for cdd's confirmation")
+    ap.add_argument("--oracle-cap", type=float, default=60.0, help="seconds per case for the oracle's confirmation")
+    ap.add_argument("--cdd-from-index", action="store_true", help="take cdd's answers from tests/data/cdd/index.json")
+    ap.add_argument("--provenance-only", action="store_true", help="keep the stored tgq answers, redo the confirmations")
+    ap.add_argument("--only", nargs="*", help="with --provenance-only: redo only these cases' confirmations")
     args = ap.parse_args(argv)
+    if args.provenance_only:
+        index = json.loads(INDEX.read_text())
+        _provenance(index, args)
+        return
     items = cases()
     GRASP_DIR.mkdir(exist_ok=True)
     for old in GRASP_DIR.glob("*.json"):
@@ -359,10 +494,25 @@ def main(argv=None):
                    "coordinate (sum over contacts of the largest |coordinate|)",
         "cases": entries,
     }
-    INDEX.write_text(json.dumps(index, indent=1) + "\n")
+    _provenance(index, args)
     errors = [e["name"] for e in entries if "error" in e]
     print(f"{len(entries)} cases, {len(errors)} with errors {errors}, exact total {sum(e.get('exact_seconds', 0) for e in entries):.1f} s, "
           f"wall {total:.1f} s")
+
+
+def _provenance(index, args):
+    """Confirm every case's values with the independent tools (one at a time) and write the index."""
+    index["provenance"] = ("tgq produced every value; confirmed_by names, per value, the independent tools that "
+                           "confirmed it (see tools); tgq_only lists the values that only tgq produced")
+    index["tools"] = TOOLS
+    for e in index["cases"]:
+        if getattr(args, "only", None) and e["name"] not in args.only:
+            continue
+        t = time.perf_counter()
+        confirm(e, cdd_cap=args.cdd_cap, oracle_cap=args.oracle_cap, cdd_from_index=args.cdd_from_index)
+        print(f"{e['name']}: tgq only {e['tgq_only']} ({time.perf_counter() - t:.1f} s)", flush=True)
+        INDEX.write_text(json.dumps(index, indent=1) + "\n")
+    INDEX.write_text(json.dumps(index, indent=1) + "\n")
 
 
 if __name__ == "__main__":
