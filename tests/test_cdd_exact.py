@@ -30,7 +30,7 @@ import derive  # noqa: E402  (tests/data/cdd/derive.py)
 INDEX = json.loads((DATA / "cdd" / "index.json").read_text())
 CASES = [c for c in INDEX["cases"] if "status" not in c]
 IDS = [c["name"] for c in CASES]
-CDD_BUDGET_SECONDS = 240.0  # of the derivation's timings (niced, other core busy): about 2 min in CI
+CDD_BUDGET_SECONDS = 180.0  # of the derivation's timings (niced, other core busy): about 1.5-2 min in CI
 
 
 def _grasp(case):
