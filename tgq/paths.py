@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import json
 import re
-from typing import Any, List, Mapping, Tuple, Union
+from typing import Any, List, Mapping, Union
 
 from . import _core
 

@@ -33,7 +33,6 @@ differentiation of the DH chain), and the tests compare them with finite differe
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
