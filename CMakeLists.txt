@@ -26,7 +26,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(toml11 REQUIRED)
 
 # CGAL and GMP stay inside these sources; public headers see std + Eigen only.
-file(GLOB TGQ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
+file(GLOB TGQ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/stages/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/geometry/*.cpp)
 add_library(tgq STATIC ${TGQ_SOURCES})
 add_library(tgq::tgq ALIAS tgq)
 target_include_directories(tgq

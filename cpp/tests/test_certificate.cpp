@@ -4,9 +4,9 @@
 // expanding iteration run in rationals (QualityOptions::exact_search).
 #include <catch2/catch.hpp>
 
-#include "certificate.hpp"
-#include "expanding_polytope.hpp"
-#include "stages.hpp"
+#include "geometry/certificate.hpp"
+#include "geometry/expanding_polytope.hpp"
+#include "stages/stages.hpp"
 #include "tgq/grasp_io.hpp"
 #include "tgq/quality.hpp"
 

@@ -12,7 +12,7 @@
 #include <cmath>
 #include <random>
 
-#include "stages.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 #include "tgq/kinematics.hpp"
 

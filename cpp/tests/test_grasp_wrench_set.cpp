@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "expanding_polytope.hpp"
-#include "stages.hpp"
+#include "geometry/expanding_polytope.hpp"
+#include "stages/stages.hpp"
 #include "tgq/contact_wrenches.hpp"
 #include "tgq/errors.hpp"
 #include "tgq/grasp_io.hpp"

@@ -12,7 +12,7 @@
 #include <random>
 #include <set>
 
-#include "hull3.hpp"
+#include "geometry/hull3.hpp"
 
 namespace {
 

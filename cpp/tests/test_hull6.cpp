@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "hull6.hpp"
+#include "geometry/hull6.hpp"
 
 namespace {
 

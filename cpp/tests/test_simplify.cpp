@@ -2,8 +2,8 @@
 // the conservative variant (exact and float), and the identity cases.
 #include <catch2/catch.hpp>
 
-#include "hull3.hpp"
-#include "stages.hpp"
+#include "geometry/hull3.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 #include "tgq/grasp_io.hpp"
 #include "tgq/object_force_set.hpp"

@@ -8,12 +8,12 @@
 #include <optional>
 #include <queue>
 
-#include "certificate.hpp"
-#include "expanding_polytope.hpp"
-#include "hull6.hpp"
-#include "stages.hpp"
+#include "geometry/certificate.hpp"
+#include "geometry/expanding_polytope.hpp"
+#include "geometry/hull6.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
-#include "unit_scale.hpp"
+#include "stages/unit_scale.hpp"
 
 namespace tgq::detail {
 namespace {

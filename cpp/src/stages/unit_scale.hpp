@@ -26,7 +26,7 @@
 #include <climits>
 #include <cmath>
 
-#include "hull3.hpp"
+#include "geometry/hull3.hpp"
 #include "tgq/grasp.hpp"
 
 namespace tgq::detail {

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "number.hpp"
+#include "geometry/number.hpp"
 
 namespace tgq::detail {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <deque>
 
-#include "hull6.hpp"
-#include "stages.hpp"
+#include "geometry/hull6.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <limits>
 
-#include "stages.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {

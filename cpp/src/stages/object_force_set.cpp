@@ -7,7 +7,7 @@
 #include <array>
 #include <cmath>
 
-#include "stages.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {

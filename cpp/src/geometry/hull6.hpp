@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "linalg.hpp"
-#include "number.hpp"
+#include "geometry/linalg.hpp"
+#include "geometry/number.hpp"
 
 #include <CGAL/FPU.h>
 #include <CGAL/Gmpz.h>

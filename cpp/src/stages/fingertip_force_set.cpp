@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "linalg.hpp"
-#include "stages.hpp"
+#include "geometry/linalg.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {

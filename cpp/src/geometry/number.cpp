@@ -1,4 +1,4 @@
-#include "number.hpp"
+#include "geometry/number.hpp"
 
 #include <gmp.h>
 

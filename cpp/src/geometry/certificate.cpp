@@ -1,4 +1,4 @@
-#include "certificate.hpp"
+#include "geometry/certificate.hpp"
 
 #include <CGAL/FPU.h>
 #include <CGAL/Interval_nt.h>

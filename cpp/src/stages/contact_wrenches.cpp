@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "stages.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
-#include "unit_scale.hpp"
+#include "stages/unit_scale.hpp"
 
 namespace tgq::detail {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "stages.hpp"
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {

@@ -1,4 +1,4 @@
-#include "hull3.hpp"
+#include "geometry/hull3.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/FPU.h>

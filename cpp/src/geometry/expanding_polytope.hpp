@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "hull6.hpp"
+#include "geometry/hull6.hpp"
 
 namespace tgq::detail {
 

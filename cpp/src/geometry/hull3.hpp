@@ -10,7 +10,7 @@
 
 #include <vector>
 
-#include "number.hpp"
+#include "geometry/number.hpp"
 
 namespace tgq::detail {
 

@@ -29,8 +29,8 @@
 #include <string>
 #include <vector>
 
-#include "hull6.hpp"
-#include "number.hpp"
+#include "geometry/hull6.hpp"
+#include "geometry/number.hpp"
 
 namespace tgq::detail {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "hull3.hpp"
-#include "number.hpp"
+#include "geometry/hull3.hpp"
+#include "geometry/number.hpp"
 #include "tgq/grasp.hpp"
 #include "tgq/kinematics.hpp"
 #include "tgq/polytope.hpp"
