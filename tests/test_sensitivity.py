@@ -5,6 +5,12 @@ facets' first-order programs (LP sensitivity), the difference quotients from re-
 the whole float pipeline on perturbed grasps, so the two share no derivative code. The
 one-sided quotients are Richardson-extrapolated (2 D(h/2) - D(h)), which removes their
 O(h) error, so that kinks (d+ != d-) are checked as sharply as smooth points.
+Exact sensitivities (``exact=True``) are checked against the exact quality's own difference
+quotients (q^2 is piecewise rational in a rational input, so the quotients of tgq's exact
+q^2 converge to the exact derivative at rate h), against Euler's relation for the tensions
+(q is homogeneous of degree 1 in them, so its relative derivative along all of them is
+exactly 1), and against the float programs (two number types, one implementation: a
+consistency check, not an oracle).
 Second check, independent of tgq's quality iteration: every reported binding facet is a
 supporting hyperplane of the explicit sum of the contact wrench sets at the quality's
 distance.
@@ -12,6 +18,7 @@ distance.
 import json
 import math
 import random
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -48,17 +55,20 @@ def _one_sided(g, path, value, sign, h, q0, q=_q):
 def _size(g, path, v):
     """The input's own size, or for a zero input the size of its kind: a difference step
     far below that only measures the float path's rounding (about 1e-10 of q here)."""
-    if v != 0:
-        return abs(v)
-    data = json.loads(g.to_json())
+    kind = _kind_size(json.loads(g.to_json()), path)
+    # A denormal input (hypothesis draws them) is sized by its kind, as tgq sizes it.
+    return max(abs(v), 1e-3 * kind) if v != 0 else kind
+
+
+def _kind_size(data, path):
     finger = data["fingers"][int(path.split("[")[1].split("]")[0])] if path.startswith("fingers") else None
     if "tensions" in path:
         return max(finger["max_tensions"])
     if "moment_arms" in path:
         return max(abs(x) for row in finger["moment_arms"] for x in row)
     if ".dh[" in path and path.endswith(("[0]", "[2]")) or ".base[" in path:
-        return max(abs(row[0]) for row in finger["dh"]) or 1e-2
-    return 1.0  # angles
+        return max(abs(x) for row in finger["dh"] for x in (row[0], row[2])) or 1e-2
+    return 1.0  # angles and the contacts' coefficients
 
 
 def _check(g, result, paths, rel_step=1e-5, tol=1e-5, q=_q):
@@ -171,8 +181,6 @@ def test_random_grasps_match_one_sided_differences(d, seed):
 
 def test_errors_name_the_argument():
     g = paper.baseline("N+1", 2)
-    with pytest.raises(tgq.InvalidInputError, match="exact"):
-        tgq.sensitivity(g, exact=True)
     with pytest.raises(tgq.InvalidInputError, match="paths"):
         tgq.sensitivity(g, paths=["fingers[0].nothing[0]"])
     r = tgq.sensitivity(g, paths=[])
@@ -245,3 +253,70 @@ def _posture_sensitivity(design, fingers):
         out[name] = {"value": v, "d_plus": up, "d_minus": down,
                      "elasticity_plus": v / r.quality * up, "elasticity_minus": v / r.quality * down}
     return out
+
+
+# ----------------------------------------------------------------------------- exact
+
+EXACT_PATHS = ["fingers[0].max_tensions[0]", "fingers[1].max_tensions[2]", "fingers[0].moment_arms[0][0]",
+               "fingers[1].moment_arms[2][3]", "fingers[1].base[0][3]", "grasp.torque_scale",
+               "fingers[0].dh[1][0]"]
+
+
+def _perturbed_np1():
+    """The N+1 two-finger baseline with its symmetry broken by rational factors."""
+    data = paper.grasp_dict("N+1", 2)
+    for i, f in enumerate(data["fingers"]):
+        f["max_tensions"] = [t * (1 + 0.125 * ((i + k) % 3)) for k, t in enumerate(f["max_tensions"])]
+        f["moment_arms"][2][3] *= 1.25 if i else 0.75
+    return tgq.parse_grasp(json.dumps(data), "json")
+
+
+@pytest.mark.parametrize("which", ["baseline", "perturbed"])
+def test_exact_sensitivities_equal_the_float_programs(which):
+    # Consistency of the two number types (tgq against tgq), to 1e-12 of max(|d|, q/size).
+    g = paper.baseline("N+1", 2) if which == "baseline" else _perturbed_np1()
+    f = tgq.sensitivity(g, paths=EXACT_PATHS)
+    e = tgq.sensitivity(g, paths=EXACT_PATHS, exact=True)
+    assert e.exact and e.quality_squared_exact == tgq.quality(g, exact=True).value_squared
+    assert len(e.binding_normals) == len(f.binding_normals)
+    for p in EXACT_PATHS:
+        a, b = e.inputs[p], f.inputs[p]
+        scale = max(abs(b.d_plus), abs(b.d_minus), f.quality / _size(g, p, b.value))
+        assert abs(a.d_plus - b.d_plus) <= 1e-12 * scale, (p, a.d_plus, b.d_plus)
+        assert abs(a.d_minus - b.d_minus) <= 1e-12 * scale, (p, a.d_minus, b.d_minus)
+        # Rational inputs get exact values; link lengths reach the exact sets through
+        # rounded cosines and do not.
+        assert a.exact == (".dh[" not in p)
+        if a.exact:
+            q2 = e.quality_squared_exact
+            assert a.exact_d_squared_plus == 2 * q2 * a.exact_elasticity_plus / Fraction(a.value)
+            assert float(a.exact_elasticity_plus) == pytest.approx(a.elasticity_plus, rel=1e-15, abs=1e-300)
+        else:
+            assert a.exact_elasticity_plus is None
+
+
+def test_exact_derivatives_of_q2_match_exact_difference_quotients():
+    # Oracle: tgq's exact q^2 on rationally perturbed grasps. Where q^2 is rational in the
+    # input (one binding facet on each side), (q^2(p + h) - q^2(p)) / h = d(q^2) + O(h).
+    g = _perturbed_np1()
+    paths = ["fingers[0].max_tensions[0]", "fingers[1].moment_arms[2][3]", "fingers[1].base[0][3]"]
+    e = tgq.sensitivity(g, paths=paths, exact=True)
+    q2 = e.quality_squared_exact
+    for p in paths:
+        s = e.inputs[p]
+        for sign, d in ((1, s.exact_d_squared_plus), (-1, s.exact_d_squared_minus)):
+            h = Fraction(_size(g, p, s.value)) / 2**24
+            q2h = tgq.quality(with_inputs(g, {p: float(Fraction(s.value) + sign * h)}), exact=True).value_squared
+            quotient = (q2h - q2) / (sign * h)
+            assert abs(quotient - d) <= 1e-5 * max(abs(d), q2 / abs(Fraction(_size(g, p, s.value)))), (p, sign, float(quotient), float(d))
+
+
+@pytest.mark.parametrize("which", ["baseline", "perturbed"])
+def test_exact_relative_derivative_along_all_tensions_is_one(which):
+    # Euler: q(s t) = s q(t) for all tensions t (max and min) scaled together, so along
+    # the direction t the relative derivative is exactly 1 on both sides.
+    g = paper.baseline("N+1", 2) if which == "baseline" else _perturbed_np1()
+    e = tgq.sensitivity(g, paths=[], exact=True)
+    data = json.loads(g.to_json())
+    direction = {p: get_path(data, p) for p in tgq.input_paths(g) if "tensions" in p}
+    assert e._model.relative_derivative_exact(direction) == (1, 1)

@@ -34,11 +34,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _core, _lp
 
 __all__ = ["InputSensitivity", "SensitivityResult", "sensitivity", "input_paths"]
 
@@ -194,6 +195,40 @@ def _finger_jets(finger) -> _FingerJets:
     return _FingerJets(tip, jac, arms, d_tip, d_jac, index)
 
 
+# ----------------------------------------------------------------------------- number types
+
+class _Float:
+    """The float arithmetic of the programs: numpy float arrays, HiGHS."""
+
+    exact = False
+    dtype = float
+
+    @staticmethod
+    def num(x):
+        return float(x)
+
+    @staticmethod
+    def array(x) -> np.ndarray:
+        return np.asarray(x, dtype=float)
+
+
+class _Rational:
+    """The exact arithmetic: object arrays of Fractions (each double taken as the rational it
+    is), HiGHS's optimal basis solved and checked in rationals (tgq._lp.ExactLP)."""
+
+    exact = True
+    dtype = object
+
+    @staticmethod
+    def num(x):
+        return x if isinstance(x, Fraction) else Fraction(x)
+
+    @staticmethod
+    def array(x) -> np.ndarray:
+        a = np.asarray(x, dtype=object)
+        return np.vectorize(_Rational.num, otypes=[object])(a) if a.size else a.astype(object)
+
+
 # ----------------------------------------------------------------------------- contact programs
 
 @dataclass
@@ -207,16 +242,17 @@ class _ContactLP:
     E: np.ndarray         # 3 x kE pyramid edges
     normal: np.ndarray    # unit
     d: np.ndarray         # fingertip - torque origin
-    lam: float
-    gamma: float
-    mu: float
+    lam: object
+    gamma: object
+    mu: object
     tmin: np.ndarray
     tmax: np.ndarray
+    jac: np.ndarray       # 3 x k coupled Jacobian
     W: np.ndarray         # 6 x dim, wrench of x
     A: np.ndarray         # inequality rows A x <= b
     b: np.ndarray
     Eq: np.ndarray        # equality rows Eq x = 0
-    tol: float = 0.0      # width of the face's slab {g.x >= h - tol} (set per facet)
+    tol: float = 0.0      # width of the face's slab {g.x >= h - tol} (float; set per facet)
 
     @property
     def dim(self) -> int:
@@ -224,49 +260,53 @@ class _ContactLP:
 
 
 def _skew(v):
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    z = v[0] * 0
+    return np.array([[z, -v[2], v[1]], [v[2], z, -v[0]], [-v[1], v[0], z]], dtype=np.asarray(v).dtype)
 
 
-def _contact_lp(grasp, c: int, jets: Sequence[_FingerJets]) -> _ContactLP:
+def _contact_lp(grasp, c: int, kin, normal, T) -> _ContactLP:
+    """The program of contact c, from the data the C++ stages use (the coupled Jacobian and
+    moment arms, the fingertip and the unit normal as C++ computes them in doubles), so that
+    in rationals its optimum is exactly the support function of tgq's exact wrench set."""
     contact = grasp.contacts[c]
     fi = grasp.finger_index(contact.finger)
     finger = grasp.fingers[fi]
-    J = jets[fi]
-    E = np.asarray(_core.friction_cone(grasp, c), dtype=float).T
-    normal = np.asarray(contact.normal, dtype=float)
-    normal = normal / np.linalg.norm(normal)
+    E = T.array(np.asarray(_core.friction_cone(grasp, c), dtype=float).T)
+    normal = T.array(normal)
     l = finger.tendons
     kE = E.shape[1]
     soft = contact.torsional_friction > 0
-    d = J.tip - np.asarray(grasp.torque_origin, dtype=float)
-    lam = float(grasp.torque_scale)
-    gamma = float(contact.torsional_friction)
-    tmax = np.asarray(finger.max_tensions, dtype=float)
+    d = T.array(kin.fingertip) - T.array(grasp.torque_origin)
+    lam = T.num(grasp.torque_scale)
+    gamma = T.num(contact.torsional_friction)
+    tmax = T.array(finger.max_tensions)
     mins = _array(finger.min_tensions)
-    tmin = mins if mins.size else np.zeros(l)
+    tmin = T.array(mins) if mins.size else T.array(np.zeros(l))
+    jac, arms = T.array(kin.jacobian), T.array(kin.moment_arms)
     dim = kE + l + (1 if soft else 0)
-    W = np.zeros((6, dim))
+    W = T.array(np.zeros((6, dim)))
     W[:3, :kE] = E
     W[3:, :kE] = lam * _skew(d) @ E
     if soft:
         W[3:, -1] = lam * normal
-    k = J.jac.shape[1]
-    Eq = np.zeros((k, dim))
-    Eq[:, :kE] = J.jac.T @ E
-    Eq[:, kE:kE + l] = -J.arms
+    k = jac.shape[1]
+    Eq = T.array(np.zeros((k, dim)))
+    Eq[:, :kE] = jac.T @ E
+    Eq[:, kE:kE + l] = -arms
     rows, rhs = [], []
+    zero = T.array(np.zeros(dim))
     for j in range(l):           # -t <= -tmin
-        r = np.zeros(dim); r[kE + j] = -1.0; rows.append(r); rhs.append(-tmin[j])
+        r = zero.copy(); r[kE + j] = -1; rows.append(r); rhs.append(-tmin[j])
     for j in range(l):           # t <= tmax
-        r = np.zeros(dim); r[kE + j] = 1.0; rows.append(r); rhs.append(tmax[j])
+        r = zero.copy(); r[kE + j] = 1; rows.append(r); rhs.append(tmax[j])
     for j in range(kE):          # -beta <= 0
-        r = np.zeros(dim); r[j] = -1.0; rows.append(r); rhs.append(0.0)
+        r = zero.copy(); r[j] = -1; rows.append(r); rhs.append(T.num(0))
     if soft:                     # +-tau - gamma n.E beta <= 0
         nE = normal @ E
-        for s in (1.0, -1.0):
-            r = np.zeros(dim); r[:kE] = -gamma * nE; r[-1] = s; rows.append(r); rhs.append(0.0)
-    return _ContactLP(fi, kE, l, soft, E, normal, d, lam, gamma, float(contact.friction), tmin, tmax,
-                      W, np.array(rows), np.array(rhs), Eq)
+        for s in (1, -1):
+            r = zero.copy(); r[:kE] = -gamma * nE; r[-1] = s; rows.append(r); rhs.append(T.num(0))
+    return _ContactLP(fi, kE, l, soft, E, normal, d, lam, gamma, T.num(contact.friction), tmin, tmax, jac,
+                      W, np.array(rows, dtype=T.dtype), np.array(rhs, dtype=T.dtype), Eq)
 
 
 @dataclass
@@ -280,79 +320,38 @@ class _Delta:
 
 
 def _contact_delta(lp: _ContactLP, jets: _FingerJets, coef_finger: Mapping[int, float],
-                   d_mu: float, d_gamma: float, d_lam: float, d_arms: np.ndarray,
-                   d_tmin: np.ndarray, d_tmax: np.ndarray) -> _Delta:
-    """``coef_finger``: row of the finger's jets -> coefficient (kinematic inputs only)."""
+                   d_mu, d_gamma, d_lam, d_arms: np.ndarray,
+                   d_tmin: np.ndarray, d_tmax: np.ndarray, T) -> _Delta:
+    """``coef_finger``: row of the finger's jets -> coefficient (kinematic inputs only).
+    The kinematic jets are float; in rationals they are taken as the rationals they are
+    (exact for the base's translation, whose jets are 0 and 1)."""
     kE, l, dim = lp.kE, lp.l, lp.dim
-    d_tip = np.zeros(3)
-    d_jac = np.zeros_like(jets.jac)
+    d_tip = T.array(np.zeros(3))
+    d_jac = T.array(np.zeros_like(jets.jac))
     for row, w in coef_finger.items():
-        d_tip += w * jets.d_tip[row]
-        d_jac += w * jets.d_jac[row]
+        d_tip = d_tip + w * T.array(jets.d_tip[row])
+        d_jac = d_jac + w * T.array(jets.d_jac[row])
     # Edges e_j = n + mu (cos t + sin b), so de_j/dmu = (e_j - n) / mu.
-    d_E = (lp.E - lp.normal[:, None]) * (d_mu / lp.mu) if d_mu else np.zeros_like(lp.E)
-    dW = np.zeros((6, dim))
+    d_E = (lp.E - lp.normal[:, None]) * (d_mu / lp.mu) if d_mu else T.array(np.zeros(lp.E.shape))
+    dW = T.array(np.zeros((6, dim)))
     dW[:3, :kE] = d_E
     dW[3:, :kE] = d_lam * _skew(lp.d) @ lp.E + lp.lam * _skew(d_tip) @ lp.E + lp.lam * _skew(lp.d) @ d_E
     if lp.soft:
         dW[3:, -1] = d_lam * lp.normal
-    dEq = np.zeros_like(lp.Eq)
-    dEq[:, :kE] = d_jac.T @ lp.E + jets.jac.T @ d_E
+    dEq = T.array(np.zeros(lp.Eq.shape))
+    dEq[:, :kE] = d_jac.T @ lp.E + lp.jac.T @ d_E
     dEq[:, kE:kE + l] = -d_arms
-    dA = np.zeros_like(lp.A)
+    dA = T.array(np.zeros(lp.A.shape))
     if lp.soft:
         nE, n_dE = lp.normal @ lp.E, lp.normal @ d_E
         dA[-2:, :kE] = -(d_gamma * nE + lp.gamma * n_dE)
-    db = np.zeros_like(lp.b)
+    db = T.array(np.zeros(lp.b.shape))
     db[:l] = -d_tmin
     db[l:2 * l] = d_tmax
     return _Delta(dW, dA, db, dEq)
 
 
 # ----------------------------------------------------------------------------- the first-order LP
-
-def _highs(num_col: int, cost, col_lower, col_upper, A, row_lower, row_upper, maximize: bool):
-    """A HiGHS instance holding one LP (dense A), quiet and with tight tolerances."""
-    import highspy
-
-    # Column-wise sparse form of the dense matrix.
-    cols, rows = np.nonzero(A.T)
-    start = np.searchsorted(cols, np.arange(num_col + 1))
-    model = highspy.HighsLp()
-    model.num_col_, model.num_row_ = num_col, A.shape[0]
-    model.col_cost_ = np.asarray(cost, dtype=float)
-    model.col_lower_ = np.asarray(col_lower, dtype=float)
-    model.col_upper_ = np.asarray(col_upper, dtype=float)
-    model.row_lower_ = np.asarray(row_lower, dtype=float)
-    model.row_upper_ = np.asarray(row_upper, dtype=float)
-    model.sense_ = highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize
-    model.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    model.a_matrix_.start_ = start.astype(np.int32)
-    model.a_matrix_.index_ = rows.astype(np.int32)
-    model.a_matrix_.value_ = A[rows, cols].astype(float)
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
-    h.setOptionValue("primal_feasibility_tolerance", 1e-10)
-    h.setOptionValue("dual_feasibility_tolerance", 1e-10)
-    h.passModel(model)
-    return h
-
-
-def _solve(h, what: str) -> float:
-    import highspy
-
-    h.run()
-    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
-        # A warm start from the previous solve's basis can stall on these programs; a
-        # cold start decides them.
-        h.clearSolver()
-        h.run()
-    status = h.getModelStatus()
-    if status != highspy.HighsModelStatus.kOptimal:
-        raise _core.NumericalError(f"sensitivity: {what} ended with status {h.modelStatusToString(status)}; "
-                                   "the grasp wrench set is probably degenerate there")
-    return float(h.getInfo().objective_function_value)
-
 
 def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
     """The inequality rows active on the whole face of contact ``lp`` in the direction whose
@@ -368,7 +367,7 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
     A = np.vstack([lp.A, lp.Eq, g.reshape(1, -1)])
     lower = np.concatenate([np.full(m, -inf), np.zeros(k), [-inf]])
     upper = np.concatenate([lp.b, np.zeros(k), [inf]])
-    h = _highs(dim, np.zeros(dim), np.full(dim, -inf), np.full(dim, inf), A, lower, upper, maximize=False)
+    h = _lp.highs(dim, np.zeros(dim), np.full(dim, -inf), np.full(dim, inf), A, lower, upper, maximize=False)
     size = max(float(np.abs(lp.tmax).max()), float(np.abs(lp.W).max()) * float(np.abs(lp.tmax).max()), 1e-300)
     active = set()
     # The rows a dual optimum of the contact's own program rests on are active on the whole
@@ -376,7 +375,7 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
     # the cone of the chosen rows, so the first-order program stays bounded even where
     # conditioning makes a slack look larger than it is.
     h.changeColsCost(dim, np.arange(dim), -g)
-    best = -_solve(h, "a contact's support program")
+    best = -_lp.solve(h, "a contact's support program")
     solution = h.getSolution()
     x_opt = np.asarray(solution.col_value, dtype=float)
     duals = np.asarray(solution.row_dual[:m], dtype=float)
@@ -393,7 +392,7 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
                 if lp.b[i] - lp.A[i] @ x_opt > 1e-6 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
                     continue  # inactive at an optimal point: not active on the whole face
                 h.changeColsCost(dim, np.arange(dim), lp.A[i])
-                least = _solve(h, "the face of a contact's set")       # min A_i x over the face
+                least = _lp.solve(h, "the face of a contact's set")       # min A_i x over the face
                 if lp.b[i] - least <= 1e-7 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
                     found.add(i)
             break
@@ -403,88 +402,142 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
     return np.array(sorted(active | found), dtype=int), best - tol
 
 
+def _face_rows_exact(lp: _ContactLP, g: np.ndarray, h_exact: Fraction) -> Tuple[np.ndarray, Fraction]:
+    """``_face_rows`` in rationals: the face is exactly {g.x = h}, h the support function of
+    tgq's exact wrench set in this direction, and a row is active on the whole face exactly
+    when its least slack there is 0 (an exact program), or when an exact dual optimum of the
+    contact's program rests on it."""
+    m, k = lp.A.shape[0], lp.Eq.shape[0]
+    A = list(lp.A) + list(lp.Eq) + [g]
+    lower = [None] * m + [Fraction(0)] * k + [None]
+    upper = list(lp.b) + [Fraction(0)] * k + [None]
+    program = _lp.ExactLP(A, g, lower, upper, maximize=True)
+    best, x_opt, duals = program.solve("a contact's support program")
+    if best != h_exact:
+        # The program and the C++ vertex sets are the same set from the same doubles; a
+        # difference is a bug, not rounding.
+        raise _core.NumericalError(f"sensitivity: a contact's support program gives {best}, its exact wrench set "
+                                   f"{h_exact}; the two models of the contact disagree")
+    active = set() if duals is None else {i for i in range(m) if duals[i] != 0}
+    slack = max(1e-12 * abs(float(h_exact)), 1e-300)
+    program.set_row_bounds(m + k, h_exact, None, slack)
+    for i in range(m):
+        if i in active or lp.b[i] != lp.A[i] @ np.array(x_opt, dtype=object):
+            continue  # already known, or inactive at an optimal point
+        program.set_objective(lp.A[i], maximize=False)
+        least, _, _ = program.solve("the face of a contact's set")
+        if least == lp.b[i]:
+            active.add(i)
+    return np.array(sorted(active), dtype=int), h_exact
+
+
+def _orthogonal_basis(a: np.ndarray, T) -> np.ndarray:
+    """Five rows spanning the orthogonal complement of a (orthonormal in float; in rationals
+    e_i - (a_i / a_p) e_p, p the largest entry, which is rational)."""
+    if not T.exact:
+        return np.linalg.svd(np.asarray(a, dtype=float).reshape(1, 6))[2][1:]
+    p = max(range(6), key=lambda i: abs(a[i]))
+    rows = []
+    for i in range(6):
+        if i == p:
+            continue
+        r = T.array(np.zeros(6))
+        r[i] = Fraction(1)
+        r[p] = -a[i] / a[p]
+        rows.append(r)
+    return np.array(rows, dtype=object)
+
+
 class _FacetProgram:
-    """The first-order LP at one binding facet (unit normal ``a``; module docstring), built
-    once per facet. Its parts that depend on the direction (the objective on x, the
-    derivative blocks A' and Eq', the bounds b') are updated per direction, and HiGHS
-    re-solves from the previous basis."""
+    """The first-order LP at one binding facet (outward normal ``a``; module docstring),
+    built once per facet, in either number type. Its parts that depend on the direction
+    (the objective on x, the derivative blocks A' and Eq', the bounds b') are updated per
+    direction and the program re-solved from the previous basis. In float ``a`` is a unit
+    vector and the optimum is the offset's derivative; in rationals ``a`` is the exact
+    (not normalised) normal and the optimum is |a| times it."""
 
-    def __init__(self, lps: Sequence[_ContactLP], a: np.ndarray):
-        import highspy
-
-        inf = highspy.kHighsInf
-        self.lps, self.a = lps, a
+    def __init__(self, lps: Sequence[_ContactLP], a: np.ndarray, T, supports=None):
+        self.lps, self.a, self.T = lps, a, T
         sizes = [2 * lp.dim for lp in lps]
         col0 = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
         N = int(col0[-1])
-        rows, lower, upper = [], [], []
+        rows, lower, upper, slack = [], [], [], []
         count = 0
+        zero = T.num(0)
 
-        def add(block, lo, hi):
+        def add(block, lo, hi, sl=None):
             nonlocal count
             rows.append(block)
             lower.extend(lo)
             upper.extend(hi)
+            slack.extend(sl if sl is not None else [0.0] * block.shape[0])
             count += block.shape[0]
             return np.arange(count - block.shape[0], count)
 
         # The foot point sum_c W_c x_c lies on the line through a: its components in a's
         # orthogonal complement vanish.
-        basis = np.linalg.svd(a.reshape(1, 6))[2][1:]          # 5 x 6, orthonormal rows _|_ a
-        coupling = np.zeros((5, N))
-        cost = np.zeros(N)
+        basis = _orthogonal_basis(a, T)
+        coupling = T.array(np.zeros((5, N)))
+        cost = T.array(np.zeros(N))
         self.slots = []   # per contact: (x columns, dx-A rows, dx-Eq rows, active row indices)
-        for lp, o in zip(lps, col0[:-1]):
+        for c, (lp, o) in enumerate(zip(lps, col0[:-1])):
             dim, m, k = lp.dim, lp.A.shape[0], lp.Eq.shape[0]
             x, dx = np.arange(o, o + dim), np.arange(o + dim, o + 2 * dim)
             g = lp.W.T @ a
             cost[dx] = g
-            active, floor = _face_rows(lp, g)
-            # x in the contact's set and on its face in direction a (within tolerance).
-            block = np.zeros((m + 1, N))
+            if T.exact:
+                active, floor = _face_rows_exact(lp, g, supports[c])
+                face_slack = max(1e-12 * abs(float(floor)), 1e-300)
+            else:
+                active, floor = _face_rows(lp, g)
+                face_slack = 0.0
+            # x in the contact's set and on its face in direction a (within tolerance in float).
+            block = T.array(np.zeros((m + 1, N)))
             block[:m, x] = lp.A
             block[m, x] = g
-            add(block, [-inf] * m + [floor], list(lp.b) + [inf])
-            block = np.zeros((k, N))
+            add(block, [None] * m + [floor], list(lp.b) + [None], [0.0] * m + [face_slack])
+            block = T.array(np.zeros((k, N)))
             block[:, x] = lp.Eq
-            add(block, [0.0] * k, [0.0] * k)
+            add(block, [zero] * k, [zero] * k)
             # First-order feasibility of dx for the rows active on the whole face:
             # A_I dx + A_I' x <= b_I', Eq dx + Eq' x = 0 (A', Eq', b' set per direction).
-            block = np.zeros((len(active), N))
+            block = T.array(np.zeros((len(active), N)))
             block[:, dx] = lp.A[active]
-            dx_a = add(block, [-inf] * len(active), [0.0] * len(active))
-            block = np.zeros((k, N))
+            dx_a = add(block, [None] * len(active), [zero] * len(active))
+            block = T.array(np.zeros((k, N)))
             block[:, dx] = lp.Eq
-            dx_eq = add(block, [0.0] * k, [0.0] * k)
+            dx_eq = add(block, [zero] * k, [zero] * k)
             self.slots.append((x, dx_a, dx_eq, active))
             coupling[:, x] = basis @ lp.W
-        add(coupling, [0.0] * 5, [0.0] * 5)
-        self.h = _highs(N, cost, np.full(N, -inf), np.full(N, inf), np.vstack(rows), lower, upper, maximize=True)
+        add(coupling, [zero] * 5, [zero] * 5)
+        A = np.vstack(rows)
+        if T.exact:
+            self.lp = _lp.ExactLP(A, cost, lower, upper, maximize=True, slack=slack)
+        else:
+            self.lp = _lp.FloatLP(A, cost, lower, upper, maximize=True)
         self._last: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}   # contact -> last derivative blocks sent
 
-    def value(self, deltas: Sequence[_Delta]) -> float:
-        import highspy
-
-        h, inf = self.h, highspy.kHighsInf
-        for c, (lp, dl, (x, dx_a, dx_eq, active)) in enumerate(zip(self.lps, deltas, self.slots)):
-            h.changeColsCost(len(x), x, dl.W.T @ self.a)
-            if len(active):
-                h.changeRowsBounds(len(dx_a), dx_a, np.full(len(dx_a), -inf), dl.b[active])
+    def value(self, deltas: Sequence[_Delta]):
+        T, lp = self.T, self.lp
+        for c, (contact, dl, (x, dx_a, dx_eq, active)) in enumerate(zip(self.lps, deltas, self.slots)):
+            lp.set_costs(x, dl.W.T @ self.a)
+            for r, i in zip(dx_a, active):
+                lp.set_row_bounds(int(r), None, dl.b[i])
             # Of A only the torsion rows move (with gamma and the pyramid); of Eq, the
             # beta and t columns (with J, the pyramid and R). Only the coefficients that
             # differ from the last direction's are sent.
-            block = np.zeros((len(active), lp.kE))
-            torsion = [k for k, r in enumerate(active) if lp.soft and r >= lp.A.shape[0] - 2]
+            block = T.array(np.zeros((len(active), contact.kE)))
+            torsion = [k for k, r in enumerate(active) if contact.soft and r >= contact.A.shape[0] - 2]
             for k in torsion:
-                block[k] = dl.A[active[k], :lp.kE]
-            eq = dl.Eq[:, :lp.kE + lp.l]
-            last_a, last_eq = self._last.get(c, (np.zeros_like(block), np.zeros_like(eq)))
+                block[k] = dl.A[active[k], :contact.kE]
+            eq = dl.Eq[:, :contact.kE + contact.l]
+            last_a, last_eq = self._last.get(c, (T.array(np.zeros(block.shape)), T.array(np.zeros(eq.shape))))
             for r, j in zip(*np.nonzero(block != last_a)):
-                h.changeCoeff(int(dx_a[r]), int(x[j]), float(block[r, j]))
+                lp.set_coeff(int(dx_a[r]), int(x[j]), block[r, j])
             for r, j in zip(*np.nonzero(eq != last_eq)):
-                h.changeCoeff(int(dx_eq[r]), int(x[j]), float(eq[r, j]))
+                lp.set_coeff(int(dx_eq[r]), int(x[j]), eq[r, j])
             self._last[c] = (block, eq.copy())
-        return _solve(h, "the first-order program at a binding facet")
+        return lp.solve("the first-order program at a binding facet")[0]
 
 
 # ----------------------------------------------------------------------------- results
@@ -495,6 +548,16 @@ class InputSensitivity:
 
     ``d_plus`` is the right derivative (input increased), ``d_minus`` the left one; they
     differ where the quality has a kink. Elasticities are value / quality times them.
+
+    With ``sensitivity(..., exact=True)``, ``exact`` is True for the inputs that enter tgq's
+    exact computation rationally (tensions, moment arms of uncoupled fingers, the base's
+    translation, torsional friction, the torque scale), and then ``exact_elasticity_*``
+    (value / q * dq/dvalue) and ``exact_d_squared_*`` (d(q^2)/dvalue) are exact
+    ``Fraction``s. Both are rational although q itself is a square root: the binding facet's
+    offset b and its first-order program's optimum V share the normal's length, so
+    dq/q = V/b. ``d_plus`` and ``d_minus`` are then q times V/b in float. The other inputs
+    (angles, link lengths, friction) reach the exact computation through doubles rounded
+    once (cosines, the pyramid's edges), so their derivatives there are float only.
     """
 
     path: str
@@ -503,11 +566,19 @@ class InputSensitivity:
     d_minus: float
     elasticity_plus: float
     elasticity_minus: float
+    exact: bool = False
+    exact_elasticity_plus: Optional[Fraction] = None
+    exact_elasticity_minus: Optional[Fraction] = None
+    exact_d_squared_plus: Optional[Fraction] = None
+    exact_d_squared_minus: Optional[Fraction] = None
 
     @property
     def smooth(self) -> bool:
         """True when the two one-sided derivatives agree to 1e-6 of their size (the
-        first-order programs are solved to about 1e-9 of the data's scale)."""
+        first-order programs are solved to about 1e-9 of the data's scale); exactly, when
+        the exact values are known."""
+        if self.exact_d_squared_plus is not None:
+            return self.exact_d_squared_plus == self.exact_d_squared_minus
         return abs(self.d_plus - self.d_minus) <= 1e-6 * max(abs(self.d_plus), abs(self.d_minus)) + 1e-12
 
 
@@ -519,12 +590,16 @@ def _elasticity(value, q, d):
 
 @dataclass
 class SensitivityResult:
-    """Quality, its binding facets and the one-sided derivatives of every input."""
+    """Quality, its binding facets and the one-sided derivatives of every input.
+
+    ``exact`` results also carry ``quality_squared_exact``, tgq's exact q^2."""
 
     quality: float
     force_closure: bool
-    binding_normals: np.ndarray                 # one row per distinct binding facet
+    binding_normals: np.ndarray                 # one row per distinct binding facet (unit)
     inputs: Dict[str, InputSensitivity] = field(default_factory=dict)
+    exact: bool = False
+    quality_squared_exact: Optional[Fraction] = None
     _model: Optional["_LocalModel"] = field(default=None, repr=False)
 
     def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
@@ -535,14 +610,21 @@ class SensitivityResult:
         return self._model.derivative(direction)
 
     def to_dict(self) -> dict:
-        return {
-            "quality": self.quality,
-            "force_closure": self.force_closure,
-            "binding_facets": len(self.binding_normals),
-            "inputs": {p: {"value": s.value, "d_plus": s.d_plus, "d_minus": s.d_minus,
-                           "elasticity_plus": s.elasticity_plus, "elasticity_minus": s.elasticity_minus}
-                       for p, s in self.inputs.items()},
-        }
+        def entry(s: InputSensitivity) -> dict:
+            d = {"value": s.value, "d_plus": s.d_plus, "d_minus": s.d_minus,
+                 "elasticity_plus": s.elasticity_plus, "elasticity_minus": s.elasticity_minus}
+            if s.exact:
+                d.update({k: None if getattr(s, k) is None else str(getattr(s, k))
+                          for k in ("exact_elasticity_plus", "exact_elasticity_minus",
+                                    "exact_d_squared_plus", "exact_d_squared_minus")})
+            return d
+
+        out = {"quality": self.quality, "force_closure": self.force_closure,
+               "binding_facets": len(self.binding_normals),
+               "inputs": {p: entry(s) for p, s in self.inputs.items()}}
+        if self.exact:
+            out["quality_squared_exact"] = str(self.quality_squared_exact)
+        return out
 
 
 def _distinct(normals: Iterable[np.ndarray], tol: float = 1e-8) -> List[np.ndarray]:
@@ -555,52 +637,209 @@ def _distinct(normals: Iterable[np.ndarray], tol: float = 1e-8) -> List[np.ndarr
     return kept
 
 
-class _LocalModel:
-    """Everything the first-order programs need at one grasp."""
+def _refined(a: np.ndarray, wrenches: Sequence[np.ndarray]) -> np.ndarray:
+    """A binding facet's unit normal refitted to its whole face. The iteration's normal
+    comes from six points of a triangulated facet, and on the paper's degenerate facets
+    (8-12 vertices per contact face) it is 1e-11 off; the face's points (those within
+    1e-12 of the set's size of the maximum, per contact) span the hyperplane with far
+    better conditioning, and the least singular vector of their differences is the normal
+    to about 1e-15. Kept only if it keeps the same face."""
+    faces, rows = [], []
+    for w in wrenches:
+        s = w @ a
+        face = np.nonzero(s >= s.max() - 1e-12 * max(float(np.abs(w).max()), 1e-300))[0]
+        faces.append(face)
+        rows.append(w[face[1:]] - w[face[0]])
+    D = np.vstack(rows)
+    if D.shape[0] < 5:
+        return a
+    _, sv, vt = np.linalg.svd(D)
+    if sv.size < 5 or sv[4] <= 1e-9 * sv[0] or (sv.size > 5 and sv[5] > 1e-12 * sv[0]):
+        return a   # not one hyperplane to rounding: keep the iteration's
+    n = vt[-1] * np.sign(vt[-1] @ a)
+    return n / np.linalg.norm(n)
 
-    def __init__(self, grasp, max_iterations: int = 200000):
+
+# ----------------------------------------------------------------------------- exact binding facets
+
+def _null_vector(rows: List[List[Fraction]]) -> Optional[np.ndarray]:
+    """The exact normal of the hyperplane spanned by difference vectors (rows), when they
+    have rank 5 in R^6; None otherwise."""
+    import flint
+
+    if len(rows) < 5:
+        return None
+    M = flint.fmpq_mat(len(rows), 6, [flint.fmpq(x.numerator, x.denominator) for r in rows for x in r])
+    R, rank = M.rref()
+    if rank != 5:
+        return None
+    pivots = []
+    for i in range(rank):
+        pivots.append(next(j for j in range(6) if R[i, j] != 0))
+    free = next(j for j in range(6) if j not in pivots)
+    n = np.array([Fraction(0)] * 6, dtype=object)
+    n[free] = Fraction(1)
+    for i, p in enumerate(pivots):
+        e = R[i, free]
+        n[p] = -Fraction(int(e.numer()), int(e.denom()))
+    return n
+
+
+def _support(n: np.ndarray, wrenches: Sequence[np.ndarray]) -> Tuple[Fraction, List[set]]:
+    """The exact support value of the Minkowski sum in direction n and each contact's face."""
+    total, faces = Fraction(0), []
+    for w in wrenches:
+        scores = [sum((a * b for a, b in zip(row, n) if a and b), Fraction(0)) for row in w]
+        best = max(scores)
+        total += best
+        faces.append({i for i, s in enumerate(scores) if s == best})
+    return total, faces
+
+
+def _facet_from_faces(faces: Sequence[Sequence[int]], wrenches) -> Optional[np.ndarray]:
+    """The normal of the affine hull of a sum of per-contact faces (given by row indices)."""
+    rows = []
+    for face, w in zip(faces, wrenches):
+        face = sorted(face)
+        rows += [list(w[i] - w[face[0]]) for i in face[1:]]
+    return _null_vector(rows)
+
+
+def _exact_facets(r_exact, r_float, wrenches, float_wrenches) -> List[Tuple[np.ndarray, Fraction]]:
+    """Every binding facet of tgq's exact wrench set as (exact normal, exact offset): the exact
+    quality's own binding facet first, then the float iteration's tied facets made exact."""
+    found: List[Tuple[np.ndarray, Fraction]] = []
+
+    def oriented(n, hint=None):
+        """n or -n, whichever supports the set through the given face; with its offset."""
+        for s in ((1, -1) if hint is None or float(np.dot(np.asarray(n, dtype=float), hint)) >= 0 else (-1, 1)):
+            m = n * s
+            b, faces = _support(m, wrenches)
+            yield m, b, faces
+
+    def key(n):
+        p = max(range(6), key=lambda i: abs(n[i]))
+        return tuple(n / abs(n[p]))
+
+    def add(n, b):
+        # Scaled by a power of two to entries near 1: exact still, and the float solves
+        # that find each program's basis see coefficients of the data's size.
+        e = math.frexp(float(max(abs(x) for x in n)))[1]
+        n, b = n * Fraction(2) ** -e, b * Fraction(2) ** -e
+        if all(key(n) != key(k) for k, _ in found):
+            found.append((n, b))
+
+    support = [list(s) for s in r_exact.binding.support]   # 6 points x contacts
+    points = [sum((wrenches[c][i] for c, i in enumerate(p)), np.zeros(6, dtype=object)) for p in support]
+    n0 = _null_vector([list(p - points[0]) for p in points[1:]])
+    if n0 is None:
+        raise _core.NumericalError("sensitivity: the exact binding facet's six points do not span a hyperplane")
+    for n, b, _ in oriented(n0):
+        if b == points[0] @ n:
+            break
+    else:
+        raise _core.NumericalError("sensitivity: the exact binding facet does not support the exact wrench set")
+    add(n, b)
+    dist0 = float(b) / math.sqrt(float(n @ n))
+    size = max(float(np.abs(w).max()) for w in float_wrenches)
+    for t in r_float.ties:
+        a = np.asarray(t.normal, dtype=float).ravel()
+        for rel in (1e-12, 1e-9, 1e-6):
+            faces = []
+            for w in float_wrenches:
+                s = w @ a
+                faces.append(np.nonzero(s >= s.max() - rel * max(np.abs(s).max(), 1e-300))[0])
+            n = _facet_from_faces(faces, wrenches)
+            if n is None:
+                continue
+            n, b, exact_faces = next(oriented(n, a))
+            if not all(set(f) <= e for f, e in zip(faces, exact_faces)):
+                continue  # a candidate is off the exact face: not this facet's points
+            # Tied as the float iteration counts ties (within 1e-10 of the set's size; here
+            # 1e-9 for the float distances of exact facets). Mirror facets of a symmetric
+            # design are often apart by a rounding of its cosines only: exactly, one of them
+            # binds, but any step a user can take crosses to the other, so both count, and
+            # each gets its exact first-order program.
+            if abs(float(b) / math.sqrt(float(n @ n)) - dist0) <= 1e-9 * size:
+                add(n, b)
+            break
+    return found
+
+
+# ----------------------------------------------------------------------------- the local model
+
+def _binding_quality(grasp, arithmetic: str, max_iterations: int):
+    """tgq's quality with its binding facet (and, in float, every tied one)."""
+    r = _core.quality(grasp, arithmetic, False, max_iterations, 0, False, False, arithmetic == "float")
+    if not r.has_binding:
+        raise _core.DegenerateInputError(
+            "grasp: the grasp wrench set is flat or empty, so the quality has no binding facet to differentiate")
+    return r
+
+
+class _LocalModel:
+    """Everything the first-order programs need at one grasp, in float or in rationals."""
+
+    def __init__(self, grasp, max_iterations: int = 200000, exact: bool = False):
         self.grasp = grasp
-        r = _core.quality(grasp, "float", False, max_iterations, 0, False, False, True)
+        self.T = _Rational if exact else _Float
+        r = _binding_quality(grasp, "float", max_iterations)
         self.quality = float(r.value)
         self.force_closure = bool(r.force_closure)
-        self.offset = float(r.binding.offset) if r.has_binding else math.nan
-        if not r.has_binding:
-            raise _core.DegenerateInputError(
-                "grasp: the grasp wrench set is flat or empty, so the quality has no binding facet to differentiate")
-        self.normals = _distinct(np.asarray(t.normal, dtype=float).ravel() for t in r.ties)
+        self.offset = float(r.binding.offset)
+        arith = "exact" if exact else "float"
+        contact_data = [_core.contact_wrenches(grasp, c, arith) for c in range(len(grasp.contacts))]
+        self.wrenches = [np.asarray(cw.wrenches, dtype=float) for cw in contact_data]
+        kins = [_core.finger_kinematics(f) for f in grasp.fingers]
         self.jets = [_finger_jets(f) for f in grasp.fingers]
-        self.lps = [_contact_lp(grasp, c, self.jets) for c in range(len(grasp.contacts))]
-        self.wrenches = [np.asarray(_core.contact_wrenches(grasp, c, "float").wrenches, dtype=float)
-                         for c in range(len(grasp.contacts))]
+        self.lps = [_contact_lp(grasp, c, kins[grasp.finger_index(grasp.contacts[c].finger)], cw.normal, self.T)
+                    for c, cw in enumerate(contact_data)]
         self.inputs = {x.path: x for x in _inputs(grasp)}
+        self.quality_squared_exact: Optional[Fraction] = None
+        if exact:
+            re = _binding_quality(grasp, "exact", max_iterations)
+            self.quality_squared_exact = Fraction(re.value_squared)
+            self.quality = float(re.value)
+            self.force_closure = bool(re.force_closure)
+            exact_wrenches = [np.array([[Fraction(x) for x in row] for row in cw.exact_wrenches], dtype=object)
+                              .reshape(-1, 6) for cw in contact_data]
+            self.facets = _exact_facets(re, r, exact_wrenches, self.wrenches)
+            self.offset = float(self.facets[0][1])   # only its sign is used
+            self.normals = [np.asarray(n, dtype=float) / math.sqrt(float(n @ n)) for n, _ in self.facets]
+            self._supports = [[_support(n, [w])[0] for w in exact_wrenches] for n, _ in self.facets]
+        else:
+            self.normals = _distinct(_refined(np.asarray(t.normal, dtype=float).ravel(), self.wrenches)
+                                     for t in r.ties)
         self._facet_programs: Optional[List[_FacetProgram]] = None
         self._sizes: Dict[str, float] = {}
 
     def _deltas(self, direction: Mapping[str, float]) -> List[_Delta]:
-        coef_f: List[Dict[int, float]] = [dict() for _ in self.grasp.fingers]
-        d_arms = [np.zeros_like(j.arms) for j in self.jets]
-        d_tmin = [np.zeros(f.tendons) for f in self.grasp.fingers]
-        d_tmax = [np.zeros(f.tendons) for f in self.grasp.fingers]
-        d_mu = np.zeros(len(self.grasp.contacts))
-        d_gamma = np.zeros(len(self.grasp.contacts))
-        d_lam = 0.0
+        T = self.T
+        coef_f: List[Dict[int, object]] = [dict() for _ in self.grasp.fingers]
+        d_arms = [T.array(np.zeros((f.joints if _array(f.coupling).size == 0 else _array(f.coupling).shape[1],
+                                    f.tendons))) for f in self.grasp.fingers]
+        d_tmin = [T.array(np.zeros(f.tendons)) for f in self.grasp.fingers]
+        d_tmax = [T.array(np.zeros(f.tendons)) for f in self.grasp.fingers]
+        d_mu = [T.num(0)] * len(self.grasp.contacts)
+        d_gamma = [T.num(0)] * len(self.grasp.contacts)
+        d_lam = T.num(0)
         for path, w in direction.items():
             x = self.inputs.get(path)
             if x is None:
                 raise _core.InvalidInputError(f"direction: expected input paths of this grasp "
                                               f"(e.g. {next(iter(self.inputs))!r}), got {path!r}")
-            w = float(w)
-            if w == 0.0:
+            w = T.num(w)
+            if w == 0:
                 continue
             if x.kind in ("dh", "posture", "base"):
                 row = self.jets[x.owner].index[(x.kind, x.local)]
-                coef_f[x.owner][row] = coef_f[x.owner].get(row, 0.0) + w
+                coef_f[x.owner][row] = coef_f[x.owner].get(row, T.num(0)) + w
             elif x.kind == "arm":
                 f = self.grasp.fingers[x.owner]
-                unit = np.zeros((f.joints, f.tendons))
+                unit = T.array(np.zeros((f.joints, f.tendons)))
                 unit[x.local] = w
                 C = _array(f.coupling)
-                d_arms[x.owner] += C.T @ unit if C.size else unit
+                d_arms[x.owner] = d_arms[x.owner] + (T.array(C).T @ unit if C.size else unit)
             elif x.kind == "max":
                 d_tmax[x.owner][x.local] += w
             elif x.kind == "min":
@@ -612,27 +851,40 @@ class _LocalModel:
             else:
                 d_lam += w
         return [_contact_delta(lp, self.jets[lp.finger], coef_f[lp.finger], d_mu[c], d_gamma[c], d_lam,
-                               d_arms[lp.finger], d_tmin[lp.finger], d_tmax[lp.finger])
+                               d_arms[lp.finger], d_tmin[lp.finger], d_tmax[lp.finger], T)
                 for c, lp in enumerate(self.lps)]
 
     def _programs(self) -> List[_FacetProgram]:
         if self._facet_programs is None:
             self._facet_programs = []
-            for a in self.normals:
-                for lp, w in zip(self.lps, self.wrenches):
-                    lp.tol = 1e-12 * max(float(np.abs(w).max()), 1e-300)
-                self._facet_programs.append(_FacetProgram(self.lps, a))
+            if self.T.exact:
+                for (n, _), supports in zip(self.facets, self._supports):
+                    self._facet_programs.append(_FacetProgram(self.lps, n, self.T, supports))
+            else:
+                for a in self.normals:
+                    for lp, w in zip(self.lps, self.wrenches):
+                        lp.tol = 1e-15 * max(float(np.abs(w).max()), 1e-300)
+                    self._facet_programs.append(_FacetProgram(self.lps, a, self.T))
         return self._facet_programs
 
-    def _offset_derivative(self, direction: Mapping[str, float]) -> float:
-        """The binding offset's derivative along +direction: the least over binding facets."""
+    def _offset_derivative(self, direction: Mapping[str, float]):
+        """Along +direction, the binding offset's derivative (float), or in rationals its
+        derivative relative to the offset, V/b (the least over binding facets either way)."""
         deltas = self._deltas(direction)
+        if self.T.exact:
+            values = [p.value(deltas) for p in self._programs()]
+            if self.offset > 0:
+                return min(v / b for v, (_, b) in zip(values, self.facets))
+            # At q = 0 the relative derivative is undefined; the float derivative of the
+            # offset is V / |n|.
+            return min(float(v) / math.sqrt(float(n @ n)) for v, (n, _) in zip(values, self.facets))
         return min(p.value(deltas) for p in self._programs())
 
     def _size(self, path: str) -> float:
         """The magnitude an input's direction is scaled to: an angle's is at least 1 rad;
         any other input's is its value, but at least 1e-3 of the largest input of its kind
-        in its owner (a zero or tiny input), and 1 when all of those are zero."""
+        in its owner (a zero or tiny input), and 1 when all of those are zero. Exact
+        programs are scaled by the power of two nearest it, so the scaling is exact too."""
         if path in self._sizes:
             return self._sizes[path]
         x = self.inputs[path]
@@ -640,13 +892,20 @@ class _LocalModel:
         if x.kind == "posture" or (x.kind == "dh" and x.local[1] in (1, 3)):
             size = max(v, 1.0)
         else:
+            # Lengths (DH a and d, the base's translation) share one scale per finger: a
+            # zero or denormal offset d next to centimetre links is sized by the links.
+            def kind(y):
+                return "length" if y.kind == "base" or (y.kind == "dh" and y.local[1] in (0, 2)) else y.kind
             peers = [abs(_input_value(self.grasp, y)) for y in self.inputs.values()
-                     if y.kind == x.kind and y.owner == x.owner and (y.kind != "dh" or y.local[1] == x.local[1])]
+                     if kind(y) == kind(x) and y.owner == x.owner]
             size = max(v, 1e-3 * max(peers + [0.0])) or 1.0
+        if self.T.exact:
+            size = math.ldexp(1.0, math.frexp(size)[1])
         self._sizes[path] = size
         return size
 
-    def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
+    def _one_sided(self, direction: Mapping[str, float]):
+        """(up, down) from the programs: float offset derivatives, or exact relative ones."""
         # The programs are solved along the direction scaled so that its largest move of an
         # input is that input's own size (the programs are positively homogeneous in the
         # direction, and this keeps their coefficients near the data's), then scaled back.
@@ -655,16 +914,44 @@ class _LocalModel:
             unknown = [p for p in direction if p not in self.inputs]
             if unknown:
                 self._deltas({unknown[0]: 1.0})  # raises the typed error naming it
+            return None
+        T = self.T
+        if T.exact:
+            scale = math.ldexp(1.0, math.frexp(scale)[1])
+        unit = {p: T.num(w) / T.num(scale) for p, w in direction.items()}
+        up = self._offset_derivative(unit) * T.num(scale)
+        down = -self._offset_derivative({p: -w for p, w in unit.items()}) * T.num(scale)
+        return up, down
+
+    def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
+        got = self._one_sided(direction)
+        if got is None:
             return 0.0, 0.0
-        unit = {p: float(w) / scale for p, w in direction.items()}
-        up = self._offset_derivative(unit) * scale
-        down = -self._offset_derivative({p: -w for p, w in unit.items()}) * scale
+        up, down = got
+        if self.T.exact and self.offset > 0:
+            up, down = self.quality * float(up), self.quality * float(down)
+        up, down = float(up), float(down)
         if self.force_closure:
             return up, down
         # q = max(0, offset): flat at 0 below the boundary, and a one-sided kink on it.
         if self.offset < 0 and not math.isclose(self.offset, 0.0, abs_tol=1e-12):
             return 0.0, 0.0
         return max(0.0, up), min(0.0, down)
+
+    def relative_derivative_exact(self, direction: Mapping[str, float]) -> Optional[Tuple[Fraction, Fraction]]:
+        """Exact (dq/q along +direction, along -direction negated), for a grasp in force
+        closure; None where q = 0 (its relative derivative is undefined)."""
+        if not self.T.exact or not self.force_closure:
+            return None
+        got = self._one_sided(direction)
+        return (Fraction(0), Fraction(0)) if got is None else got
+
+    def rational(self, path: str) -> bool:
+        """Whether an input enters the exact computation rationally (InputSensitivity.exact)."""
+        x = self.inputs[path]
+        if x.kind in ("max", "min", "base", "gamma", "lambda"):
+            return True
+        return x.kind == "arm" and _array(self.grasp.fingers[x.owner].coupling).size == 0
 
 
 def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = False,
@@ -680,21 +967,38 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
     of inputs. The derivatives come from the binding facets' first-order programs (module
     docstring), not from finite differences.
 
-    ``exact=True`` is not available yet: exact rational derivatives need an exact LP
-    solver for the first-order programs, and asking for them raises ``InvalidInputError``
-    rather than returning float values under an exact name.
+    ``exact=True`` solves the same programs in rationals, at tgq's exact binding facets (the
+    exact quality's own and every float tie that is exactly tied), and gives exact
+    elasticities and derivatives of q^2 for the inputs that enter the exact computation
+    rationally (:class:`InputSensitivity`). It costs about 0.1-0.5 s per input and facet.
     """
-    if exact:
-        raise _core.InvalidInputError("exact: expected False (exact sensitivities are not implemented yet), got True")
-    model = _LocalModel(grasp, max_iterations)
+    model = _LocalModel(grasp, max_iterations, exact=bool(exact))
     chosen = list(model.inputs) if paths is None else list(paths)
-    result = SensitivityResult(model.quality, model.force_closure, np.array(model.normals), _model=model)
+    result = SensitivityResult(model.quality, model.force_closure, np.array(model.normals), exact=bool(exact),
+                               quality_squared_exact=model.quality_squared_exact, _model=model)
     for path in chosen:
         if path not in model.inputs:
             raise _core.InvalidInputError(f"paths: expected input paths of this grasp (see tgq.input_paths), got {path!r}")
         x = model.inputs[path]
         value = _input_value(grasp, x)
-        up, down = model.derivative({path: 1.0})
-        result.inputs[path] = InputSensitivity(path, value, up, down, _elasticity(value, model.quality, up),
-                                               _elasticity(value, model.quality, down))
+        if not exact:
+            up, down = model.derivative({path: 1.0})
+            result.inputs[path] = InputSensitivity(path, value, up, down, _elasticity(value, model.quality, up),
+                                                   _elasticity(value, model.quality, down))
+            continue
+        rel = model.relative_derivative_exact({path: 1.0})
+        if rel is None:
+            up, down = model.derivative({path: 1.0})
+            zero = Fraction(0) if model.rational(path) else None
+            result.inputs[path] = InputSensitivity(path, value, up, down, math.nan, math.nan, model.rational(path),
+                                                   None, None, zero, zero)
+            continue
+        q, q2 = model.quality, model.quality_squared_exact
+        up, down = q * float(rel[0]), q * float(rel[1])
+        e_up, e_down = Fraction(value) * rel[0], Fraction(value) * rel[1]
+        if model.rational(path):
+            result.inputs[path] = InputSensitivity(path, value, up, down, float(e_up), float(e_down), True,
+                                                   e_up, e_down, 2 * q2 * rel[0], 2 * q2 * rel[1])
+        else:
+            result.inputs[path] = InputSensitivity(path, value, up, down, float(e_up), float(e_down), False)
     return result

@@ -10,6 +10,7 @@ namespace py = pybind11;
 void bind_contact_wrenches(py::module_& m) {
     py::class_<tgq::ContactWrenches>(m, "ContactWrenches")
         .def_readonly("point", &tgq::ContactWrenches::point)
+        .def_readonly("normal", &tgq::ContactWrenches::normal)
         .def_readonly("wrenches", &tgq::ContactWrenches::wrenches)
         .def_readonly("exact_wrenches", &tgq::ContactWrenches::exact_wrenches);
     m.def("contact_wrenches",

@@ -16,6 +16,11 @@ namespace tgq {
 /// The wrench points of one contact.
 struct ContactWrenches {
     Eigen::Vector3d point;                          ///< contact point = fingertip (object frame, m)
+    /// The unit contact normal n as the pyramid and the torsion use it (the
+    /// file's normal normalised once, in doubles): the exact wrenches are exact
+    /// functions of these doubles, so an exact computation that rebuilds them
+    /// (tgq.sensitivity) needs this n, not its own normalisation.
+    Eigen::Vector3d normal;
     Eigen::Matrix<double, Eigen::Dynamic, 6> wrenches;  ///< m x 6 (N, scaled torques)
     std::vector<std::array<std::string, 6>> exact_wrenches;  ///< "p/q" (Exact only)
 };

@@ -133,6 +133,8 @@ ContactWrenches contact_wrenches(const Grasp& grasp, int contact, Arithmetic ari
     ContactWrenches out;
     const int fi = grasp.finger_index(grasp.contacts[contact].finger);
     if (fi >= 0) out.point = finger_kinematics(grasp.fingers[fi], "fingers[" + std::to_string(fi) + "]").fingertip;
+    const auto cone = detail::friction_cone_of(grasp.contacts[contact]);
+    out.normal = Eigen::Vector3d(cone.normal[0], cone.normal[1], cone.normal[2]);
     auto fill = [&](const auto& sets) {
         const auto& w = sets[contact].wrenches;
         out.wrenches.resize(w.size(), 6);

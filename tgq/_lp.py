@@ -1,0 +1,395 @@
+"""Linear programs for the sensitivities: HiGHS in floating point, and exact rational optima
+obtained from HiGHS's optimal basis.
+
+An exact LP solver from scratch (cdd's GMP simplex) was measured at 111 s on a 90-column
+first-order program whose data are doubles (2^52 denominators); the same program's optimal
+basis, found by HiGHS in floating point and then solved and checked in rationals with FLINT,
+takes about 0.1 s. The check is complete: the basic solution is primal feasible, its duals
+have the right signs and every nonbasic column has zero reduced cost, all decided exactly, so
+an accepted answer is the exact optimum of the exact program, whatever HiGHS's tolerances did.
+A basis that fails the check (HiGHS's answer is optimal only within its tolerances) is handed
+to cdd, which is slow but exact.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _core
+
+
+def highs(num_col: int, cost, col_lower, col_upper, A, row_lower, row_upper, maximize: bool,
+          keep_small: bool = False):
+    """A HiGHS instance holding one LP (dense float A), quiet and with tight tolerances.
+    ``keep_small``: keep matrix entries below 1e-9 (HiGHS drops them by default), so that
+    the basis it finds is one of the exact program, tiny coefficients included."""
+    import highspy
+
+    A = np.asarray(A, dtype=float)
+    cols, rows = np.nonzero(A.T)
+    start = np.searchsorted(cols, np.arange(num_col + 1))
+    model = highspy.HighsLp()
+    model.num_col_, model.num_row_ = num_col, A.shape[0]
+    model.col_cost_ = np.asarray(cost, dtype=float)
+    model.col_lower_ = np.asarray(col_lower, dtype=float)
+    model.col_upper_ = np.asarray(col_upper, dtype=float)
+    model.row_lower_ = np.asarray(row_lower, dtype=float)
+    model.row_upper_ = np.asarray(row_upper, dtype=float)
+    model.sense_ = highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize
+    model.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    model.a_matrix_.start_ = start.astype(np.int32)
+    model.a_matrix_.index_ = rows.astype(np.int32)
+    model.a_matrix_.value_ = A[rows, cols].astype(float)
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("primal_feasibility_tolerance", 1e-10)
+    h.setOptionValue("dual_feasibility_tolerance", 1e-10)
+    if keep_small:
+        # For a basis that is exactly optimal: tiny entries kept, no presolve (its reductions
+        # use tolerances), and no cost or bound perturbation (HiGHS ends at a basis optimal
+        # for the perturbed program). Measured on the N+1 two-finger baseline's 40 exact
+        # first-order programs: 4 bases neither primal nor dual feasible in rationals with
+        # HiGHS's defaults, none with these.
+        h.setOptionValue("small_matrix_value", 1e-300)
+        h.setOptionValue("presolve", "off")
+        h.setOptionValue("dual_simplex_cost_perturbation_multiplier", 0.0)
+        h.setOptionValue("primal_simplex_bound_perturbation_multiplier", 0.0)
+    h.passModel(model)
+    return h
+
+
+def solve(h, what: str) -> float:
+    """Run HiGHS to optimality (retrying cold where a warm start stalls) and return the optimum."""
+    import highspy
+
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        # A warm start from the previous solve's basis can stall on these programs; a
+        # cold start decides them.
+        h.clearSolver()
+        h.run()
+    status = h.getModelStatus()
+    if status != highspy.HighsModelStatus.kOptimal:
+        raise _core.NumericalError(f"sensitivity: {what} ended with status {h.modelStatusToString(status)}; "
+                                   "the grasp wrench set is probably degenerate there")
+    return float(h.getInfo().objective_function_value)
+
+
+class FloatLP:
+    """max (or min) c . x  s.t.  lower_i <= A_i x <= upper_i  (None: unbounded side), x free,
+    in floating point: HiGHS, re-solved from its last basis after each change. The same
+    interface as ExactLP, so one program builder serves both number types."""
+
+    def __init__(self, A, c, lower, upper, maximize: bool, slack=None):
+        import highspy
+
+        inf = highspy.kHighsInf
+        A = np.asarray(A, dtype=float)
+        self.A, self.c = A.copy(), np.asarray(c, dtype=float).copy()
+        self.m, self.n = A.shape
+        self.lower = [None if v is None else float(v) for v in lower]
+        self.upper = [None if v is None else float(v) for v in upper]
+        lo = [-inf if v is None else float(v) for v in lower]
+        hi = [inf if v is None else float(v) for v in upper]
+        self.h = highs(self.n, np.asarray(c, dtype=float), np.full(self.n, -inf), np.full(self.n, inf),
+                       A, lo, hi, maximize)
+
+    def set_costs(self, cols, values) -> None:
+        self.c[np.asarray(cols, dtype=int)] = np.asarray(values, dtype=float)
+        self.h.changeColsCost(len(cols), np.asarray(cols, dtype=np.int32), np.asarray(values, dtype=float))
+
+    def set_row_bounds(self, i: int, lower, upper, slack: float = 0.0) -> None:
+        import highspy
+
+        inf = highspy.kHighsInf
+        self.lower[i] = None if lower is None else float(lower)
+        self.upper[i] = None if upper is None else float(upper)
+        self.h.changeRowBounds(i, -inf if lower is None else float(lower), inf if upper is None else float(upper))
+
+    def set_coeff(self, i: int, j: int, value) -> None:
+        self.A[i, j] = float(value)
+        self.h.changeCoeff(i, j, float(value))
+
+    def solve(self, what: str):
+        """The optimum, recomputed from HiGHS's optimal basis by one dense solve: HiGHS's
+        own value is within its 1e-10 tolerances, the basic solution within rounding of the
+        basis's conditioning."""
+        value = solve(self.h, what)
+        solution = self.h.getSolution()
+        x = np.asarray(solution.col_value, dtype=float)
+        start = _vertex_basis(self.h, self.lower, self.upper, self.m, self.n)
+        if start is not None:
+            tight, side = start
+            rows = np.vstack([self.A, np.eye(self.n)])
+            rhs = [0.0 if i >= self.m else (self.upper[i] if side[i] >= 0 and self.upper[i] is not None
+                                              else self.lower[i]) for i in tight]
+            try:
+                xb = np.linalg.solve(rows[tight], np.asarray(rhs, dtype=float))
+            except np.linalg.LinAlgError:
+                xb = None
+            if xb is not None and np.all(np.isfinite(xb)):
+                refined = float(self.c @ xb)
+                # Kept only when it is the same optimum, not a basis gone singular.
+                if abs(refined - value) <= 1e-7 * max(abs(value), float(np.abs(self.c).max()) * float(np.abs(xb).max()), 1e-300):
+                    value, x = refined, xb
+        return value, x, np.asarray(solution.row_dual, dtype=float)
+
+
+def _vertex_basis(h, lower, upper, m: int, n: int):
+    """HiGHS's optimal basis as a vertex: the n rows held at a bound (row index -> side: 0
+    equality, -1 lower, +1 upper), a free column left nonbasic (at zero) held by an
+    artificial row x_j = 0 (index m + j, side 2). None if the basis is not of that form."""
+    import highspy
+
+    S = highspy.HighsBasisStatus
+    basis = h.getBasis()
+    tight, side = [], {}
+    for i, st in enumerate(basis.row_status):
+        if st == S.kBasic:
+            continue
+        lo, hi = lower[i], upper[i]
+        if lo is not None and hi is not None and lo == hi:
+            side[i] = 0
+        elif st == S.kLower and lo is not None:
+            side[i] = -1
+        elif st == S.kUpper and hi is not None:
+            side[i] = 1
+        else:
+            return None
+        tight.append(i)
+    # Not a constraint, so its dual must be 0 at the optimum and it is released as soon
+    # as it is not (ExactLP._from_basis).
+    for j, st in enumerate(basis.col_status):
+        if st != S.kBasic:
+            tight.append(m + j)
+            side[m + j] = 2
+    if len(tight) != n:
+        return None
+    return tight, side
+
+
+# ----------------------------------------------------------------------------- exact
+
+def _fmpq_mat(rows: Sequence[Sequence[Fraction]], nrows: int, ncols: int):
+    import flint
+
+    return flint.fmpq_mat(nrows, ncols, [flint.fmpq(x.numerator, x.denominator) for r in rows for x in r])
+
+
+def _to_fraction(x) -> Fraction:
+    p, q = x.numer(), x.denom()
+    return Fraction(int(p), int(q))
+
+
+class ExactLP:
+    """max (or min) c . x  s.t.  lower_i <= A_i x <= upper_i  (None: unbounded side), x free.
+
+    ``A``, ``c`` and the bounds are exact (Fraction or int). ``slack`` widens the bounds the
+    float solve sees (never the exact ones): the programs here constrain x to a face,
+    {g . x >= h}, whose exact h a float solve may find infeasible by a rounding.
+    """
+
+    #: how many programs the basis pivots could not start and cdd solved (diagnostics)
+    fallbacks = 0
+
+    def __init__(self, A, c, lower: Sequence[Optional[Fraction]], upper: Sequence[Optional[Fraction]],
+                 maximize: bool, slack: Optional[Sequence[float]] = None):
+        import highspy
+
+        self.A = [[Fraction(x) for x in row] for row in A]
+        self.m, self.n = len(self.A), len(c)
+        self.c = [Fraction(x) for x in c]
+        self.lower, self.upper, self.maximize = list(lower), list(upper), maximize
+        inf = highspy.kHighsInf
+        s = np.zeros(self.m) if slack is None else np.asarray(slack, dtype=float)
+        lo = [-inf if v is None else float(v) - s[i] for i, v in enumerate(self.lower)]
+        hi = [inf if v is None else float(v) + s[i] for i, v in enumerate(self.upper)]
+        Af = np.array([[float(x) for x in row] for row in self.A]).reshape(self.m, self.n)
+        self.h = highs(self.n, [float(x) for x in self.c], np.full(self.n, -inf), np.full(self.n, inf),
+                       Af, lo, hi, maximize, keep_small=True)
+
+    def set_costs(self, cols, values) -> None:
+        """Change the objective's coefficients of some columns."""
+        for j, v in zip(cols, values):
+            self.c[int(j)] = Fraction(v)
+        self.h.changeColsCost(len(cols), np.asarray(cols, dtype=np.int32), np.array([float(v) for v in values]))
+
+    def set_objective(self, c, maximize: bool) -> None:
+        import highspy
+
+        self.maximize = maximize
+        self.h.changeObjectiveSense(highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize)
+        self.set_costs(np.arange(self.n), c)
+
+    def set_row_bounds(self, i: int, lower: Optional[Fraction], upper: Optional[Fraction], slack: float = 0.0):
+        import highspy
+
+        inf = highspy.kHighsInf
+        self.lower[i], self.upper[i] = lower, upper
+        self.h.changeRowBounds(i, -inf if lower is None else float(lower) - slack,
+                               inf if upper is None else float(upper) + slack)
+
+    def set_coeff(self, i: int, j: int, value) -> None:
+        self.A[i][j] = Fraction(value)
+        self.h.changeCoeff(i, j, float(value))
+
+    def solve(self, what: str) -> Tuple[Fraction, List[Fraction], List[Fraction]]:
+        """The exact optimum, an optimal x and row duals y (c = A^T y at the optimum)."""
+        solve(self.h, what)
+        got = self._from_basis()
+        # A start neither primal nor dual feasible in rationals: other float runs end at
+        # other optimal bases, and one of them usually is a start.
+        for strategy in (4, 1):   # HiGHS's primal simplex, then its dual one again
+            if got is not None:
+                break
+            self.h.setOptionValue("simplex_strategy", strategy)
+            self.h.clearSolver()
+            solve(self.h, what)
+            got = self._from_basis()
+        self.h.setOptionValue("simplex_strategy", 1)
+        if got is None:
+            ExactLP.fallbacks += 1
+            got = self._cdd(what)
+        return got
+
+    def _from_basis(self):
+        """The exact optimum, by exact simplex pivots from HiGHS's optimal basis: usually none
+        are needed; near-degenerate programs (a face that is a point only up to a rounding)
+        take a few, each decided in rationals with Bland's rule, so they terminate. None when
+        the start is neither primal nor dual feasible (then cdd decides)."""
+        import flint
+
+        start = _vertex_basis(self.h, self.lower, self.upper, self.m, self.n)
+        if start is None:
+            return None
+        tight, side = start
+        A = _fmpq_mat(self.A + [[Fraction(int(i == j)) for j in range(self.n)] for i in range(self.n)],
+                      self.m + self.n, self.n)
+        c = _fmpq_mat([[x] for x in self.c], self.n, 1)
+        s = 1 if self.maximize else -1
+
+        def bound(i):
+            if i >= self.m:
+                return Fraction(0)
+            return self.upper[i] if side[i] >= 0 and self.upper[i] is not None else self.lower[i]
+
+        for _ in range(50 + 4 * self.m):
+            M = flint.fmpq_mat(self.n, self.n, [A[i, j] for i in tight for j in range(self.n)])
+            try:
+                x = M.solve(_fmpq_mat([[bound(i)] for i in tight], self.n, 1))
+                yt = M.transpose().solve(c)
+            except ZeroDivisionError:
+                return None
+            act = A * x
+            y = {i: yt[r, 0] for r, i in enumerate(tight)}
+            tight_set = set(tight)
+            violated = None
+            for i in range(self.m):
+                if i in tight_set:
+                    continue
+                lo, hi = self.lower[i], self.upper[i]
+                a = _to_fraction(act[i, 0])
+                if hi is not None and a > hi:
+                    violated = (i, 1)
+                    break
+                if lo is not None and a < lo:
+                    violated = (i, -1)
+                    break
+            wrong = [i for i in tight if (side[i] == 2 and y[i] != 0) or (side[i] in (1, -1) and s * side[i] * y[i] < 0)]
+            if violated is None and not wrong:
+                value = sum((self.c[j] * _to_fraction(x[j, 0]) for j in range(self.n)), Fraction(0))
+                xs = [_to_fraction(x[j, 0]) for j in range(self.n)]
+                ys = [Fraction(0)] * self.m
+                for i in tight:
+                    if i < self.m:
+                        ys[i] = _to_fraction(y[i])
+                return value, xs, ys
+            # While a row is violated, the artificial rows count as equalities (the dual steps
+            # solve the program with those columns held at 0, for which the start is dual
+            # feasible); once it is primal feasible, primal steps release them.
+            if violated is not None and all(side[i] == 2 for i in wrong):
+                # Dual step: the violated row enters; the tight row whose dual reaches zero
+                # first as the entering row's multiplier grows leaves.
+                k, tk = violated
+                lam = M.transpose().solve(flint.fmpq_mat(self.n, 1, [A[k, j] for j in range(self.n)]))
+                best = None
+                for r, i in enumerate(tight):
+                    if side[i] == 0:
+                        continue
+                    if side[i] == 2:
+                        continue
+                    rate = tk * side[i] * lam[r, 0]
+                    if rate > 0:
+                        ratio = s * side[i] * y[i] / rate
+                        if best is None or ratio < best[0] or (ratio == best[0] and i < best[1]):
+                            best = (ratio, i)
+                if best is None:
+                    return None   # infeasible with the artificial rows held: cdd decides
+                out = best[1]
+                tight[tight.index(out)] = k
+                del side[out]
+                lo, hi = self.lower[k], self.upper[k]
+                side[k] = 0 if (lo is not None and hi is not None and lo == hi) else tk
+                continue
+            if violated is None and wrong:
+                # Primal step: the tight row with a wrong-sign dual is released, moving into
+                # its feasible side; the first row the move reaches enters.
+                out = min(wrong)
+                r = tight.index(out)
+                rhs = [0] * self.n
+                tau = side[out] if side[out] != 2 else (-1 if s * y[out] > 0 else 1)
+                rhs[r] = -tau
+                d = M.solve(flint.fmpq_mat(self.n, 1, rhs))
+                Ad = A * d
+                best = None
+                for i in range(self.m):
+                    if i in tight_set:
+                        continue
+                    rate = Ad[i, 0]
+                    if rate > 0 and self.upper[i] is not None:
+                        step, ts = (flint.fmpq(self.upper[i].numerator, self.upper[i].denominator) - act[i, 0]) / rate, 1
+                    elif rate < 0 and self.lower[i] is not None:
+                        step, ts = (flint.fmpq(self.lower[i].numerator, self.lower[i].denominator) - act[i, 0]) / rate, -1
+                    else:
+                        continue
+                    if best is None or step < best[0] or (step == best[0] and i < best[1]):
+                        best = (step, i, ts)
+                if best is None:
+                    return None   # unbounded here: cdd decides
+                _, k, ts = best
+                tight[r] = k
+                del side[out]
+                lo, hi = self.lower[k], self.upper[k]
+                side[k] = 0 if (lo is not None and hi is not None and lo == hi) else ts
+                continue
+            return None   # neither primal nor dual feasible: not a start for one-phase pivots
+        return None
+
+    def _cdd(self, what: str):
+        """cdd's exact simplex, for a basis the check refused (slow on large programs)."""
+        import cdd.gmp as G
+
+        rows, lin = [], set()
+        for i in range(self.m):
+            lo, hi = self.lower[i], self.upper[i]
+            if lo is not None and hi is not None and lo == hi:
+                lin.add(len(rows))
+                rows.append([-lo] + self.A[i])
+                continue
+            if hi is not None:
+                rows.append([hi] + [-a for a in self.A[i]])
+            if lo is not None:
+                rows.append([-lo] + self.A[i])
+        mat = G.matrix_from_array(rows, lin_set=lin, rep_type=G.RepType.INEQUALITY,
+                                  obj_type=G.LPObjType.MAX if self.maximize else G.LPObjType.MIN,
+                                  obj_func=[Fraction(0)] + self.c)
+        lp = G.linprog_from_matrix(mat)
+        G.linprog_solve(lp)
+        if lp.status != G.LPStatusType.OPTIMAL:
+            raise _core.NumericalError(f"sensitivity: {what} has no exact optimum (cdd status {lp.status.name})")
+        x = [Fraction(v) for v in lp.primal_solution]
+        # cdd's duals are indexed by its own rows; only the value and x are needed exactly
+        # where this fallback is taken, and y is recomputed by the caller if at all.
+        return Fraction(lp.obj_value), x, None
