@@ -16,6 +16,7 @@ void bind_contact_wrenches(py::module_& m);
 void bind_grasp_wrench_set(py::module_& m);
 void bind_quality(py::module_& m);
 void bind_simplify(py::module_& m);
+void bind_batch(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "tgq C++ core (private: use the tgq package)";
@@ -30,4 +31,5 @@ PYBIND11_MODULE(_core, m) {
     bind_grasp_wrench_set(m);
     bind_quality(m);
     bind_simplify(m);
+    bind_batch(m);
 }

@@ -2,6 +2,7 @@
 // needs only the standard library and Eigen; CGAL and GMP stay in libtgq.a.
 #pragma once
 
+#include "tgq/batch.hpp"
 #include "tgq/contact_wrenches.hpp"
 #include "tgq/errors.hpp"
 #include "tgq/fingertip_force_set.hpp"

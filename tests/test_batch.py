@@ -1,0 +1,126 @@
+"""tgq.batch against the per-grasp path it replaces.
+
+The oracle of every bit-equality test is the old route, design by design: the paper's
+``grasp_dict`` -> JSON -> ``parse_grasp`` -> ``tgq.quality`` (or ``tgq.paths.with_inputs``
+for grasp files). It is the same core underneath, so these are parity tests of the batch
+plumbing (slots, derived base placement, threads, error rows), not of the quality itself,
+which the golden and oracle tests cover.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import tgq
+from tgq import batch, montecarlo as mc, paper
+from tgq.optimize import GraspInputs, _evaluate
+
+
+def _per_design(design, fingers, names, rows, **kw):
+    ev = mc.TgqEvaluator(design, fingers, **kw)
+    return [ev(dict(zip(names, r))) for r in rows]
+
+
+@pytest.mark.parametrize("design,fingers", [("2N", 2), ("N+1", 2), ("2N", 3), ("N+1", 3)])
+def test_paper_family_same_bits_as_grasp_dict(design, fingers):
+    names = paper.parameter_names(design)
+    P = mc.sample_designs(design, fingers, range(12))
+    r = batch.PaperFamily(design, fingers).quality_many(P, threads=2)
+    expected = _per_design(design, fingers, names, P)
+    assert all(e is None for e in r.errors)
+    assert [float(q) for q in r.value] == [q for q, _ in expected]
+    assert [bool(f) for f in r.force_closure] == [f for _, f in expected]
+
+
+def test_paper_family_with_joint_angles_same_bits_as_paper_evaluator():
+    names = ["link2", "tension3", "arm2,4", "q2", "q4"]
+    ev = paper._PaperEvaluator("N+1", 3, paper.RECONSTRUCTED_GAMMA)
+    rng = np.random.default_rng(7)
+    base = paper.baseline_parameters("N+1")
+    rows = []
+    for _ in range(8):
+        rows.append([base["link2"] * rng.uniform(0.8, 1.2), base["tension3"] * rng.uniform(0.8, 1.2),
+                     base["arm2,4"] * rng.uniform(0.8, 1.2),
+                     paper.BASELINE_POSTURE[1] + rng.uniform(-0.3, 0.3),
+                     paper.BASELINE_POSTURE[3] + rng.uniform(-0.3, 0.3)])
+    many = ev.evaluate_many(names, rows, 2)
+    one = [ev(dict(zip(names, x))) for x in rows]
+    assert [(q, fc) for q, fc, _, _ in many] == one
+    # The angles moved the bases: not every row has the baseline's quality.
+    assert len({q for q, _ in one}) == len(one)
+
+
+def test_grasp_inputs_evaluator_same_bits_as_with_inputs():
+    g = paper.baseline("2N", 2)
+    space = GraspInputs(g, ["fingers[*].max_tensions", "contacts[0].friction", "fingers[1].dh[2][0]"])
+    ev = space.evaluator()
+    rng = np.random.default_rng(3)
+    xs = [space.lower + rng.uniform(size=len(space.names)) * (space.upper - space.lower) for _ in range(6)]
+    many = _evaluate(ev, space.names, list(enumerate(xs)), 2)
+    one = [ev(dict(zip(space.names, x))) for x in xs]
+    assert [(q, fc) for _, q, fc, _, _ in many] == one
+
+
+def test_invalid_rows_are_reported_like_the_per_design_path():
+    names = paper.parameter_names("N+1")
+    P = mc.sample_designs("N+1", 2, range(3))
+    P[1, names.index("tension2")] = -5.0
+    P[2, names.index("link1")] = math.nan
+    rows = mc._evaluate_chunk(mc.TgqEvaluator("N+1", 2), names, list(enumerate(P.tolist())))
+
+    class PerDesign:  # no evaluate_many: the old loop
+        def __call__(self, params):
+            return mc.TgqEvaluator("N+1", 2)(params)
+
+    old = mc._evaluate_chunk(PerDesign(), names, list(enumerate(P.tolist())))
+    assert rows[0][1] == old[0][1] and rows[0][4] is None
+    for new, ref in zip(rows[1:], old[1:]):
+        assert math.isnan(new[1]) and new[2] is None
+        assert new[4] == ref[4] and new[4].startswith("ValueError: params[")
+
+
+def test_core_rows_with_invalid_grasps_carry_the_typed_error():
+    t = batch.DesignTemplate(paper.baseline("2N", 2), ["contacts[0].friction", "fingers[1].max_tensions[2]"])
+    r = batch.quality_many(t, [[0.5, 125.0], [-0.1, 125.0], [0.5, 100.0]], threads=2)
+    assert r.ok.tolist() == [True, False, True]
+    assert r.errors[1].startswith("InvalidInputError: contacts[0].friction")
+    assert math.isnan(r.value[1]) and r.value[0] > 0 and r.value[2] != r.value[0]
+
+
+def test_bad_templates_and_matrices_are_typed_errors():
+    g = paper.baseline("N+1", 2)
+    with pytest.raises(tgq.InvalidInputError, match=r"slots\[0\]\[0\].path"):
+        batch.DesignTemplate(g, ["fingers[0].max_tensions[7]"])
+    with pytest.raises(tgq.InvalidInputError, match=r"slots\[1\]\[0\].path"):
+        batch.DesignTemplate(g, ["grasp.torque_scale", "grasp.torque_scale"])
+    with pytest.raises(tgq.InvalidInputError, match="slots"):
+        batch.DesignTemplate(g, [[("fingers[0].posture[0]", "x")]])
+    t = batch.DesignTemplate(g, ["grasp.torque_scale"])
+    with pytest.raises(tgq.InvalidInputError, match="columns"):
+        batch.quality_many(t, np.ones((2, 3)))
+    with pytest.raises(tgq.InvalidInputError, match="2-D"):
+        batch.quality_many(t, np.ones((2, 1, 1)))
+    with pytest.raises(tgq.InvalidInputError, match="threads"):
+        batch.quality_many(t, np.ones((2, 1)) * 16.0, threads=0)
+    assert batch.quality_many(t, np.zeros((0, 1))).value.shape == (0,)
+
+
+def test_exact_batch_matches_exact_quality():
+    names = paper.parameter_names("N+1")
+    P = mc.sample_designs("N+1", 2, [5])
+    r = batch.PaperFamily("N+1", 2).quality_many(P, exact=True)
+    g = mc.TgqEvaluator("N+1", 2).grasp(dict(zip(names, P[0])))
+    assert r.value[0] == tgq.quality(g, exact=True).value
+
+
+def test_run_study_with_batch_equals_design_by_design():
+    class PerDesign:
+        settings = {"evaluator": "per-design"}
+
+        def __call__(self, params):
+            return mc.TgqEvaluator("2N", 2)(params)
+
+    a = mc.run_study("2N", 2, n=24, workers=2, progress=False)
+    b = mc.run_study("2N", 2, n=24, workers=1, progress=False, evaluate=PerDesign())
+    assert a.quality.tolist() == b.quality.tolist()
+    assert a.errors == b.errors == {}
