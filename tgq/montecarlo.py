@@ -149,6 +149,16 @@ class TgqEvaluator:
         result = self.quality(self.grasp(params))
         return float(result.value), bool(result.force_closure)
 
+    def evaluate_many(self, names, rows, threads=None):
+        """Many designs in one call (``tgq.batch``): ``(quality, force_closure, seconds,
+        error)`` per row, the answers of ``__call__``; None if these cannot be batched."""
+        if type(self).__call__ is not TgqEvaluator.__call__ or type(self).quality is not TgqEvaluator.quality:
+            return None  # a subclass changed how one design is evaluated
+        from .batch import paper_rows
+
+        return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads,
+                          exact=self.exact, simplify=self.simplify)
+
     def __repr__(self):
         return (f"TgqEvaluator({self.design!r}, {self.fingers}, exact={self.exact}, "
                 f"simplify={self.simplify}, gamma={self.gamma})")
@@ -175,14 +185,19 @@ def _outcome(value) -> Tuple[float, Optional[bool]]:
     return q, q > 0
 
 
-def _evaluate_chunk(evaluate, names: List[str], chunk: List[Tuple[int, List[float]]]):
+def _evaluate_chunk(evaluate, names: List[str], chunk: List[Tuple[int, List[float]]], threads: int = 1):
     """Run one task: evaluate designs, return (index, quality, force_closure, seconds, error).
+    An evaluator with ``evaluate_many`` gets the whole chunk at once (on ``threads`` threads).
 
     ValueError and ArithmeticError (the families of tgq's typed errors: invalid or
     degenerate input, numerical failure) belong to a design and are recorded with it;
     anything else means the environment or the code is broken and aborts the run instead
     of filling the store with a thousand copies of one error.
     """
+    many = getattr(evaluate, "evaluate_many", None)
+    rows = many(names, [p for _, p in chunk], threads) if many is not None and chunk else None
+    if rows is not None:
+        return [(index,) + tuple(r) for (index, _), r in zip(chunk, rows)]
     out = []
     for index, params in chunk:
         start = time.perf_counter()
@@ -346,11 +361,12 @@ def _run(db, study, design, fingers, seed, base, names, todo, evaluate, workers,
         finally:
             if client is not dask:
                 client.close()
-    elif nworkers == 1:
+    elif nworkers == 1 or hasattr(evaluate, "evaluate_many"):
+        # A batch evaluator runs its chunks here on nworkers threads instead of processes.
         bar = make_bar()
         try:
             for t in tasks:
-                persist(_evaluate_chunk(evaluate, names, t), bar)
+                persist(_evaluate_chunk(evaluate, names, t, nworkers), bar)
         finally:
             if bar is not None:
                 bar.close()

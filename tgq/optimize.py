@@ -104,6 +104,12 @@ class _GraspInputEvaluator:
             r = _core.quality(g, "float", True)   # certified: the float path gave up
         return float(r.value), bool(r.force_closure)
 
+    def evaluate_many(self, names, rows, threads=None):
+        """Many points in one call (``tgq.batch``), the answers of ``__call__``."""
+        from .batch import grasp_input_rows
+
+        return grasp_input_rows(self.text, names, rows, threads, certify_on_failure=True)
+
 
 class GraspInputs(DesignSpace):
     """Numbers of one grasp varied in a box relative to their values.
@@ -158,9 +164,14 @@ class GraspInputs(DesignSpace):
 
 # ----------------------------------------------------------------------------- evaluation
 
-def _evaluate(evaluate, names, batch):
+def _evaluate(evaluate, names, batch, threads=1):
     """[(index, x)] -> [(index, quality, force_closure, seconds, error)]; a design's own
-    typed failure (invalid or degenerate input, numerical failure) is recorded with it."""
+    typed failure (invalid or degenerate input, numerical failure) is recorded with it.
+    An evaluator with ``evaluate_many`` gets the whole batch at once (on ``threads``)."""
+    many = getattr(evaluate, "evaluate_many", None)
+    rows = many(names, [x for _, x in batch], threads) if many is not None and batch else None
+    if rows is not None:
+        return [(index,) + tuple(r) for (index, _), r in zip(batch, rows)]
     out = []
     for index, x in batch:
         start = time.perf_counter()
@@ -235,7 +246,7 @@ class _Runner:
                 futures = [self.pool.submit(_evaluate, self.evaluate, self.space.names, c) for c in chunks]
                 rows = [r for f in futures for r in f.result()]
             else:
-                rows = _evaluate(self.evaluate, self.space.names, batch)
+                rows = _evaluate(self.evaluate, self.space.names, batch, None)  # every core
             params = dict(batch)
             for index, q, fc, secs, err in sorted(rows):
                 self.db.add_result(self.study, index, params[index], q, fc, secs, err)

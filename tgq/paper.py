@@ -508,6 +508,12 @@ class _PaperEvaluator:
             r = _core.quality(g, "float", True)
         return float(r.value), bool(r.force_closure)
 
+    def evaluate_many(self, names, rows, threads=None):
+        """Many points in one call (``tgq.batch``), the answers of ``__call__``."""
+        from tgq.batch import paper_rows
+
+        return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads, certify_on_failure=True)
+
 
 def _design_space_base():
     from tgq.optimize import DesignSpace
