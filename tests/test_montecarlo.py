@@ -312,6 +312,9 @@ def test_default_evaluator_calls_the_tgq_contract(monkeypatch, tmp_path):
 
     monkeypatch.setattr(tgq, "parse_grasp", parse_grasp, raising=False)
     monkeypatch.setattr(tgq, "quality", quality, raising=False)
+    # The design-by-design contract: the batch route (tgq.batch, tested against this route in
+    # test_batch.py) bypasses tgq.parse_grasp and tgq.quality, so it is switched off here.
+    monkeypatch.setattr(mc.TgqEvaluator, "evaluate_many", lambda self, names, rows, threads=None: None)
     res = mc.run_study(DESIGN, FINGERS, n=5, seed=1, store=tmp_path / "s.sqlite", workers=1,
                        progress=False)
     arm11 = res.params[:, res.names.index("arm1,1")]
