@@ -1,0 +1,97 @@
+"""Batch evaluation (issue 14, part 2): parameters to quality, per design, old route next to
+tgq.batch, in one run.
+
+Per paper case, the first --designs Monte Carlo designs (tgq.montecarlo.sample_designs):
+
+- `per design`: what tgq paper did per design before: sample_design (the dict), then
+  TgqEvaluator's grasp_dict -> json -> parse_grasp -> tgq.quality, one after the other;
+- `batch 1t`: PaperFamily(design, fingers).quality_many(P, threads=1) on the parameter
+  matrix: base placement for all rows, then the core's rows on one thread;
+- `batch`: the same on every core (the machine's throughput; the ratio to `batch 1t` is the
+  parallel speed-up, not a per-design cost).
+
+Wall time of the whole call divided by the designs (ms per design), median and p95 of the
+per-row times the core reports (ms), over --repeats repeats (median of the repeats' totals).
+Answers are checked equal (bit for bit) between the routes before anything is printed.
+
+    cd /tmp && PYTHONPATH=/work/wt-NAME python3 -P /work/wt-NAME/benchmarks/batch.py [--designs 200]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+import numpy as np
+
+CASES = (("2N", 2), ("2N", 3), ("N+1", 2), ("N+1", 3))
+
+
+def _p95(xs):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(round(0.95 * (len(xs) - 1))))]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--designs", type=int, default=200)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+
+    import tgq
+    from tgq import batch, montecarlo as mc, paper
+
+    cores = os.cpu_count()
+    print(f"designs per case {args.designs}, repeats {args.repeats}, cores {cores}, "
+          f"load {os.getloadavg()[0]:.1f}")
+    print(f"{'case':<7} {'route':<11} {'ms/design':>10} {'row median':>11} {'row p95':>8} {'vs per design':>14}")
+    for design, fingers in CASES:
+        names = paper.parameter_names(design)
+        idx = list(range(args.designs))
+        ev = mc.TgqEvaluator(design, fingers)
+
+        def per_design():
+            out, secs = [], []
+            for i in idx:
+                t = time.perf_counter()
+                p = mc.sample_design(design, fingers, i)
+                out.append(ev(p)[0])
+                secs.append(time.perf_counter() - t)
+            return out, secs
+
+        fam = batch.PaperFamily(design, fingers)
+
+        def batched(threads):
+            def run():
+                P = mc.sample_designs(design, fingers, idx)
+                r = fam.quality_many(P, threads=threads)
+                return r.value.tolist(), r.seconds.tolist()
+            return run
+
+        routes = [("per design", per_design), ("batch 1t", batched(1)), ("batch", batched(None))]
+        totals = {k: [] for k, _ in routes}
+        rows = {}
+        answers = {}
+        for _ in range(args.repeats):
+            for name, fn in routes:
+                t = time.perf_counter()
+                values, secs = fn()
+                totals[name].append(time.perf_counter() - t)
+                rows[name] = secs
+                answers[name] = values
+        ref = answers["per design"]
+        for name, values in answers.items():
+            if values != ref:
+                raise SystemExit(f"{design}/{fingers}: {name} answers differ from the per-design route")
+        base = statistics.median(totals["per design"])
+        for name, _ in routes:
+            tot = statistics.median(totals[name])
+            r = rows[name]
+            print(f"{design + '/' + str(fingers):<7} {name:<11} {1e3 * tot / len(idx):>10.3f} "
+                  f"{1e3 * statistics.median(r):>11.3f} {1e3 * _p95(r):>8.3f} {base / tot:>13.2f}x")
+    del tgq
+
+
+if __name__ == "__main__":
+    main()
