@@ -14,6 +14,11 @@ Wall time of the whole call divided by the designs (ms per design), median and p
 per-row times the core reports (ms), over --repeats repeats (median of the repeats' totals).
 Answers are checked equal (bit for bit) between the routes before anything is printed.
 
+With --study N, a second table: tgq.montecarlo.run_study of N designs per case on every core
+(fresh temporary store), the old route (a process pool calling the evaluator design by design,
+as before tgq.batch) next to the batch route (chunks on threads in this process): wall seconds,
+and the two studies' qualities compared bit for bit.
+
     cd /tmp && PYTHONPATH=/work/wt-NAME python3 -P /work/wt-NAME/benchmarks/batch.py [--designs 200]
 """
 from __future__ import annotations
@@ -37,6 +42,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--designs", type=int, default=200)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--study", type=int, default=0, help="designs per case of the run_study table (0: none)")
     args = ap.parse_args()
 
     import tgq
@@ -90,7 +96,38 @@ def main():
             r = rows[name]
             print(f"{design + '/' + str(fingers):<7} {name:<11} {1e3 * tot / len(idx):>10.3f} "
                   f"{1e3 * statistics.median(r):>11.3f} {1e3 * _p95(r):>8.3f} {base / tot:>13.2f}x")
+    if args.study:
+        _study(args.study)
     del tgq
+
+
+class PerDesign:
+    """The paper's evaluator without evaluate_many: the study's old, design-by-design route."""
+
+    def __init__(self, design, fingers):
+        from tgq import montecarlo as mc
+
+        self.inner = mc.TgqEvaluator(design, fingers)
+        self.settings = self.inner.settings
+
+    def __call__(self, params):
+        return self.inner(params)
+
+
+def _study(n):
+    from tgq import montecarlo as mc
+
+    print(f"\nrun_study, {n} designs per case, workers {os.cpu_count()}, load {os.getloadavg()[0]:.1f}")
+    print(f"{'case':<7} {'old route s':>12} {'batch s':>8} {'ratio':>6}  same bits")
+    for design, fingers in CASES:
+        t = time.perf_counter()
+        old = mc.run_study(design, fingers, n=n, progress=False, evaluate=PerDesign(design, fingers))
+        t_old = time.perf_counter() - t
+        t = time.perf_counter()
+        new = mc.run_study(design, fingers, n=n, progress=False)
+        t_new = time.perf_counter() - t
+        same = old.quality.tolist() == new.quality.tolist() and old.errors == new.errors
+        print(f"{design + '/' + str(fingers):<7} {t_old:>12.2f} {t_new:>8.2f} {t_old / t_new:>5.2f}x  {same}")
 
 
 if __name__ == "__main__":
