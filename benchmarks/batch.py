@@ -28,7 +28,6 @@ import os
 import statistics
 import time
 
-import numpy as np
 
 CASES = (("2N", 2), ("2N", 3), ("N+1", 2), ("N+1", 3))
 
@@ -46,14 +45,13 @@ def main():
     args = ap.parse_args()
 
     import tgq
-    from tgq import batch, montecarlo as mc, paper
+    from tgq import batch, montecarlo as mc
 
     cores = os.cpu_count()
     print(f"designs per case {args.designs}, repeats {args.repeats}, cores {cores}, "
           f"load {os.getloadavg()[0]:.1f}")
     print(f"{'case':<7} {'route':<11} {'ms/design':>10} {'row median':>11} {'row p95':>8} {'vs per design':>14}")
     for design, fingers in CASES:
-        names = paper.parameter_names(design)
         idx = list(range(args.designs))
         ev = mc.TgqEvaluator(design, fingers)
 
