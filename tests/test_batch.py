@@ -124,3 +124,12 @@ def test_run_study_with_batch_equals_design_by_design():
     b = mc.run_study("2N", 2, n=24, workers=1, progress=False, evaluate=PerDesign())
     assert a.quality.tolist() == b.quality.tolist()
     assert a.errors == b.errors == {}
+
+
+def test_simplified_batch_same_bits_as_simplified_evaluator():
+    # The paper's protocol (object force sets simplified to 12 vertices) through the batch.
+    names = paper.parameter_names("2N")
+    P = mc.sample_designs("2N", 3, range(4))
+    r = batch.PaperFamily("2N", 3).quality_many(P, simplify=12, threads=2)
+    assert [float(q) for q in r.value] == [q for q, _ in _per_design("2N", 3, names, P, simplify=12)]
+    assert r.value.tolist() != batch.PaperFamily("2N", 3).quality_many(P).value.tolist()
