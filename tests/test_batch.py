@@ -133,3 +133,13 @@ def test_simplified_batch_same_bits_as_simplified_evaluator():
     r = batch.PaperFamily("2N", 3).quality_many(P, simplify=12, threads=2)
     assert [float(q) for q in r.value] == [q for q, _ in _per_design("2N", 3, names, P, simplify=12)]
     assert r.value.tolist() != batch.PaperFamily("2N", 3).quality_many(P).value.tolist()
+
+
+def test_exact_rows_on_two_threads_equal_one_thread():
+    # Rows share nothing but the template; a race in the exact path would show up here as a
+    # changed q^2 (probabilistically: the rows run concurrently only when a core is free).
+    P = mc.sample_designs("N+1", 2, range(4))
+    fam = batch.PaperFamily("N+1", 2)
+    a = fam.quality_many(P, exact=True, threads=1)
+    b = fam.quality_many(P, exact=True, threads=2)
+    assert a.value.tolist() == b.value.tolist() and a.errors == b.errors == [None] * 4
