@@ -103,6 +103,12 @@ def test_bad_templates_and_matrices_are_typed_errors():
     with pytest.raises(tgq.InvalidInputError, match="threads"):
         batch.quality_many(t, np.ones((2, 1)) * 16.0, threads=0)
     assert batch.quality_many(t, np.zeros((0, 1))).value.shape == (0,)
+    with pytest.raises(tgq.InvalidInputError, match="parameters"):
+        batch.quality_many(t, [["a"]])
+    with pytest.raises(tgq.InvalidInputError, match="grasp"):
+        batch.DesignTemplate({"fingers": []}, ["grasp.torque_scale"])
+    with pytest.raises(tgq.InvalidInputError, match="template"):
+        batch.quality_many("fingers[0].posture[0]", np.ones((1, 1)))
 
 
 def test_exact_batch_matches_exact_quality():

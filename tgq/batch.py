@@ -46,6 +46,8 @@ class DesignTemplate:
     """
 
     def __init__(self, grasp, slots: Sequence[Slot]):
+        if not isinstance(grasp, _core.Grasp):
+            raise _core.InvalidInputError(f"grasp: expected a tgq.Grasp, got {type(grasp).__name__}")
         if isinstance(slots, str):
             raise _core.InvalidInputError(f"slots: expected a list of paths or of (path, coefficient) lists, got {slots!r}")
         norm = [[(s, 1.0)] if isinstance(s, str) else [(p, c) for p, c in s] for s in slots]
@@ -107,12 +109,19 @@ def quality_many(template: DesignTemplate, parameters, *, exact: bool = False, c
     """The quality of every row of ``parameters`` (n x template.parameters).
 
     Options as ``tgq.quality``; ``certify_on_failure`` recomputes certified the float rows
-    whose iteration gives up (as ``tgq optimize`` does); ``threads`` defaults to every core.
+    whose iteration gives up (as ``tgq optimize`` does); ``threads`` defaults to every core
+    (and is never more than the cores).
     """
     from .pipeline import _simplify_count
 
     core = template._core if isinstance(template, DesignTemplate) else template
-    P = np.asarray(parameters, dtype=float)
+    if not isinstance(core, _core.DesignTemplate):
+        raise _core.InvalidInputError(f"template: expected a tgq.batch.DesignTemplate, got {type(template).__name__}")
+    try:
+        P = np.asarray(parameters, dtype=float)
+    except (TypeError, ValueError):
+        raise _core.InvalidInputError(f"parameters: expected an n x {core.parameters} array of numbers, "
+                                      f"got {type(parameters).__name__}") from None
     if P.ndim == 1 and P.size == 0:
         P = P.reshape(0, core.parameters)
     k = 0 if simplify is None else _simplify_count(simplify)

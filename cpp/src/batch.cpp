@@ -5,6 +5,7 @@
 // change any row's answer.
 #include "tgq/batch.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -212,8 +213,9 @@ BatchResult quality_many(const DesignTemplate& design, const double* parameters,
             out.seconds[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         }
     };
-    unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads) : std::thread::hardware_concurrency();
-    if (threads == 0) threads = 1;
+    // More threads than cores would only time-slice the same rows.
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    unsigned threads = options.threads > 0 ? std::min(static_cast<unsigned>(options.threads), cores) : cores;
     if (threads > n) threads = static_cast<unsigned>(n);
     if (threads == 1) {
         work();

@@ -61,8 +61,8 @@ struct BatchOptions {
     /// Float rows whose iteration gives up (tgq::NumericalFailure) are
     /// recomputed certified instead of being reported failed.
     bool certify_on_failure = false;
-    /// Worker threads; 0 means std::thread::hardware_concurrency(). Never
-    /// more than the rows.
+    /// Worker threads; 0 means one per core (std::thread::hardware_concurrency()).
+    /// Never more than the cores or the rows.
     int threads = 0;
 };
 
