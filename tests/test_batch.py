@@ -149,3 +149,14 @@ def test_exact_rows_on_two_threads_equal_one_thread():
     a = fam.quality_many(P, exact=True, threads=1)
     b = fam.quality_many(P, exact=True, threads=2)
     assert a.value.tolist() == b.value.tolist() and a.errors == b.errors == [None] * 4
+
+
+def test_inputs_no_slot_can_write_fall_back_to_the_per_design_route():
+    # A normal is a number of the file but not a design input a slot writes: the optimiser's
+    # evaluator must then evaluate design by design, not fail.
+    g = paper.baseline("2N", 2)
+    space = GraspInputs(g, ["contacts[0].normal[1]"])
+    ev = space.evaluator()
+    assert ev.evaluate_many(space.names, [[-1.0]]) is None
+    rows = _evaluate(ev, space.names, [(0, [-1.0])])
+    assert rows[0][1] == ev({"contacts[0].normal[1]": -1.0})[0] and rows[0][4] is None
