@@ -320,3 +320,21 @@ def test_exact_relative_derivative_along_all_tensions_is_one(which):
     data = json.loads(g.to_json())
     direction = {p: get_path(data, p) for p in tgq.input_paths(g) if "tensions" in p}
     assert e._model.relative_derivative_exact(direction) == (1, 1)
+
+
+def test_cli_prints_the_api_values_and_names_bad_patterns(capsys):
+    from pathlib import Path
+
+    from tgq import cli
+
+    path = Path(__file__).parent / "data" / "grasps" / "paper" / "N+1_2finger.json"
+    assert cli.main(["sensitivity", str(path), "--paths", "fingers[*].max_tensions[0]", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    r = tgq.sensitivity(tgq.read_grasp(str(path)), paths=["fingers[0].max_tensions[0]", "fingers[1].max_tensions[0]"])
+    assert set(out["inputs"]) == set(r.inputs)
+    for p, s in r.inputs.items():
+        assert out["inputs"][p]["d_minus"] == s.d_minus and out["inputs"][p]["d_plus"] == s.d_plus
+    assert cli.main(["sensitivity", str(path), "--paths", "contacts[0].normal"]) == 2
+    assert "--paths" in capsys.readouterr().err
+    assert cli.main(["sensitivity", str(path), "--paths", "nothing[*]"]) == 2
+    assert "--paths: 'nothing[*]' matches no number" in capsys.readouterr().err

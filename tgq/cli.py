@@ -1,4 +1,5 @@
-"""The ``tgq`` command line: ``tgq quality``, ``tgq verify``, ``tgq paper``, ``tgq import-mjcf``, ``tgq plot``."""
+"""The ``tgq`` command line: ``tgq quality``, ``tgq sensitivity``, ``tgq verify``, ``tgq paper``,
+``tgq import-mjcf``, ``tgq plot``, ``tgq optimize``."""
 from __future__ import annotations
 
 import argparse
@@ -33,6 +34,46 @@ def _quality(args) -> int:
         json.dump(outputs[0] if len(outputs) == 1 and len(args.files) == 1 else outputs, sys.stdout, indent=2)
         print()
     return status
+
+
+def _sensitivity(args) -> int:
+    import tgq
+    from .paths import expand_pattern
+
+    try:
+        g = tgq.read_grasp(args.file)
+        paths = None
+        if args.paths:
+            known, data = set(tgq.input_paths(g)), json.loads(g.to_json())
+            paths = []
+            for pattern in args.paths:
+                found = [p for p in expand_pattern(data, pattern, "--paths") if p in known]
+                if not found:
+                    raise tgq.InvalidInputError(f"--paths: expected a pattern matching design inputs of the file "
+                                                f"(e.g. 'fingers[*].max_tensions'), got {pattern!r}")
+                paths += [p for p in found if p not in paths]
+        r = tgq.sensitivity(g, paths=paths, exact=args.exact)
+    except (tgq.TgqError, ValueError) as e:
+        print(f"tgq: error: {args.file}: {e}", file=sys.stderr)
+        return 2
+    if args.json:
+        json.dump(r.to_dict(), sys.stdout, indent=2)
+        print()
+        return 0
+    print(f"{args.file}: quality {r.quality:.10g} N, force closure {'yes' if r.force_closure else 'no'}, "
+          f"{len(r.binding_normals)} binding facet(s)")
+    rows = sorted(r.inputs.values(), key=lambda s: -max(abs(s.elasticity_plus), abs(s.elasticity_minus))
+                  if r.quality else -max(abs(s.d_plus), abs(s.d_minus)))
+    shown = rows if args.all else [s for s in rows if s.d_plus != 0 or s.d_minus != 0]
+    width = max([len(s.path) for s in shown] + [5])
+    print(f"{'input':<{width}}  {'value':>12}  {'d+ (N/unit)':>13}  {'d- (N/unit)':>13}  {'elast. +':>9}  {'elast. -':>9}")
+    for s in shown:
+        exact = "  exact" if s.exact else ""
+        print(f"{s.path:<{width}}  {s.value:>12.6g}  {s.d_plus:>13.6g}  {s.d_minus:>13.6g}  "
+              f"{s.elasticity_plus:>9.4f}  {s.elasticity_minus:>9.4f}{exact}")
+    if len(shown) < len(rows):
+        print(f"({len(rows) - len(shown)} inputs with zero derivative on both sides not shown; --all shows them)")
+    return 0
 
 
 def _verify(args) -> int:
@@ -150,6 +191,17 @@ def main(argv=None) -> int:
     q.add_argument("--exact", action="store_true", help="exact rational arithmetic (adds quality_squared_exact)")
     q.add_argument("--certified", action="store_true", help="float answer checked exactly")
     q.add_argument("-v", "--verbose", action="store_true")
+    se = sub.add_parser("sensitivity", help="one-sided derivatives and elasticities of the quality",
+                        description="The right and left derivatives of the quality with respect to the grasp "
+                        "file's inputs, from the binding facets' first-order programs (no finite "
+                        "differences), sorted by elasticity.")
+    se.add_argument("file", help="tgq-grasp/1 file (.json or .toml)")
+    se.add_argument("--paths", nargs="+", metavar="PATTERN",
+                    help="inputs to differentiate, [*] for any index (e.g. 'fingers[*].max_tensions'; default all)")
+    se.add_argument("--exact", action="store_true", help="solve the programs in rationals: exact elasticities "
+                    "for tensions, moment arms, base position, torsion and torque scale (slower)")
+    se.add_argument("--all", action="store_true", help="also list inputs whose derivatives are zero")
+    se.add_argument("--json", action="store_true", help="print the result as JSON (exact values as p/q strings)")
     v = sub.add_parser("verify", help="cross-check every stage with Qhull, lrs and cddlib against the exact answer")
     v.add_argument("files", nargs="+", help="tgq-grasp/1 files (.json or .toml)")
     v.add_argument("--tolerance", type=float, default=1e-9, help="relative tolerance for float tools (default 1e-9)")
@@ -203,6 +255,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.command == "quality":
         return _quality(args)
+    if args.command == "sensitivity":
+        return _sensitivity(args)
     if args.command == "verify":
         return _verify(args)
     if args.command == "import-mjcf":

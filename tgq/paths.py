@@ -79,10 +79,11 @@ def set_path(data: dict, path: str, value: float) -> None:
     node[keys[-1]] = float(value)
 
 
-def expand_pattern(data: Mapping, pattern: str) -> List[str]:
+def expand_pattern(data: Mapping, pattern: str, what: str = "vary") -> List[str]:
     """Every numeric path matching ``pattern``, where ``[*]`` matches any index and a path
     that ends at an array or table matches every number below it:
     ``fingers[*].max_tensions`` -> ``fingers[0].max_tensions[0]``, ...
+    ``what`` names the argument in the error raised when nothing matches.
     """
     keys = parse_path(pattern)
     out: List[str] = []
@@ -116,7 +117,7 @@ def expand_pattern(data: Mapping, pattern: str) -> List[str]:
 
     walk(data, keys, "")
     if not out:
-        raise _core.InvalidInputError(f"vary: {pattern!r} matches no number of this grasp")
+        raise _core.InvalidInputError(f"{what}: {pattern!r} matches no number of this grasp")
     return out
 
 
