@@ -271,10 +271,10 @@ def _perturbed_np1():
     return tgq.parse_grasp(json.dumps(data), "json")
 
 
-@pytest.mark.parametrize("which", ["baseline", "perturbed"])
-def test_exact_sensitivities_equal_the_float_programs(which):
-    # Consistency of the two number types (tgq against tgq), to 1e-12 of max(|d|, q/size).
-    g = paper.baseline("N+1", 2) if which == "baseline" else _perturbed_np1()
+def test_exact_sensitivities_equal_the_float_programs():
+    # Consistency of the two number types (tgq against tgq), to 1e-12 of max(|d|, q/size),
+    # at the baseline with its four tied facets (perturbed designs: below).
+    g = paper.baseline("N+1", 2)
     f = tgq.sensitivity(g, paths=EXACT_PATHS)
     e = tgq.sensitivity(g, paths=EXACT_PATHS, exact=True)
     assert e.exact and e.quality_squared_exact == tgq.quality(g, exact=True).value_squared
@@ -338,3 +338,27 @@ def test_cli_prints_the_api_values_and_names_bad_patterns(capsys):
     assert "--paths" in capsys.readouterr().err
     assert cli.main(["sensitivity", str(path), "--paths", "nothing[*]"]) == 2
     assert "--paths: 'nothing[*]' matches no number" in capsys.readouterr().err
+
+
+@settings(max_examples=5, deadline=None, suppress_health_check=list(HealthCheck))
+@given(strategies.st.sampled_from([("N+1", 2), ("2N", 2)]), strategies.st.integers(0, 2**31 - 1))
+def test_perturbed_designs_exact_equals_float(case, seed):
+    # Consistency of the two number types (tgq against tgq) on the designs a study
+    # evaluates: every tension, moment arm and link length of every finger scaled by its own
+    # factor in [0.8, 1.2]. The float programs' faces are slabs 1e-15 of the set's size
+    # thick, so 1e-9 of the scale here.
+    rng = np.random.default_rng(seed)
+    data = paper.grasp_dict(*case)
+    for f in data["fingers"]:
+        f["max_tensions"] = [t * rng.uniform(0.8, 1.2) for t in f["max_tensions"]]
+        f["moment_arms"] = [[r * rng.uniform(0.8, 1.2) for r in row] for row in f["moment_arms"]]
+        for row in f["dh"]:
+            row[0] *= rng.uniform(0.8, 1.2)
+    g = tgq.parse_grasp(json.dumps(data), "json")
+    paths = random.Random(seed).sample(tgq.input_paths(g), 5)
+    f = tgq.sensitivity(g, paths=paths)
+    e = tgq.sensitivity(g, paths=paths, exact=True)
+    for p in paths:
+        a, b = e.inputs[p], f.inputs[p]
+        scale = max(abs(b.d_plus), abs(b.d_minus), f.quality / _size(g, p, b.value))
+        assert abs(a.d_plus - b.d_plus) <= 1e-9 * scale and abs(a.d_minus - b.d_minus) <= 1e-9 * scale, (p, a, b)
