@@ -199,6 +199,7 @@ class ExactLP:
         import highspy
 
         self.A = [[Fraction(x) for x in row] for row in A]
+        self._flint = None
         self.m, self.n = len(self.A), len(c)
         self.c = [Fraction(x) for x in c]
         self.lower, self.upper, self.maximize = list(lower), list(upper), maximize
@@ -233,6 +234,10 @@ class ExactLP:
 
     def set_coeff(self, i: int, j: int, value) -> None:
         self.A[i][j] = Fraction(value)
+        if self._flint is not None:
+            import flint
+
+            self._flint[i, j] = flint.fmpq(self.A[i][j].numerator, self.A[i][j].denominator)
         self.h.changeCoeff(i, j, float(value))
 
     def solve(self, what: str) -> Tuple[Fraction, List[Fraction], List[Fraction]]:
@@ -254,32 +259,54 @@ class ExactLP:
             got = self._cdd(what)
         return got
 
+    def _matrix(self):
+        """The rows as a FLINT matrix, with n artificial rows x_j = 0 below (cached; set_coeff
+        keeps it current)."""
+        if self._flint is None:
+            self._flint = _fmpq_mat(self.A + [[Fraction(int(i == j)) for j in range(self.n)] for i in range(self.n)],
+                                    self.m + self.n, self.n)
+        return self._flint
+
     def _from_basis(self):
         """The exact optimum, by exact simplex pivots from HiGHS's optimal basis: usually none
         are needed; near-degenerate programs (a face that is a point only up to a rounding)
-        take a few, each decided in rationals with Bland's rule, so they terminate. None when
-        the start is neither primal nor dual feasible (then cdd decides)."""
+        take a few. Dual steps restore primal feasibility while the duals are feasible;
+        where both are violated, a first phase runs the dual steps with the objective set
+        to 0 (every basis is dual feasible for it), and primal steps then restore the
+        duals. Bland's rule throughout, so the pivots terminate; None if they run out."""
         import flint
 
         start = _vertex_basis(self.h, self.lower, self.upper, self.m, self.n)
         if start is None:
             return None
         tight, side = start
-        A = _fmpq_mat(self.A + [[Fraction(int(i == j)) for j in range(self.n)] for i in range(self.n)],
-                      self.m + self.n, self.n)
-        c = _fmpq_mat([[x] for x in self.c], self.n, 1)
+        A = self._matrix()
+        objective = _fmpq_mat([[x] for x in self.c], self.n, 1)
+        zero = flint.fmpq_mat(self.n, 1)
         s = 1 if self.maximize else -1
+        phase_one = False
+
+        def q(v):
+            return None if v is None else flint.fmpq(v.numerator, v.denominator)
+
+        # The bounds as FLINT rationals: the pivots compare in FLINT, without Fractions.
+        lower, upper = [q(v) for v in self.lower], [q(v) for v in self.upper]
+        nought = flint.fmpq(0)
 
         def bound(i):
             if i >= self.m:
-                return Fraction(0)
-            return self.upper[i] if side[i] >= 0 and self.upper[i] is not None else self.lower[i]
+                return nought
+            return upper[i] if side[i] >= 0 and upper[i] is not None else lower[i]
+
+        def equality(k):
+            lo, hi = self.lower[k], self.upper[k]
+            return lo is not None and hi is not None and lo == hi
 
         for _ in range(50 + 4 * self.m):
             M = flint.fmpq_mat(self.n, self.n, [A[i, j] for i in tight for j in range(self.n)])
             try:
-                x = M.solve(_fmpq_mat([[bound(i)] for i in tight], self.n, 1))
-                yt = M.transpose().solve(c)
+                x = M.solve(flint.fmpq_mat(self.n, 1, [bound(i) for i in tight]))
+                yt = M.transpose().solve(zero if phase_one else objective)
             except ZeroDivisionError:
                 return None
             act = A * x
@@ -289,8 +316,8 @@ class ExactLP:
             for i in range(self.m):
                 if i in tight_set:
                     continue
-                lo, hi = self.lower[i], self.upper[i]
-                a = _to_fraction(act[i, 0])
+                lo, hi = lower[i], upper[i]
+                a = act[i, 0]
                 if hi is not None and a > hi:
                     violated = (i, 1)
                     break
@@ -298,6 +325,9 @@ class ExactLP:
                     violated = (i, -1)
                     break
             wrong = [i for i in tight if (side[i] == 2 and y[i] != 0) or (side[i] in (1, -1) and s * side[i] * y[i] < 0)]
+            if violated is None and phase_one:
+                phase_one = False
+                continue
             if violated is None and not wrong:
                 value = sum((self.c[j] * _to_fraction(x[j, 0]) for j in range(self.n)), Fraction(0))
                 xs = [_to_fraction(x[j, 0]) for j in range(self.n)]
@@ -309,16 +339,17 @@ class ExactLP:
             # While a row is violated, the artificial rows count as equalities (the dual steps
             # solve the program with those columns held at 0, for which the start is dual
             # feasible); once it is primal feasible, primal steps release them.
-            if violated is not None and all(side[i] == 2 for i in wrong):
+            if violated is not None and any(side[i] != 2 for i in wrong):
+                phase_one = True
+                continue
+            if violated is not None:
                 # Dual step: the violated row enters; the tight row whose dual reaches zero
                 # first as the entering row's multiplier grows leaves.
                 k, tk = violated
                 lam = M.transpose().solve(flint.fmpq_mat(self.n, 1, [A[k, j] for j in range(self.n)]))
                 best = None
                 for r, i in enumerate(tight):
-                    if side[i] == 0:
-                        continue
-                    if side[i] == 2:
+                    if side[i] in (0, 2):
                         continue
                     rate = tk * side[i] * lam[r, 0]
                     if rate > 0:
@@ -330,41 +361,36 @@ class ExactLP:
                 out = best[1]
                 tight[tight.index(out)] = k
                 del side[out]
-                lo, hi = self.lower[k], self.upper[k]
-                side[k] = 0 if (lo is not None and hi is not None and lo == hi) else tk
+                side[k] = 0 if equality(k) else tk
                 continue
-            if violated is None and wrong:
-                # Primal step: the tight row with a wrong-sign dual is released, moving into
-                # its feasible side; the first row the move reaches enters.
-                out = min(wrong)
-                r = tight.index(out)
-                rhs = [0] * self.n
-                tau = side[out] if side[out] != 2 else (-1 if s * y[out] > 0 else 1)
-                rhs[r] = -tau
-                d = M.solve(flint.fmpq_mat(self.n, 1, rhs))
-                Ad = A * d
-                best = None
-                for i in range(self.m):
-                    if i in tight_set:
-                        continue
-                    rate = Ad[i, 0]
-                    if rate > 0 and self.upper[i] is not None:
-                        step, ts = (flint.fmpq(self.upper[i].numerator, self.upper[i].denominator) - act[i, 0]) / rate, 1
-                    elif rate < 0 and self.lower[i] is not None:
-                        step, ts = (flint.fmpq(self.lower[i].numerator, self.lower[i].denominator) - act[i, 0]) / rate, -1
-                    else:
-                        continue
-                    if best is None or step < best[0] or (step == best[0] and i < best[1]):
-                        best = (step, i, ts)
-                if best is None:
-                    return None   # unbounded here: cdd decides
-                _, k, ts = best
-                tight[r] = k
-                del side[out]
-                lo, hi = self.lower[k], self.upper[k]
-                side[k] = 0 if (lo is not None and hi is not None and lo == hi) else ts
-                continue
-            return None   # neither primal nor dual feasible: not a start for one-phase pivots
+            # Primal step: the tight row with a wrong-sign dual is released, moving into its
+            # feasible side; the first row the move reaches enters.
+            out = min(wrong)
+            r = tight.index(out)
+            rhs = [0] * self.n
+            tau = side[out] if side[out] != 2 else (-1 if s * y[out] > 0 else 1)
+            rhs[r] = -tau
+            d = M.solve(flint.fmpq_mat(self.n, 1, rhs))
+            Ad = A * d
+            best = None
+            for i in range(self.m):
+                if i in tight_set:
+                    continue
+                rate = Ad[i, 0]
+                if rate > 0 and upper[i] is not None:
+                    step, ts = (upper[i] - act[i, 0]) / rate, 1
+                elif rate < 0 and lower[i] is not None:
+                    step, ts = (lower[i] - act[i, 0]) / rate, -1
+                else:
+                    continue
+                if best is None or step < best[0] or (step == best[0] and i < best[1]):
+                    best = (step, i, ts)
+            if best is None:
+                return None   # unbounded here: cdd decides
+            _, k, ts = best
+            tight[r] = k
+            del side[out]
+            side[k] = 0 if equality(k) else ts
         return None
 
     def _cdd(self, what: str):

@@ -970,10 +970,17 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
     ``exact=True`` solves the same programs in rationals, at tgq's exact binding facets (the
     exact quality's own and every float tie that is exactly tied), and gives exact
     elasticities and derivatives of q^2 for the inputs that enter the exact computation
-    rationally (:class:`InputSensitivity`). It costs about 0.1-0.5 s per input and facet.
+    rationally (:class:`InputSensitivity`); the other inputs get the float programs' values.
+    Measured on the N+1 two-finger baseline (4 binding facets): 0.1-0.5 s per rational input.
     """
     model = _LocalModel(grasp, max_iterations, exact=bool(exact))
     chosen = list(model.inputs) if paths is None else list(paths)
+    # Inputs that reach the exact sets only through rounded doubles get float derivatives
+    # either way, so in exact mode they come from the float programs: the same values, and
+    # none of the exact pivots that their float-rounded data derivatives make hard.
+    floats = None
+    if exact and any(p in model.inputs and not model.rational(p) for p in chosen):
+        floats = _LocalModel(grasp, max_iterations)
     result = SensitivityResult(model.quality, model.force_closure, np.array(model.normals), exact=bool(exact),
                                quality_squared_exact=model.quality_squared_exact, _model=model)
     for path in chosen:
@@ -986,19 +993,20 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
             result.inputs[path] = InputSensitivity(path, value, up, down, _elasticity(value, model.quality, up),
                                                    _elasticity(value, model.quality, down))
             continue
+        if not model.rational(path):
+            up, down = floats.derivative({path: 1.0})
+            result.inputs[path] = InputSensitivity(path, value, up, down, _elasticity(value, floats.quality, up),
+                                                   _elasticity(value, floats.quality, down))
+            continue
         rel = model.relative_derivative_exact({path: 1.0})
         if rel is None:
             up, down = model.derivative({path: 1.0})
-            zero = Fraction(0) if model.rational(path) else None
-            result.inputs[path] = InputSensitivity(path, value, up, down, math.nan, math.nan, model.rational(path),
-                                                   None, None, zero, zero)
+            result.inputs[path] = InputSensitivity(path, value, up, down, math.nan, math.nan, True,
+                                                   None, None, Fraction(0), Fraction(0))
             continue
         q, q2 = model.quality, model.quality_squared_exact
         up, down = q * float(rel[0]), q * float(rel[1])
         e_up, e_down = Fraction(value) * rel[0], Fraction(value) * rel[1]
-        if model.rational(path):
-            result.inputs[path] = InputSensitivity(path, value, up, down, float(e_up), float(e_down), True,
-                                                   e_up, e_down, 2 * q2 * rel[0], 2 * q2 * rel[1])
-        else:
-            result.inputs[path] = InputSensitivity(path, value, up, down, float(e_up), float(e_down), False)
+        result.inputs[path] = InputSensitivity(path, value, up, down, float(e_up), float(e_down), True,
+                                               e_up, e_down, 2 * q2 * rel[0], 2 * q2 * rel[1])
     return result
