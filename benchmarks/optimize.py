@@ -1,7 +1,7 @@
 """tgq optimize against the Monte Carlo study, per paper case (issue 13).
 
 For each case: the best of N Monte Carlo designs (the paper's protocol, uniform in the
-[0.8, 1.2] x baseline box; tgq.montecarlo.run_study), and `tgq.optimize` in the same box
+[0.8, 1.2] x baseline box; tgq.paper.montecarlo.run_study), and `tgq.optimize` in the same box
 with at most 2,000 quality evaluations; then N+1 (two and three fingers) optimised under
 the 2N tension budget (each finger's maximal tensions sum to at most 1000 N), beside the
 2N baseline: the paper's question whether fewer tendons can match 2N. Both run in this
@@ -16,7 +16,7 @@ import numpy as np
 
 import tgq
 import tgq.paper as paper
-from tgq.montecarlo import run_study
+from tgq.paper.montecarlo import run_study
 from tgq.optimize import optimize
 
 

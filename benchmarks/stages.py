@@ -11,7 +11,7 @@ after the other, so that the ratios are valid on this noisy machine and each pea
 
 Tables:
 
-1. Perturbed designs: 100 Monte Carlo designs per paper case (tgq.montecarlo.sample_designs,
+1. Perturbed designs: 100 Monte Carlo designs per paper case (tgq.paper.montecarlo.sample_designs,
    tgq.paper.grasp_dict, grasps parsed before timing). Per design the best of 2 calls of
    tgq.quality(g) (float), and the stages alone: every fingertip_force_set, every
    object_force_set(g, c), every contact_wrenches(g, c). Median and p95 over the designs,
@@ -84,7 +84,7 @@ def _peak_rss_mb():
 def child_designs(n_designs):
     import tgq
     import tgq.paper
-    from tgq import montecarlo
+    from tgq.paper import montecarlo
 
     rows = {}
     for design, fingers in CASES:

@@ -17,7 +17,7 @@ import time
 import numpy as np
 import pytest
 
-from tgq import montecarlo as mc
+from tgq.paper import montecarlo as mc
 from tgq import paper
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -179,7 +179,7 @@ def test_killed_run_resumes_to_exactly_the_uninterrupted_result(tmp_path):
         import sys
         sys.path[:0] = [{HERE!r}]  # the installed tgq, not the source tree
         from test_montecarlo import SlowQuality
-        from tgq.montecarlo import run_study
+        from tgq.paper.montecarlo import run_study
         run_study({DESIGN!r}, {FINGERS}, n={n}, seed=11, store={store!r}, workers=2, chunk=2,
                   evaluate=SlowQuality({delay}, gate={gate!r}, open_for={open_for}, sd=0.01),
                   progress=False)

@@ -16,7 +16,7 @@ import pytest
 
 import tgq
 import tgq.paper as paper
-from tgq.montecarlo import run_study
+from tgq.paper.montecarlo import run_study
 from tgq.optimize import GraspInputs, optimize
 
 

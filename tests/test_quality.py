@@ -155,7 +155,7 @@ def test_degenerate_grasps_give_zero(case):
 def test_monte_carlo_designs_match_oracle(case):
     """Perturbed designs (the paper's +-20 % sampling) move vertices off the
     symmetric positions; float sets must still match the oracle's sizes."""
-    from tgq import montecarlo
+    from tgq.paper import montecarlo
 
     for i in range(3):
         d = paper.grasp_dict(*case, montecarlo.sample_design(*case, i, seed=2012))

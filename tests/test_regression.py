@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import statsmodels.api as sm
 
-from tgq.regression import normalized_stepwise, stepwise
+from tgq.paper.regression import normalized_stepwise, stepwise
 
 NAMES = [f"p{j}" for j in range(10)]
 TRUE = {"p0": 1.0, "p1": -0.6, "p2": 0.3, "p3": 0.15}

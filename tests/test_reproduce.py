@@ -6,9 +6,10 @@ import re
 import numpy as np
 import pytest
 
-from tgq import paper, reproduce
-from tgq.figures import fig3_force_sets, fig4b_simplification, fig8_histograms
-from tgq.montecarlo import FeatureUnavailable
+from tgq import paper
+from tgq.paper import reproduce
+from tgq.paper.figures import fig3_force_sets, fig4b_simplification, fig8_histograms
+from tgq.paper.montecarlo import FeatureUnavailable
 
 CASE_KEYS = {"2N/2", "N+1/2", "2N/3", "N+1/3"}
 

@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, given, settings
 import strategies
 import tgq
 import tgq.paper as paper
+from tgq.paper import baselines
 from tgq import _core
 from tgq.paths import get_path, with_inputs
 
@@ -240,7 +241,7 @@ def _posture_sensitivity(design, fingers):
     r = tgq.sensitivity(g, paths=[])
     out = {}
     for name in ("q2", "q3"):
-        up, down = r.derivative(paper._parameter_direction(design, fingers, name, r._model))
+        up, down = r.derivative(baselines._parameter_direction(design, fingers, name, r._model))
         v = paper.BASELINE_POSTURE[int(name[1]) - 1]
         out[name] = {"value": v, "d_plus": up, "d_minus": down,
                      "elasticity_plus": v / r.quality * up, "elasticity_minus": v / r.quality * down}

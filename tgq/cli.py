@@ -197,7 +197,7 @@ def main(argv=None) -> int:
     op.add_argument("--no-resume", action="store_true", help="start afresh instead of continuing OUT's store")
     op.add_argument("--out", required=True, help="output directory")
     if argv[:1] == ["paper"]:
-        from . import reproduce
+        from .paper import reproduce
 
         return reproduce.main(argv[1:])
     args = parser.parse_args(argv)

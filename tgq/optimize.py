@@ -393,7 +393,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
             case = f"optimize {space.label}"
             if not resume:
                 db.delete_study(case)
-            from .montecarlo import code_version
+            from .paper.montecarlo import code_version
 
             study = db.open_study(case, evaluations, seed, space.names, settings=settings, code_version=code_version())
             run = _Runner(space, db, study, workers, dask, progress, evaluations)

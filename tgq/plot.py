@@ -12,7 +12,8 @@ from typing import Optional
 
 import numpy as np
 
-from . import figures, pipeline
+from . import pipeline
+from .paper import figures
 
 __all__ = ["plot_contact"]
 

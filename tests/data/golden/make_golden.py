@@ -17,7 +17,7 @@ examples are not reproducible across versions.)
 Families:
 
 - ``paper``: the four baselines of ``tests/data/grasps/paper``;
-- ``montecarlo``: the paper's grasps with designs from ``tgq.montecarlo.sample_design``
+- ``montecarlo``: the paper's grasps with designs from ``tgq.paper.montecarlo.sample_design``
   (+-20 % on every parameter);
 - ``random``: 2-4 finger grasps built like ``tests/strategies.grasp_dicts`` from a seeded
   generator, kept small (3-4 joints, few tendons and cone edges) so their exact answers are fast;
@@ -77,7 +77,7 @@ import strategies  # noqa: E402  (tests/strategies.py: kinematics, placement, ro
 
 import tgq  # noqa: E402
 import tgq.paper as paper  # noqa: E402
-from tgq import montecarlo  # noqa: E402
+from tgq.paper import montecarlo  # noqa: E402
 
 PAPER_DIR = TESTS / "data" / "grasps" / "paper"
 GRASP_DIR = HERE / "grasps"

@@ -23,7 +23,7 @@ def one_at_a_time(design: str, fingers: int, parameters: Sequence[str],
     direction is the coefficient's sign; for a parameter the model left out, the sign is
     taken from ``fallback_signs`` (e.g. the paper's) and the expected increase is None.
     ``evaluate`` is a callable params dict -> quality (or (quality, force_closure)),
-    default :class:`tgq.montecarlo.TgqEvaluator`.
+    default :class:`tgq.paper.montecarlo.TgqEvaluator`.
 
     Returns ``{"baseline": q0, "step": step, "rows": [...]}``, each row with ``parameter``,
     ``sign`` (+1/-1), ``coefficient``, ``quality``, ``expected`` and ``actual`` (relative

@@ -26,7 +26,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .store import StudyStore
+from ..store import StudyStore
 
 __all__ = [
     "LOW", "HIGH", "case_name", "case_code", "sample_design", "sample_designs",
@@ -56,7 +56,7 @@ def case_code(design: str, fingers: int) -> int:
 
 def _resolve_baseline(design: str, baseline: Optional[Dict[str, float]]) -> Tuple[List[str], np.ndarray]:
     if baseline is None:
-        from . import paper  # lazily: the paper module may pull in the compiled core
+        from .. import paper  # lazily: the paper module may pull in the compiled core
 
         names = list(paper.parameter_names(design))
         values = paper.baseline_parameters(design)
@@ -116,7 +116,7 @@ class TgqEvaluator:
     def grasp(self, params: Optional[Dict[str, float]] = None):
         """The tgq.Grasp of a design (the baseline when ``params`` is None)."""
         import tgq
-        from . import paper
+        from .. import paper
 
         data = paper.grasp_dict(self.design, self.fingers, params, gamma=self.gamma)
         return tgq.parse_grasp(json.dumps(data), "json")

@@ -264,7 +264,7 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
 def _optimization(paper, studies, table1, store: str, *, evaluations: int, workers, dask, progress) -> dict:
     """``tgq optimize`` on every case in the Monte Carlo box, beside the study's best design,
     and N+1 under the 2N tension budget beside the 2N baseline (the paper's question)."""
-    from .optimize import optimize
+    from ..optimize import optimize
 
     def run(space):
         r = optimize(space, evaluations=evaluations, workers=workers, dask=dask, store=store,
@@ -655,9 +655,9 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     """Reproduce every table and figure of the paper into ``out_dir``.
 
     ``n`` designs per case (``quick`` caps it at 40 and shortens the timing samples);
-    ``workers``/``dask`` as in :func:`tgq.montecarlo.run_study`; ``resume=False`` discards
+    ``workers``/``dask`` as in :func:`tgq.paper.montecarlo.run_study`; ``resume=False`` discards
     the stored designs of ``out_dir/study.sqlite``. ``evaluator`` is a factory with
-    :class:`tgq.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
+    :class:`tgq.paper.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
     simplify=None, gamma=0.0025) -> picklable callable params -> quality`` (default
     TgqEvaluator: the real tgq core). ``simplify=k`` also runs every Monte Carlo design the
     paper's way, object force sets simplified to k vertices (store
@@ -667,7 +667,7 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     """
     if simplify is not None and int(simplify) < 4:
         raise ValueError(f"simplify: expected at least 4 vertices, got {simplify}")
-    from . import paper
+    from .. import paper
 
     make = evaluator or TgqEvaluator
     if quick:
