@@ -26,6 +26,7 @@ from ._core import (
     NumericalError,
     TgqError,
 )
+from .grasp_io import parse_grasp, read_grasp, write_grasp
 from .pipeline import (
     QualityResult,
     contact_wrenches,
@@ -34,11 +35,8 @@ from .pipeline import (
     friction_cone,
     grasp_wrench_set,
     object_force_set,
-    parse_grasp,
     quality,
-    read_grasp,
     simplify_force_set,
-    write_grasp,
 )
 from .sensitivity import InputSensitivity, SensitivityResult, input_paths, sensitivity
 

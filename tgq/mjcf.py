@@ -835,7 +835,7 @@ def write_hand(model, fingers, path, *, posture=None, hold_fixed: str = "upstrea
     z axis of its tip site (of its tip link for a URDF) with torques about the fingertip.
     Returns the written path.
     """
-    from .pipeline import write_grasp
+    from .grasp_io import write_grasp
 
     mujoco = _mujoco()
     post = posture if isinstance(posture, Mapping) else _parse_posture(posture)

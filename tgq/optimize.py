@@ -369,7 +369,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
     import cma
     from scipy.optimize import minimize
 
-    from .store import StudyStore
+    from .store import StudyStore, code_version
 
     space.check()
     evaluations = int(evaluations)
@@ -393,8 +393,6 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
             case = f"optimize {space.label}"
             if not resume:
                 db.delete_study(case)
-            from .paper.montecarlo import code_version
-
             study = db.open_study(case, evaluations, seed, space.names, settings=settings, code_version=code_version())
             run = _Runner(space, db, study, workers, dask, progress, evaluations)
             try:

@@ -5,10 +5,8 @@ runs on GMP rationals (see the grasp-format spec for what is rounded once).
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from fractions import Fraction
-from pathlib import Path
 from typing import Optional, Union
 
 import numpy as np
@@ -20,30 +18,6 @@ FingerRef = Union[int, str]
 
 def _arith(exact: bool) -> str:
     return "exact" if exact else "float"
-
-
-def read_grasp(path) -> _core.Grasp:
-    """Read a ``tgq-grasp/1`` file (.json or .toml) into a validated Grasp."""
-    return _core.read_grasp(str(path))
-
-
-def parse_grasp(text: str, format: str = "json") -> _core.Grasp:
-    """Parse grasp text in ``format`` ("json" or "toml")."""
-    return _core.parse_grasp(text, format)
-
-
-def write_grasp(grasp: _core.Grasp, path) -> Path:
-    """Write a grasp as JSON or TOML, chosen by the file extension."""
-    path = Path(path)
-    text = grasp.to_json()
-    if path.suffix == ".toml":
-        from .paper import to_toml
-
-        text = to_toml(json.loads(text))
-    elif path.suffix != ".json":
-        raise _core.InvalidInputError(f"path: expected a .json or .toml file name, got {str(path)!r}")
-    path.write_text(text)
-    return path
 
 
 def _finger_index(grasp, finger: FingerRef) -> int:

@@ -1,4 +1,4 @@
-"""Persistent store of Monte Carlo design studies (embedded SQLite).
+"""Persistent store of evaluation studies: Monte Carlo designs, optimiser runs (embedded SQLite).
 
 One file holds any number of studies, one per case (e.g. ``"N+1/2"``). Each finished
 design is committed as its own row, so a killed run loses only the designs that were
@@ -22,7 +22,7 @@ import sqlite3
 from dataclasses import dataclass
 from typing import Iterable, List, Optional, Sequence
 
-__all__ = ["StoreMismatchError", "StudyInfo", "ResultRow", "StudyStore"]
+__all__ = ["StoreMismatchError", "StudyInfo", "ResultRow", "StudyStore", "code_version"]
 
 
 class StoreMismatchError(ValueError):
@@ -231,3 +231,15 @@ class StudyStore:
         cases: Iterable[str] = [r[0] for r in self._db.execute(
             'SELECT "case" FROM studies ORDER BY "case"')]
         return [self.get_study(c) for c in cases]
+
+
+def code_version() -> str:
+    """The tgq version recorded with each study."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("tgq")
+    except PackageNotFoundError:  # running from a source tree
+        import tgq
+
+        return str(getattr(tgq, "__version__", "unknown"))

@@ -36,7 +36,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from . import _core
-from . import pipeline
+from . import grasp_io, pipeline
 
 TOOLS = ("float", "exact", "qhull", "lrs", "cddlib")
 EXACT_TOOLS = frozenset({"exact", "lrs", "cddlib"})
@@ -188,9 +188,9 @@ def _as_grasp(grasp):
     if isinstance(grasp, _core.Grasp):
         return grasp
     if isinstance(grasp, dict):
-        return pipeline.parse_grasp(json.dumps(grasp), "json")
+        return grasp_io.parse_grasp(json.dumps(grasp), "json")
     if isinstance(grasp, (str, os.PathLike)):
-        return pipeline.read_grasp(grasp)
+        return grasp_io.read_grasp(grasp)
     raise _core.InvalidInputError(f"grasp: expected a tgq.Grasp, a tgq-grasp/1 dict or a file name, got {type(grasp).__name__}")
 
 

@@ -7,6 +7,7 @@ modules are imported by name: ``montecarlo`` (the Monte Carlo designs), ``regres
 """
 from __future__ import annotations
 
+from ..grasp_io import to_toml  # kept here: tgq.paper.to_toml predates tgq.grasp_io
 from .baselines import (
     BASELINE_ARM,
     BASELINE_CONE_EDGES,
@@ -41,6 +42,43 @@ from .baselines import (
     parameter_names,
     routing_pattern,
     sensitivity,
-    to_toml,
     write_baselines,
 )
+
+__all__ = [
+    "baseline",
+    "BASELINE_ARM",
+    "BASELINE_CONE_EDGES",
+    "BASELINE_FRICTION",
+    "BASELINE_LINK",
+    "baseline_parameters",
+    "BASELINE_POSTURE",
+    "BASELINE_RADIUS",
+    "BASELINE_TENSION_SUM",
+    "DESIGNS",
+    "FINGER_COUNTS",
+    "grasp_dict",
+    "LITERAL_GAMMA",
+    "PAPER_MC_ITERATIONS",
+    "PAPER_MC_RANGE",
+    "PAPER_NP1_2FINGER_BASELINE",
+    "PAPER_NP1_BEATING_2N",
+    "PAPER_NP1_BEST_QUALITY",
+    "PAPER_SIMPLIFICATION_MAX_ERROR",
+    "PAPER_SIMPLIFICATION_SECONDS",
+    "PAPER_SIMPLIFIED_VERTICES",
+    "PAPER_TABLE1",
+    "PAPER_TABLE2_SECONDS",
+    "PAPER_TABLE3",
+    "PAPER_TABLE3_CI",
+    "PAPER_TABLE3_R2",
+    "PAPER_TABLE4",
+    "PaperDesign",
+    "parameter_names",
+    "POSTURE_NAMES",
+    "RECONSTRUCTED_GAMMA",
+    "routing_pattern",
+    "sensitivity",
+    "to_toml",
+    "write_baselines",
+]

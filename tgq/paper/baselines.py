@@ -50,6 +50,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..grasp_io import to_toml
+
 DESIGNS = ("2N", "N+1")
 FINGER_COUNTS = (2, 3)
 
@@ -352,51 +354,6 @@ def baseline(design, fingers, **kwargs):
 
 
 # ----------------------------------------------------------------------- files
-
-
-def _toml_value(value):
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        # repr is the shortest round-tripping form and valid TOML for finite values.
-        if not math.isfinite(value):
-            raise ValueError(f"cannot write non-finite number {value} to TOML")
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value)  # a TOML basic string accepts JSON's escapes
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    raise TypeError(f"cannot write {type(value).__name__} to TOML")
-
-
-def to_toml(data: dict) -> str:
-    """TOML text of a grasp dict: scalars and arrays at the top, then tables, then arrays of
-    tables (all the structure tgq-grasp/1 uses; deeper nesting is not supported)."""
-    lines, tables, table_arrays = [], [], []
-    for key, value in data.items():
-        if isinstance(value, dict):
-            tables.append((key, value))
-        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
-            table_arrays.append((key, value))
-        else:
-            lines.append(f"{key} = {_toml_value(value)}")
-
-    def body(table):
-        for k, v in table.items():
-            if isinstance(v, dict):
-                raise TypeError(f"nested table {k!r} is not supported")
-            lines.append(f"{k} = {_toml_value(v)}")
-
-    for key, table in tables:
-        lines += ["", f"[{key}]"]
-        body(table)
-    for key, items in table_arrays:
-        for table in items:
-            lines += ["", f"[[{key}]]"]
-            body(table)
-    return "\n".join(lines) + "\n"
 
 
 def write_baselines(directory, fmt="json") -> list[Path]:

@@ -26,7 +26,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..store import StudyStore
+from ..store import StudyStore, code_version
 
 __all__ = [
     "LOW", "HIGH", "case_name", "case_code", "sample_design", "sample_designs",
@@ -239,18 +239,6 @@ def _load(store: StudyStore, study, baseline_vec: np.ndarray) -> StudyResults:
         seconds=np.array([r.seconds for r in rows], dtype=float),
         errors={r.index: r.error for r in rows if r.error},
     )
-
-
-def code_version() -> str:
-    """The tgq version recorded with each study."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("tgq")
-    except PackageNotFoundError:  # running from a source tree
-        import tgq
-
-        return str(getattr(tgq, "__version__", "unknown"))
 
 
 def _chunks(items: List, size: int) -> List[List]:
