@@ -391,6 +391,11 @@ def test_python_constructors_and_properties():
     (lambda: _core.Contact("a", [1, 0, 0], cone_edges=8.0), "Contact.cone_edges"),
     (lambda: _core.Contact("a", [1, 0, 0], friction="0.5"), "Contact.friction"),
     (lambda: _core.Contact("a", [1, 0, 0], cone_reference=[[0, 0, 1]]), "Contact.cone_reference"),
+    # The field table's own checks: a missing field, an unknown or repeated keyword, too many.
+    (lambda: _core.Finger("a", [[0, 0, 0, 0]]), "Finger.posture"),
+    (lambda: _core.Finger("a", [[0, 0, 0, 0]], [0.1], [[1]], [1], tensions=[1]), "Finger.tensions"),
+    (lambda: _core.Contact("a", [1, 0, 0], 0.5, normal=[1, 0, 0]), "Contact.normal"),
+    (lambda: _core.Contact("a", [1, 0, 0], 0.5, 8, None, 0.0, 1), "Contact"),
     (lambda: make_python_grasp(fingers=["a"]), "Grasp.fingers[0]"),
     (lambda: make_python_grasp(torque_scale=None), "Grasp.torque_scale"),
     (lambda: make_python_grasp(torque_origin=[0, 0]), "Grasp.torque_origin"),
@@ -401,6 +406,38 @@ def test_python_arguments_are_checked_by_field(make, field):
     assert info.value.field == field
     assert str(info.value).startswith(f"{field}: expected ")
     assert ", got " in str(info.value)
+
+
+FINGER_FIELDS = ("name", "dh", "posture", "moment_arms", "max_tensions", "base", "min_tensions", "coupling")
+CONTACT_FIELDS = ("finger", "normal", "friction", "cone_edges", "cone_reference", "torsional_friction")
+
+
+def test_field_tables_drive_constructor_properties_and_pickling():
+    g = _core.read_grasp(DATA / "valid_two_finger.json")
+    for obj, names in ((g.fingers[1], FINGER_FIELDS), (g.contacts[1], CONTACT_FIELDS)):
+        cls = type(obj)
+        # The constructor takes the fields positionally in table order and by keyword, and
+        # the docstring's signature lists them in that order.
+        values = [getattr(obj, n) for n in names]
+        by_position, by_name = cls(*values), cls(**dict(zip(names, values)))
+        back = pickle.loads(pickle.dumps(obj))
+        for copy_ in (by_position, by_name, back):
+            for n in names:
+                a, b = getattr(copy_, n), getattr(obj, n)
+                same = a == b if isinstance(b, str) or b is None else bits(a) == bits(b)
+                assert same, (cls.__name__, n, a, b)
+        assert f"{cls.__name__}({', '.join(names[:2])}" in cls.__doc__
+    # A setter and the constructor state the same expectation for a field.
+    c = _core.Contact("a", [0, 0, 1])
+    with pytest.raises(_core.InvalidInputError) as set_error:
+        c.cone_edges = 2.5
+    with pytest.raises(_core.InvalidInputError) as init_error:
+        _core.Contact("a", [0, 0, 1], cone_edges=2.5)
+    assert str(set_error.value) == str(init_error.value) == "Contact.cone_edges: expected an integer >= 3, got 2.5"
+    # None for an optional field is its default; the documented defaults are the C++ ones.
+    d = _core.Contact("a", [0, 0, 1], friction=None, cone_edges=None)
+    assert (d.friction, d.cone_edges, d.cone_reference, d.torsional_friction) == (0.5, 8, None, 0.0)
+    assert "friction=0.5, cone_edges=8, cone_reference=None, torsional_friction=0.0)" in _core.Contact.__doc__
 
 
 def test_grasp_constructor_validates_with_field_paths():

@@ -18,6 +18,7 @@ Quick use::
 from __future__ import annotations
 
 from ._core import (
+    Arithmetic,
     Contact,
     DegenerateInputError,
     Finger,
@@ -43,6 +44,7 @@ from .sensitivity import InputSensitivity, SensitivityResult, input_paths, sensi
 __version__ = "0.1.0"
 
 __all__ = [
+    "Arithmetic",
     "Contact",
     "DegenerateInputError",
     "Finger",

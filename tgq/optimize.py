@@ -23,6 +23,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -262,7 +263,7 @@ class OptimizationResult:
     names: List[str]
     x: np.ndarray
     quality: float
-    quality_squared_exact: Optional[str]
+    quality_squared_exact: Optional[Fraction]
     certificate: str
     evaluations: int
     gradients: int
@@ -278,7 +279,8 @@ class OptimizationResult:
     def to_dict(self) -> dict:
         return {
             "quality": self.quality,
-            "quality_squared_exact": self.quality_squared_exact,
+            "quality_squared_exact": (None if self.quality_squared_exact is None else
+                                      f"{self.quality_squared_exact.numerator}/{self.quality_squared_exact.denominator}"),
             "certificate": self.certificate,
             "start_quality": self.start_quality,
             "evaluations": self.evaluations,

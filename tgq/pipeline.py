@@ -16,8 +16,8 @@ from . import _core
 FingerRef = Union[int, str]
 
 
-def _arith(exact: bool) -> str:
-    return "exact" if exact else "float"
+def _arith(exact: bool) -> _core.Arithmetic:
+    return _core.Arithmetic.EXACT if exact else _core.Arithmetic.FLOAT
 
 
 def _finger_index(grasp, finger: FingerRef) -> int:
@@ -74,7 +74,7 @@ def contact_wrenches(grasp, contact: int, *, exact: bool = False) -> np.ndarray:
     w = _core.contact_wrenches(grasp, int(contact), _arith(exact))
     if not exact:
         return np.asarray(w.wrenches)
-    return np.array([[Fraction(x) for x in row] for row in w.exact_wrenches], dtype=object).reshape(-1, 6)
+    return np.array(w.exact_wrenches, dtype=object).reshape(-1, 6)
 
 
 def grasp_wrench_set(grasp, *, exact: bool = False):
@@ -163,13 +163,12 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
         {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
         for c in r.contacts
     ]
-    vs = Fraction(r.value_squared) if r.value_squared else None
     return QualityResult(
         value=r.value,
         force_closure=r.force_closure,
         arithmetic=r.arithmetic,
         contacts=contacts,
-        value_squared=vs,
+        value_squared=r.value_squared,
         binding_normal=np.asarray(r.binding.normal).ravel() if r.has_binding else None,
         binding_offset=r.binding.offset if r.has_binding else None,
         binding_support=[list(s) for s in r.binding.support] if r.has_binding else [],

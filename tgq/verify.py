@@ -611,7 +611,7 @@ def _wrench_stage(grasp, tools, timeout):
         if status == "ok":
             r.vertices, r.facets = ws["vertices"], ws["facets"]
             ref_full = ws
-            if Fraction(ws["quality_squared"] or 0) != q2:
+            if (ws["quality_squared"] or Fraction(0)) != q2:
                 r.disagreement = math.inf
                 r.note += f"; full enumeration q^2 {ws['quality_squared']} differs from the iteration"
         else:
@@ -690,7 +690,7 @@ def _gws_summary(grasp, exact):
     return {
         "vertices": len(ws.vertices),
         "facets": len(ws.normals),
-        "quality_squared": ws.quality_squared_exact or None,
+        "quality_squared": ws.quality_squared_exact,
         "dimension": ws.dimension,
     }
 

@@ -3,6 +3,7 @@
 #include <pybind11/stl.h>
 
 #include "arithmetic.hpp"
+#include "rational.hpp"
 #include "tgq/contact_wrenches.hpp"
 
 namespace py = pybind11;
@@ -11,9 +12,10 @@ void bind_contact_wrenches(py::module_& m) {
     py::class_<tgq::ContactWrenches>(m, "ContactWrenches")
         .def_readonly("point", &tgq::ContactWrenches::point)
         .def_readonly("wrenches", &tgq::ContactWrenches::wrenches)
-        .def_readonly("exact_wrenches", &tgq::ContactWrenches::exact_wrenches);
+        .def_property_readonly("exact_wrenches",
+                               [](const tgq::ContactWrenches& w) { return tgq_py::rationals(w.exact_wrenches); });
     m.def("contact_wrenches",
-          [](const tgq::Grasp& g, int contact, const std::string& arithmetic) {
+          [](const tgq::Grasp& g, int contact, py::handle arithmetic) {
               const auto a = parse_arithmetic(arithmetic);
               py::gil_scoped_release release;
               return tgq::contact_wrenches(g, contact, a);

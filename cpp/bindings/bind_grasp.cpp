@@ -72,14 +72,13 @@ Eigen::VectorXd to_vector(py::handle x, const std::string& field, const std::str
     return v;
 }
 
-Eigen::Vector3d to_vector3(py::handle x, const std::string& field) {
-    const Eigen::VectorXd v = to_vector(x, field, "3 numbers");
-    if (v.size() != 3) throw tgq::InvalidInput(field, "3 numbers", std::to_string(v.size()));
+Eigen::Vector3d to_vector3(py::handle x, const std::string& field, const std::string& expected = "3 numbers") {
+    const Eigen::VectorXd v = to_vector(x, field, expected);
+    if (v.size() != 3) throw tgq::InvalidInput(field, expected, std::to_string(v.size()));
     return v;
 }
 
-Eigen::Matrix4d to_pose(py::handle x, const std::string& field) {
-    const std::string expected = "a 4 x 4 homogeneous pose";
+Eigen::Matrix4d to_pose(py::handle x, const std::string& field, const std::string& expected) {
     const Eigen::MatrixXd m = to_matrix(x, field, expected);
     if (m.rows() != 4 || m.cols() != 4)
         throw tgq::InvalidInput(field, expected, "an array of shape (" + std::to_string(m.rows()) + "," +
@@ -131,35 +130,166 @@ double resolve_torque_scale(py::handle torque_scale, py::handle characteristic_l
                             short_repr(characteristic_length));
 }
 
-tgq::Finger make_finger(py::handle name, py::handle dh, py::handle posture, py::handle moment_arms,
-                        py::handle max_tensions, py::handle base, py::handle min_tensions, py::handle coupling) {
-    tgq::Finger f;
-    f.name = to_string(name, "Finger.name", "a string");
-    f.dh = to_matrix(dh, "Finger.dh", "an n x 4 array of rows [a, alpha, d, theta_offset]");
-    f.posture = to_vector(posture, "Finger.posture", "a 1-D array of n joint angles");
-    f.moment_arms = to_matrix(moment_arms, "Finger.moment_arms", "an n x l array of moment arms");
-    f.max_tensions = to_vector(max_tensions, "Finger.max_tensions", "a 1-D array of l tensions >= 0");
-    if (!base.is_none()) f.base = to_pose(base, "Finger.base");
-    if (!min_tensions.is_none())
-        f.min_tensions = to_vector(min_tensions, "Finger.min_tensions", "a 1-D array of l tensions >= 0, or None");
-    if (!coupling.is_none())
-        f.coupling = to_matrix(coupling, "Finger.coupling", "an n x k coupling matrix, or None");
-    return f;
+// One row per field of Finger and Contact: its Python name, what it expects
+// (written once, used by the constructor, the setter and the error) and how
+// it converts. The table drives the constructor (positional in table order,
+// or by keyword; a field not given keeps the C++ default), the properties and
+// pickling (the state is the tuple of fields in table order).
+template <class T>
+struct Field {
+    const char* name;
+    const char* expected;
+    const char* doc;
+    bool required;
+    py::object (*get)(const T&);
+    void (*set)(T&, py::handle value, const std::string& field, const std::string& expected);
+};
+
+template <class T>
+using Fields = std::vector<Field<T>>;
+
+py::object optional_vector(const Eigen::VectorXd& v) { return v.size() ? py::cast(v) : py::object(py::none()); }
+py::object optional_matrix(const Eigen::MatrixXd& m) {
+    return m.rows() || m.cols() ? py::cast(m) : py::object(py::none());
 }
 
-tgq::Contact make_contact(py::handle finger, py::handle normal, py::handle friction, py::handle cone_edges,
-                          py::handle cone_reference, py::handle torsional_friction) {
-    tgq::Contact c;
-    c.finger = to_string(finger, "Contact.finger", "a string (the name of a finger)");
-    c.normal = to_vector3(normal, "Contact.normal");
-    c.friction = to_double(friction, "Contact.friction", "a number > 0");
-    c.cone_edges = to_int(cone_edges, "Contact.cone_edges", "an integer >= 3");
-    if (!cone_reference.is_none()) {
-        c.cone_reference = to_vector3(cone_reference, "Contact.cone_reference");
-        c.has_cone_reference = true;
+const Fields<tgq::Finger>& finger_fields() {
+    using F = tgq::Finger;
+    static const Fields<F> fields = {
+        {"name", "a string", "finger name, unique in a grasp", true,
+         [](const F& f) { return py::object(py::str(f.name)); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) { f.name = to_string(v, n, e); }},
+        {"dh", "an n x 4 array of rows [a, alpha, d, theta_offset]", "n x 4 DH rows [a, alpha, d, theta_offset]",
+         true, [](const F& f) { return py::cast(f.dh); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) { f.dh = to_matrix(v, n, e); }},
+        {"posture", "a 1-D array of n joint angles", "n joint angles (rad)", true,
+         [](const F& f) { return py::cast(f.posture); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) { f.posture = to_vector(v, n, e); }},
+        {"moment_arms", "an n x l array of moment arms", "n x l signed moment arms (m)", true,
+         [](const F& f) { return py::cast(f.moment_arms); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) { f.moment_arms = to_matrix(v, n, e); }},
+        {"max_tensions", "a 1-D array of l tensions >= 0", "l maximal tendon tensions (N)", true,
+         [](const F& f) { return py::cast(f.max_tensions); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) { f.max_tensions = to_vector(v, n, e); }},
+        {"base", "a 4 x 4 homogeneous pose", "4x4 pose of DH frame {0} (default: the identity)", false,
+         [](const F& f) { return py::cast(Eigen::Matrix4d(f.base)); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) { f.base = to_pose(v, n, e); }},
+        {"min_tensions", "a 1-D array of l tensions >= 0, or None",
+         "l minimal tendon tensions (N), or None for all zero", false,
+         [](const F& f) { return optional_vector(f.min_tensions); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) {
+             f.min_tensions = v.is_none() ? Eigen::VectorXd() : to_vector(v, n, e);
+         }},
+        {"coupling", "an n x k coupling matrix, or None",
+         "n x k coupling matrix (q = C q_independent), or None for the identity", false,
+         [](const F& f) { return optional_matrix(f.coupling); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) {
+             f.coupling = v.is_none() ? Eigen::MatrixXd() : to_matrix(v, n, e);
+         }},
+    };
+    return fields;
+}
+
+const Fields<tgq::Contact>& contact_fields() {
+    using C = tgq::Contact;
+    static const Fields<C> fields = {
+        {"finger", "a string (the name of a finger)", "name of the finger touching here", true,
+         [](const C& c) { return py::object(py::str(c.finger)); },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) { c.finger = to_string(v, n, e); }},
+        {"normal", "3 numbers", "inward surface normal (as given; normalised where used)", true,
+         [](const C& c) { return py::cast(Eigen::Vector3d(c.normal)); },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) { c.normal = to_vector3(v, n, e); }},
+        {"friction", "a number > 0", "Coulomb friction coefficient mu (default 0.5)", false,
+         [](const C& c) { return py::object(py::float_(c.friction)); },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) { c.friction = to_double(v, n, e); }},
+        {"cone_edges", "an integer >= 3", "edges of the inscribed friction pyramid (default 8)", false,
+         [](const C& c) { return py::object(py::int_(c.cone_edges)); },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) { c.cone_edges = to_int(v, n, e); }},
+        {"cone_reference", "3 numbers, or None", "vector orienting the pyramid, or None for the spec's default",
+         false,
+         [](const C& c) {
+             return c.has_cone_reference ? py::cast(Eigen::Vector3d(c.cone_reference)) : py::object(py::none());
+         },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) {
+             c.has_cone_reference = !v.is_none();
+             c.cone_reference = c.has_cone_reference ? to_vector3(v, n, e) : Eigen::Vector3d::UnitX();
+         }},
+        {"torsional_friction", "a number >= 0", "soft-finger coefficient gamma (m); 0 (default) is a hard contact",
+         false, [](const C& c) { return py::object(py::float_(c.torsional_friction)); },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) {
+             c.torsional_friction = to_double(v, n, e);
+         }},
+    };
+    return fields;
+}
+
+// "Finger(name, dh, ..., base=None, ...)": an optional field shows its C++
+// default when that is a number, else None (which also means the default).
+template <class T>
+std::string signature(const char* cls, const Fields<T>& fields) {
+    std::string s = std::string(cls) + "(";
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+        s += (i ? ", " : "") + std::string(fields[i].name);
+        if (fields[i].required) continue;
+        const py::object d = fields[i].get(T{});
+        const bool number = py::isinstance<py::float_>(d) || py::isinstance<py::int_>(d);
+        s += "=" + (number ? py::repr(d).cast<std::string>() : std::string("None"));
     }
-    c.torsional_friction = to_double(torsional_friction, "Contact.torsional_friction", "a number >= 0");
-    return c;
+    return s + ")";
+}
+
+// Fields from positional and keyword arguments: positional ones in table
+// order, then keywords; None for an optional field keeps the C++ default.
+template <class T>
+T build(const char* cls, const Fields<T>& fields, const py::tuple& args, const py::dict& kwargs) {
+    const std::string prefix = std::string(cls) + ".";
+    if (args.size() > fields.size())
+        throw tgq::InvalidInput(cls, "at most " + std::to_string(fields.size()) + " arguments: " + signature(cls, fields),
+                                std::to_string(args.size()));
+    std::vector<py::object> given(fields.size());
+    for (std::size_t i = 0; i < args.size(); ++i) given[i] = args[i];
+    for (auto item : kwargs) {
+        const auto key = py::str(item.first).cast<std::string>();
+        std::size_t i = 0;
+        while (i < fields.size() && key != fields[i].name) ++i;
+        if (i == fields.size()) throw tgq::InvalidInput(prefix + key, "a field of " + signature(cls, fields), "an unknown keyword");
+        if (given[i]) throw tgq::InvalidInput(prefix + key, "one value", "two (by position and by keyword)");
+        given[i] = py::reinterpret_borrow<py::object>(item.second);
+    }
+    T out;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+        const auto& f = fields[i];
+        if (!given[i] || (!f.required && given[i].is_none())) {
+            if (f.required) throw tgq::InvalidInput(prefix + f.name, f.expected, "nothing");
+            continue;
+        }
+        f.set(out, given[i], prefix + f.name, f.expected);
+    }
+    return out;
+}
+
+template <class T>
+void def_fields(py::class_<T>& c, const char* cls, const Fields<T>& fields) {
+    c.def(py::init([cls, &fields](py::args args, py::kwargs kwargs) { return build(cls, fields, args, kwargs); }));
+    for (const auto& f : fields) {
+        const auto* field = &f;
+        c.def_property(
+            f.name, [field](const T& x) { return field->get(x); },
+            [cls, field](T& x, py::handle v) { field->set(x, v, std::string(cls) + "." + field->name, field->expected); },
+            f.doc);
+    }
+    c.def(py::pickle(
+        [&fields](const T& x) {
+            py::tuple t(fields.size());
+            for (std::size_t i = 0; i < fields.size(); ++i) t[i] = fields[i].get(x);
+            return t;
+        },
+        [cls, &fields](const py::tuple& t) {
+            if (t.size() != fields.size())
+                throw tgq::InvalidInput(std::string(cls) + ".__setstate__",
+                                        "a tuple of " + std::to_string(fields.size()) + " fields", short_repr(t));
+            return build(cls, fields, t, py::dict());
+        }));
 }
 
 template <class T>
@@ -177,145 +307,42 @@ std::vector<T> to_list_of(py::handle seq, const std::string& field, const std::s
     return out;
 }
 
-py::object optional_vector(const Eigen::VectorXd& v) { return v.size() ? py::cast(v) : py::object(py::none()); }
-py::object optional_matrix(const Eigen::MatrixXd& m) {
-    return m.rows() || m.cols() ? py::cast(m) : py::object(py::none());
-}
-
 std::string num_repr(double x) { return py::repr(py::float_(x)).cast<std::string>(); }
 
 }  // namespace
 
 /// Registers Finger, Contact, Grasp, read_grasp and parse_grasp on `m`.
 void bind_grasp(py::module_& m) {
-    py::class_<tgq::Finger>(m, "Finger",
-                            "One finger: revolute joints with standard DH rows [a, alpha, d, theta_offset], "
-                            "its posture and tendon routing (see the tgq-grasp/1 spec). Array properties "
-                            "return copies.")
-        .def(py::init(&make_finger), "name"_a, "dh"_a, "posture"_a, "moment_arms"_a, "max_tensions"_a,
-             "base"_a = py::none(), "min_tensions"_a = py::none(), "coupling"_a = py::none(),
-             "Builds a finger; base defaults to the identity pose, min_tensions to zeros and coupling to "
-             "the identity. Shapes and ranges are checked when the finger is put into a Grasp.")
-        .def_property(
-            "name", [](const tgq::Finger& f) { return f.name; },
-            [](tgq::Finger& f, py::handle v) { f.name = to_string(v, "Finger.name", "a string"); })
-        .def_property(
-            "base", [](const tgq::Finger& f) { return Eigen::Matrix4d(f.base); },
-            [](tgq::Finger& f, py::handle v) { f.base = to_pose(v, "Finger.base"); }, "4x4 pose of DH frame {0}")
-        .def_property(
-            "dh", [](const tgq::Finger& f) { return f.dh; },
-            [](tgq::Finger& f, py::handle v) {
-                f.dh = to_matrix(v, "Finger.dh", "an n x 4 array of rows [a, alpha, d, theta_offset]");
-            },
-            "n x 4 DH rows [a, alpha, d, theta_offset]")
-        .def_property(
-            "posture", [](const tgq::Finger& f) { return f.posture; },
-            [](tgq::Finger& f, py::handle v) {
-                f.posture = to_vector(v, "Finger.posture", "a 1-D array of n joint angles");
-            },
-            "n joint angles (rad)")
-        .def_property(
-            "moment_arms", [](const tgq::Finger& f) { return f.moment_arms; },
-            [](tgq::Finger& f, py::handle v) {
-                f.moment_arms = to_matrix(v, "Finger.moment_arms", "an n x l array of moment arms");
-            },
-            "n x l signed moment arms (m)")
-        .def_property(
-            "max_tensions", [](const tgq::Finger& f) { return f.max_tensions; },
-            [](tgq::Finger& f, py::handle v) {
-                f.max_tensions = to_vector(v, "Finger.max_tensions", "a 1-D array of l tensions >= 0");
-            },
-            "l maximal tendon tensions (N)")
-        .def_property(
-            "min_tensions", [](const tgq::Finger& f) { return optional_vector(f.min_tensions); },
-            [](tgq::Finger& f, py::handle v) {
-                f.min_tensions = v.is_none() ? Eigen::VectorXd()
-                                             : to_vector(v, "Finger.min_tensions",
-                                                         "a 1-D array of l tensions >= 0, or None");
-            },
-            "l minimal tendon tensions (N), or None for all zero")
-        .def_property(
-            "coupling", [](const tgq::Finger& f) { return optional_matrix(f.coupling); },
-            [](tgq::Finger& f, py::handle v) {
-                f.coupling = v.is_none() ? Eigen::MatrixXd()
-                                         : to_matrix(v, "Finger.coupling", "an n x k coupling matrix, or None");
-            },
-            "n x k coupling matrix (q = C q_independent), or None for the identity")
-        .def_property_readonly("joints", &tgq::Finger::joints)
+    py::class_<tgq::Finger> finger(m, "Finger",
+                                   ("One finger: revolute joints with standard DH rows [a, alpha, d, theta_offset], "
+                                    "its posture and tendon routing (see the tgq-grasp/1 format). " +
+                                    signature("Finger", finger_fields()) +
+                                    "; base defaults to the identity pose, min_tensions to zeros and coupling to the "
+                                    "identity. Shapes and ranges are checked when the finger is put into a Grasp. "
+                                    "Array properties return copies.")
+                                       .c_str());
+    def_fields(finger, "Finger", finger_fields());
+    finger.def_property_readonly("joints", &tgq::Finger::joints)
         .def_property_readonly("tendons", &tgq::Finger::tendons)
-        .def("__repr__",
-             [](const tgq::Finger& f) {
-                 return "Finger(name=" + py::repr(py::str(f.name)).cast<std::string>() +
-                        ", joints=" + std::to_string(f.joints()) + ", tendons=" + std::to_string(f.tendons()) + ")";
-             })
-        .def(py::pickle(
-            [](const tgq::Finger& f) {
-                return py::make_tuple(f.name, f.dh, f.posture, f.moment_arms, f.max_tensions, Eigen::Matrix4d(f.base),
-                                      optional_vector(f.min_tensions), optional_matrix(f.coupling));
-            },
-            [](const py::tuple& t) {
-                if (t.size() != 8) throw tgq::InvalidInput("Finger.__setstate__", "a tuple of 8 fields", short_repr(t));
-                return make_finger(t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7]);
-            }));
+        .def("__repr__", [](const tgq::Finger& f) {
+            return "Finger(name=" + py::repr(py::str(f.name)).cast<std::string>() + ", joints=" + std::to_string(f.joints()) +
+                   ", tendons=" + std::to_string(f.tendons()) + ")";
+        });
 
-    py::class_<tgq::Contact>(m, "Contact",
-                             "A fingertip contact with Coulomb friction (a k-edge pyramid), optionally soft "
-                             "(torsional friction gamma). Array properties return copies.")
-        .def(py::init(&make_contact), "finger"_a, "normal"_a, "friction"_a = 0.5, "cone_edges"_a = 8,
-             "cone_reference"_a = py::none(), "torsional_friction"_a = 0.0,
-             "Builds a contact of the named finger; ranges are checked when it is put into a Grasp.")
-        .def_property(
-            "finger", [](const tgq::Contact& c) { return c.finger; },
-            [](tgq::Contact& c, py::handle v) {
-                c.finger = to_string(v, "Contact.finger", "a string (the name of a finger)");
-            })
-        .def_property(
-            "normal", [](const tgq::Contact& c) { return Eigen::Vector3d(c.normal); },
-            [](tgq::Contact& c, py::handle v) { c.normal = to_vector3(v, "Contact.normal"); },
-            "inward surface normal (as given; normalised where used)")
-        .def_property(
-            "friction", [](const tgq::Contact& c) { return c.friction; },
-            [](tgq::Contact& c, py::handle v) { c.friction = to_double(v, "Contact.friction", "a number > 0"); })
-        .def_property(
-            "cone_edges", [](const tgq::Contact& c) { return c.cone_edges; },
-            [](tgq::Contact& c, py::handle v) { c.cone_edges = to_int(v, "Contact.cone_edges", "an integer >= 3"); })
-        .def_property(
-            "cone_reference",
-            [](const tgq::Contact& c) {
-                return c.has_cone_reference ? py::cast(Eigen::Vector3d(c.cone_reference)) : py::object(py::none());
-            },
-            [](tgq::Contact& c, py::handle v) {
-                c.has_cone_reference = !v.is_none();
-                c.cone_reference =
-                    c.has_cone_reference ? to_vector3(v, "Contact.cone_reference") : Eigen::Vector3d::UnitX();
-            },
-            "vector orienting the pyramid, or None for the spec's default")
-        .def_property(
-            "torsional_friction", [](const tgq::Contact& c) { return c.torsional_friction; },
-            [](tgq::Contact& c, py::handle v) {
-                c.torsional_friction = to_double(v, "Contact.torsional_friction", "a number >= 0");
-            })
-        .def("__repr__",
-             [](const tgq::Contact& c) {
-                 std::string s = "Contact(finger=" + py::repr(py::str(c.finger)).cast<std::string>() + ", normal=[" +
-                                 num_repr(c.normal[0]) + ", " + num_repr(c.normal[1]) + ", " + num_repr(c.normal[2]) +
-                                 "], friction=" + num_repr(c.friction) +
-                                 ", cone_edges=" + std::to_string(c.cone_edges);
-                 if (c.torsional_friction != 0) s += ", torsional_friction=" + num_repr(c.torsional_friction);
-                 return s + ")";
-             })
-        .def(py::pickle(
-            [](const tgq::Contact& c) {
-                return py::make_tuple(c.finger, Eigen::Vector3d(c.normal), c.friction, c.cone_edges,
-                                      c.has_cone_reference ? py::cast(Eigen::Vector3d(c.cone_reference))
-                                                           : py::object(py::none()),
-                                      c.torsional_friction);
-            },
-            [](const py::tuple& t) {
-                if (t.size() != 6)
-                    throw tgq::InvalidInput("Contact.__setstate__", "a tuple of 6 fields", short_repr(t));
-                return make_contact(t[0], t[1], t[2], t[3], t[4], t[5]);
-            }));
+    py::class_<tgq::Contact> contact(m, "Contact",
+                                     ("A fingertip contact with Coulomb friction (a k-edge pyramid), optionally soft "
+                                      "(torsional friction gamma). " +
+                                      signature("Contact", contact_fields()) +
+                                      "; ranges are checked when it is put into a Grasp. Array properties return copies.")
+                                         .c_str());
+    def_fields(contact, "Contact", contact_fields());
+    contact.def("__repr__", [](const tgq::Contact& c) {
+        std::string s = "Contact(finger=" + py::repr(py::str(c.finger)).cast<std::string>() + ", normal=[" +
+                        num_repr(c.normal[0]) + ", " + num_repr(c.normal[1]) + ", " + num_repr(c.normal[2]) +
+                        "], friction=" + num_repr(c.friction) + ", cone_edges=" + std::to_string(c.cone_edges);
+        if (c.torsional_friction != 0) s += ", torsional_friction=" + num_repr(c.torsional_friction);
+        return s + ")";
+    });
 
     py::class_<tgq::Grasp>(m, "Grasp",
                            "A complete grasp: fingers, contacts and torque scaling (w = [f; lambda d x f]). "

@@ -3,6 +3,7 @@
 #include <pybind11/stl.h>
 
 #include "arithmetic.hpp"
+#include "rational.hpp"
 #include "tgq/grasp_wrench_set.hpp"
 
 namespace py = pybind11;
@@ -19,10 +20,11 @@ void bind_grasp_wrench_set(py::module_& m) {
         .def_readonly("volume", &W::volume)
         .def_readonly("quality", &W::quality)
         .def_readonly("force_closure", &W::force_closure)
-        .def_readonly("volume_exact", &W::volume_exact)
-        .def_readonly("quality_squared_exact", &W::quality_squared_exact);
+        .def_property_readonly("volume_exact", [](const W& w) { return tgq_py::rational_or_none(w.volume_exact); })
+        .def_property_readonly("quality_squared_exact",
+                               [](const W& w) { return tgq_py::rational_or_none(w.quality_squared_exact); });
     m.def("grasp_wrench_set",
-          [](const tgq::Grasp& g, const std::string& arithmetic) {
+          [](const tgq::Grasp& g, py::handle arithmetic) {
               const auto a = parse_arithmetic(arithmetic);
               py::gil_scoped_release release;
               return tgq::grasp_wrench_set(g, a);

@@ -3,6 +3,7 @@
 #include <pybind11/stl.h>
 
 #include "arithmetic.hpp"
+#include "rational.hpp"
 #include "tgq/quality.hpp"
 
 namespace py = pybind11;
@@ -21,7 +22,7 @@ void bind_quality(py::module_& m) {
         .def_readonly("value", &R::value)
         .def_readonly("force_closure", &R::force_closure)
         .def_readonly("arithmetic", &R::arithmetic)
-        .def_readonly("value_squared", &R::value_squared)
+        .def_property_readonly("value_squared", [](const R& r) { return tgq_py::rational_or_none(r.value_squared); })
         .def_readonly("contacts", &R::contacts)
         .def_readonly("has_binding", &R::has_binding)
         .def_readonly("binding", &R::binding)
@@ -33,7 +34,7 @@ void bind_quality(py::module_& m) {
         .def_readonly("exact_route", &R::exact_route)
         .def_readonly("ties", &R::ties);
     m.def("quality",
-          [](const tgq::Grasp& g, const std::string& arithmetic, bool certified, int max_iterations, int simplify,
+          [](const tgq::Grasp& g, py::handle arithmetic, bool certified, int max_iterations, int simplify,
              bool conservative, bool exact_search, bool ties) {
               tgq::QualityOptions o;
               o.simplify = simplify;

@@ -269,7 +269,7 @@ def _optimization(paper, studies, table1, store: str, *, evaluations: int, worke
     def run(space):
         r = optimize(space, evaluations=evaluations, workers=workers, dask=dask, store=store,
                      progress=progress)
-        return {"quality": r.quality, "quality_squared_exact": r.quality_squared_exact,
+        return {"quality": r.quality, "quality_squared_exact": r.to_dict()["quality_squared_exact"],
                 "certificate": r.certificate, "evaluations": r.evaluations, "gradients": r.gradients,
                 "seconds": r.seconds, "active_bounds": r.active_bounds,
                 "active_constraints": r.active_constraints, "locally_optimal": r.locally_optimal,
