@@ -319,10 +319,7 @@ def test_default_evaluator_calls_the_tgq_contract(monkeypatch, tmp_path):
     assert res.force_closure == [True] * 5 and seen == [False] * 5
     assert mc.TgqEvaluator(DESIGN, FINGERS, exact=True)(BASE) == (pytest.approx(5.0), True)
     assert seen[-1] is True
-    # This fake tgq.quality has no 'simplify' keyword: a clear, typed refusal.
-    with pytest.raises(mc.FeatureUnavailable, match="simplify"):
-        mc.TgqEvaluator(DESIGN, FINGERS, simplify=12)(BASE)
-    # A TypeError that is not about an option stays what it is.
+    # An error inside tgq.quality reaches the caller as it is.
     monkeypatch.setattr(tgq, "quality", lambda g, **kw: len(None), raising=False)
     with pytest.raises(TypeError):
         mc.TgqEvaluator(DESIGN, FINGERS)(BASE)

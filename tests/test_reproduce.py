@@ -9,7 +9,6 @@ import pytest
 from tgq import paper
 from tgq.paper import reproduce
 from tgq.paper.figures import fig3_force_sets, fig4b_simplification, fig8_histograms
-from tgq.paper.montecarlo import FeatureUnavailable
 
 CASE_KEYS = {"2N/2", "N+1/2", "2N/3", "N+1/3"}
 
@@ -38,12 +37,10 @@ class FakeEvaluator:
         return q
 
 
-class FakeWithoutSimplify(FakeEvaluator):
-    """A core without simplification whose literal-gamma evaluation fails numerically."""
+class FakeFailingLiteralGamma(FakeEvaluator):
+    """An evaluator whose literal-gamma evaluation fails numerically."""
 
     def __call__(self, params):
-        if self.simplify is not None:
-            raise FeatureUnavailable("tgq.quality does not accept ['simplify'] in this build")
         if self.gamma != 0.0025:
             raise ArithmeticError("did not converge")
         return super().__call__(params)
@@ -103,7 +100,7 @@ def test_quick_run_writes_every_table_and_resumes(tmp_path):
     assert set(best["params"]) == set(paper.parameter_names("N+1"))
 
     s = res["simplification"]["2N/3"]
-    assert s["available"] and s["error"] == pytest.approx(-0.01)
+    assert s["error"] == pytest.approx(-0.01)
     assert s["paper"]["time_saved"] == pytest.approx(1 - 9.10 / 39.9)
 
     report = (out / "report.md").read_text()
@@ -127,7 +124,7 @@ def test_simplified_protocol_reported_side_by_side(tmp_path):
     res = reproduce.run_paper(tmp_path, n=12, quick=True, workers=1, progress=False,
                               evaluator=FakeEvaluator, simplify=12)
     sp = res["simplified_protocol"]
-    assert sp["available"] and sp["k"] == 12
+    assert sp["k"] == 12
     assert (tmp_path / sp["store"]).is_file() and sp["store"] != "study.sqlite"
     for key in CASE_KEYS:
         # The fake loses exactly 1 % with k = 12, on every design.
@@ -157,16 +154,10 @@ def test_simplified_protocol_reported_side_by_side(tmp_path):
         reproduce.run_paper(tmp_path / "bad", n=12, evaluator=FakeEvaluator, simplify=3)
 
 
-def test_missing_simplification_degrades_to_a_clear_line(tmp_path):
+def test_failed_secondary_evaluation_is_reported_in_place(tmp_path):
     res = reproduce.run_paper(tmp_path, n=12, quick=True, workers=1, progress=False,
-                              evaluator=FakeWithoutSimplify, simplify=12)
-    assert res["simplified_protocol"]["available"] is False
-    assert "simplify" in res["simplified_protocol"]["reason"]
-    assert all(v["available"] is False for v in res["simplification"].values())
-    assert res["table2"]["2N/2"]["float_simplified"]["mean"] is None
+                              evaluator=FakeFailingLiteralGamma)
     report = (tmp_path / "report.md").read_text()
-    assert "Simplification: not available in this tgq build" in report
-    assert "The paper's protocol (simplified object force sets): not available" in report
     row = res["table1"]["N+1/2"]
     assert row["float_literal_gamma"] is None and "did not converge" in row["float_literal_gamma_error"]
     assert row["float"] == pytest.approx(1.71)
@@ -210,16 +201,6 @@ def test_figures_from_fake_geometry(tmp_path):
         fig4b_simplification((prism[:, :2], faces), small, tmp_path / "d.png")
 
 
-def _core_available():
-    try:
-        import tgq
-        from tgq import _core  # noqa: F401
-    except ImportError:
-        return False
-    return all(hasattr(tgq, f) for f in ("quality", "parse_grasp"))
-
-
-@pytest.mark.skipif(not _core_available(), reason="tgq._core / tgq.quality not built")
 def test_quick_run_with_the_real_core_reproduces_table1(tmp_path):
     res = reproduce.run_paper(tmp_path, n=8, quick=True, workers=2, progress=False)
     for key, row in res["table1"].items():

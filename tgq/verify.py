@@ -384,37 +384,22 @@ def _cdd_module():
 
 
 def cdd_hull(rows):
-    """Facets, equations and vertices of conv(rows) with pycddlib in exact (GMP) arithmetic,
-    in the same form as :func:`lrs_hull`. Supports pycddlib 3 (``cdd.gmp``) and 2.x
-    (``number_type="fraction"``)."""
+    """Facets, equations and vertices of conv(rows) with pycddlib 3 (``cdd.gmp``) in exact
+    (GMP) arithmetic, in the same form as :func:`lrs_hull`."""
     cdd = _cdd_module()
     if cdd is None:
         raise ImportError("pycddlib is not installed")
+    import cdd.gmp as gmp
+
     array = [[Fraction(1)] + list(r) for r in rows]
-    try:
-        import cdd.gmp as gmp
-    except ImportError:  # pycddlib 2.x has no gmp module
-        gmp = None
-    if gmp is not None:
-        mat = gmp.matrix_from_array(array, rep_type=cdd.RepType.GENERATOR)
-        poly = gmp.polyhedron_from_matrix(mat)
-        ineq = gmp.copy_inequalities(poly)
-        h_rows = [tuple(Fraction(x) for x in r) for r in ineq.array]
-        lin = set(ineq.lin_set)
-        vmat = gmp.matrix_from_array(array, rep_type=cdd.RepType.GENERATOR)
-        gmp.matrix_redundancy_remove(vmat)
-        v_rows = [tuple(Fraction(x) for x in r) for r in vmat.array]
-    else:  # pycddlib 2.x
-        mat = cdd.Matrix(array, number_type="fraction")
-        mat.rep_type = cdd.RepType.GENERATOR
-        poly = cdd.Polyhedron(mat)
-        ineq = poly.get_inequalities()
-        h_rows = [tuple(Fraction(x) for x in ineq[i]) for i in range(ineq.row_size)]
-        lin = set(ineq.lin_set)
-        vmat = cdd.Matrix(array, number_type="fraction")
-        vmat.rep_type = cdd.RepType.GENERATOR
-        vmat.canonicalize()
-        v_rows = [tuple(Fraction(x) for x in vmat[i]) for i in range(vmat.row_size)]
+    mat = gmp.matrix_from_array(array, rep_type=cdd.RepType.GENERATOR)
+    poly = gmp.polyhedron_from_matrix(mat)
+    ineq = gmp.copy_inequalities(poly)
+    h_rows = [tuple(Fraction(x) for x in r) for r in ineq.array]
+    lin = set(ineq.lin_set)
+    vmat = gmp.matrix_from_array(array, rep_type=cdd.RepType.GENERATOR)
+    gmp.matrix_redundancy_remove(vmat)
+    v_rows = [tuple(Fraction(x) for x in r) for r in vmat.array]
     facets = [r for i, r in enumerate(h_rows) if i not in lin and any(x != 0 for x in r[1:])]
     equations = [r for i, r in enumerate(h_rows) if i in lin]
     vertices = [r[1:] for r in v_rows if r[0] == 1]

@@ -30,7 +30,7 @@ from ..store import StudyStore, code_version
 
 __all__ = [
     "LOW", "HIGH", "case_name", "case_code", "sample_design", "sample_designs",
-    "TgqEvaluator", "FeatureUnavailable", "StudyResults", "run_study", "convergence",
+    "TgqEvaluator", "StudyResults", "run_study", "convergence",
     "summarize", "count_above", "best_design", "code_version",
 ]
 
@@ -90,10 +90,6 @@ def sample_designs(design: str, fingers: int, indices: Sequence[int], seed: int 
 
 # --- evaluation --------------------------------------------------------------------------
 
-class FeatureUnavailable(RuntimeError):
-    """The installed tgq core lacks an option the evaluation asked for (e.g. ``simplify``)."""
-
-
 class TgqEvaluator:
     """The default evaluator: builds the paper's grasp for a design and asks tgq for its quality.
 
@@ -130,20 +126,7 @@ class TgqEvaluator:
             kwargs["exact"] = True
         if self.simplify is not None:
             kwargs["simplify"] = int(self.simplify)
-        try:
-            return tgq.quality(grasp, **kwargs)
-        except NotImplementedError as exc:
-            raise FeatureUnavailable(f"tgq.quality({sorted(kwargs)}): {exc}") from exc
-        except TypeError as exc:
-            # An unknown keyword: Python names it, pybind11 says "incompatible function
-            # arguments". Either way this build lacks the option, which is not the design's
-            # fault, so say so instead of recording a per-design error.
-            msg = str(exc)
-            if kwargs and ("incompatible function" in msg
-                           or any(f"'{key}'" in msg for key in kwargs)):
-                raise FeatureUnavailable(
-                    f"tgq.quality does not accept {sorted(kwargs)} in this build: {msg}") from exc
-            raise
+        return tgq.quality(grasp, **kwargs)
 
     def __call__(self, params: Dict[str, float]) -> Tuple[float, bool]:
         result = self.quality(self.grasp(params))

@@ -31,7 +31,7 @@ from typing import Callable, Dict, List, Optional
 import numpy as np
 
 from . import montecarlo as mc
-from .montecarlo import FeatureUnavailable, TgqEvaluator, _outcome, case_name
+from .montecarlo import TgqEvaluator, _outcome, case_name
 from .oat import one_at_a_time
 from .regression import normalized_stepwise
 
@@ -91,16 +91,14 @@ def _table1(make, paper) -> dict:
         base = paper.baseline_parameters(design)
         row = {"paper": paper.PAPER_TABLE1[(design, fingers)],
                "float": _outcome(make(design, fingers)(base))[0]}
-        # The secondary columns must not sink the whole reproduction: a missing option or
-        # a failure of that one evaluation is reported in place of the number.
+        # The secondary columns must not sink the whole reproduction: a failure of that
+        # one evaluation is reported in place of the number.
         columns = [("exact", {"exact": True})]
         if fingers == 2:
             columns.append(("float_literal_gamma", {"gamma": paper.LITERAL_GAMMA}))
         for col, kw in columns:
             try:
                 row[col] = _outcome(make(design, fingers, **kw)(base))[0]
-            except FeatureUnavailable as exc:
-                row[col], row[col + "_unavailable"] = None, str(exc)
             except (ValueError, ArithmeticError) as exc:
                 row[col], row[col + "_error"] = None, f"{type(exc).__name__}: {exc}"
         out[case_name(design, fingers)] = row
@@ -121,15 +119,11 @@ def _table2(make, paper, studies, m_float: int, m_exact: int) -> dict:
                            ("exact", {"exact": True}, m_exact),
                            ("exact_simplified", {"exact": True, "simplify": SIMPLIFY_K}, m_exact)):
             ev, times, failed = make(design, fingers, **kw), [], 0
-            try:
-                for p in rows[:m]:
-                    try:
-                        times.append(_timed(ev, p)[1])
-                    except (ValueError, ArithmeticError):
-                        failed += 1
-            except FeatureUnavailable as exc:
-                row[key] = {"mean": None, "sd": None, "n": 0, "unavailable": str(exc)}
-                continue
+            for p in rows[:m]:
+                try:
+                    times.append(_timed(ev, p)[1])
+                except (ValueError, ArithmeticError):
+                    failed += 1
             row[key] = {**_mean_sd(times), "failed": failed}
         out[case_name(design, fingers)] = row
     return out
@@ -210,12 +204,8 @@ def _simplification(make, paper, repeat: int) -> dict:
         base = paper.baseline_parameters(design)
         key = case_name(design, fingers)
         q_full, t_full = _timed(make(design, fingers), base, repeat)
-        try:
-            q_s, t_s = _timed(make(design, fingers, simplify=SIMPLIFY_K), base, repeat)
-        except FeatureUnavailable as exc:
-            out[key] = {"available": False, "reason": str(exc), "k": SIMPLIFY_K}
-            continue
-        row = {"available": True, "k": SIMPLIFY_K, "quality": q_full, "quality_simplified": q_s,
+        q_s, t_s = _timed(make(design, fingers, simplify=SIMPLIFY_K), base, repeat)
+        row = {"k": SIMPLIFY_K, "quality": q_full, "quality_simplified": q_s,
                "error": q_s / q_full - 1 if q_full else None,
                "seconds": t_full, "seconds_simplified": t_s,
                "time_saved": 1 - t_s / t_full if t_full > 0 else None}
@@ -234,14 +224,11 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
     Carlo summary and regressions of those qualities and their per-design error against the
     unsimplified study. The 2N threshold stays Table I's unsimplified baseline."""
     simplified = {}
-    try:
-        for design, fingers in CASES:
-            _say(f"paper's protocol, k = {k}: Monte Carlo {case_name(design, fingers)}")
-            simplified[(design, fingers)] = mc.run_study(
-                design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
-                progress=progress, evaluate=make(design, fingers, simplify=k), resume=resume)
-    except FeatureUnavailable as exc:
-        return {"k": k, "available": False, "reason": str(exc)}
+    for design, fingers in CASES:
+        _say(f"paper's protocol, k = {k}: Monte Carlo {case_name(design, fingers)}")
+        simplified[(design, fingers)] = mc.run_study(
+            design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
+            progress=progress, evaluate=make(design, fingers, simplify=k), resume=resume)
     errors = {}
     for key, res in simplified.items():
         full = studies[key]
@@ -256,7 +243,7 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
             "max_abs": float(np.abs(rel).max()) if rel.size else None,
             "changed": int(np.sum(np.abs(rel) > 1e-9)),
         }
-    return {"k": k, "available": True, "store": os.path.basename(store),
+    return {"k": k, "store": os.path.basename(store),
             "table3": _table3(paper, simplified, f"regression, k = {k},"), "montecarlo": _montecarlo(paper, simplified, table1),
             "error_vs_unsimplified": errors}
 
@@ -330,49 +317,39 @@ def _cone_edges(contact: dict) -> np.ndarray:
     return n + mu * (np.cos(ang)[:, None] * t + np.sin(ang)[:, None] * np.cross(n, t))
 
 
-def _figures(out_dir, paper, studies, table1) -> Dict[str, Optional[str]]:
-    """Write the figures; value None plus a reason under "<name>_unavailable" if impossible."""
+def _figures(out_dir, paper, studies, table1) -> Dict[str, str]:
+    """Write the figures; returns name -> file name."""
+    import tgq
+
     from . import figures
 
-    out: Dict[str, Optional[str]] = {}
+    out: Dict[str, str] = {}
     q2n, qn1 = studies[("2N", 2)].quality, studies[("N+1", 2)].quality
     out["fig8"] = os.path.basename(figures.fig8_histograms(
         q2n, qn1, table1["2N/2"]["float"], os.path.join(out_dir, "fig8_histograms.png")))
-    try:
-        import tgq
+    grasp = TgqEvaluator("2N", 2).grasp()
+    tip = tgq.fingertip_force_set(grasp, 0)
+    cut = tgq.object_force_set(grasp, 0)
+    edges = _cone_edges(paper.grasp_dict("2N", 2)["contacts"][0])
+    out["fig3"] = os.path.basename(figures.fig3_force_sets(
+        tip, cut, os.path.join(out_dir, "fig3_force_sets.png"), cone_edges=edges,
+        title="2N baseline, top finger: fingertip force set and its friction-cone cut"))
 
-        grasp = TgqEvaluator("2N", 2).grasp()
-        tip = tgq.fingertip_force_set(grasp, 0)
-        cut = tgq.object_force_set(grasp, 0)
-        edges = _cone_edges(paper.grasp_dict("2N", 2)["contacts"][0])
-        out["fig3"] = os.path.basename(figures.fig3_force_sets(
-            tip, cut, os.path.join(out_dir, "fig3_force_sets.png"), cone_edges=edges,
-            title="2N baseline, top finger: fingertip force set and its friction-cone cut"))
-    except (ImportError, AttributeError) as exc:
-        out["fig3"], out["fig3_unavailable"] = None, f"tgq core not available ({exc})"
-    try:
-        import tgq
-
-        # The paper's Fig. 4b shows a set with more vertices than its target; take the
-        # baseline contact with the most object-set vertices.
-        best = None
-        for design, fingers in CASES:
-            grasp = TgqEvaluator(design, fingers).grasp()
-            for i in range(fingers):
-                s = tgq.object_force_set(grasp, i)
-                if best is None or len(s.vertices) > len(best[2].vertices):
-                    best = (design, fingers, s, grasp, i)
-        design, fingers, before, grasp, i = best
-        try:
-            after = tgq.object_force_set(grasp, i, simplify=FIG4B_K)
-        except TypeError as exc:
-            raise FeatureUnavailable(f"tgq.object_force_set has no 'simplify' option ({exc})")
-        out["fig4b"] = os.path.basename(figures.fig4b_simplification(
-            before, after, os.path.join(out_dir, "fig4b_simplification.png"),
-            title=f"{design} baseline, {fingers}-finger grasp, contact {i + 1}: object force "
-                  f"set simplified to {FIG4B_K} vertices by edge collapse"))
-    except (ImportError, AttributeError, FeatureUnavailable) as exc:
-        out["fig4b"], out["fig4b_unavailable"] = None, str(exc)
+    # The paper's Fig. 4b shows a set with more vertices than its target; take the
+    # baseline contact with the most object-set vertices.
+    best = None
+    for design, fingers in CASES:
+        grasp = TgqEvaluator(design, fingers).grasp()
+        for i in range(fingers):
+            s = tgq.object_force_set(grasp, i)
+            if best is None or len(s.vertices) > len(best[2].vertices):
+                best = (design, fingers, s, grasp, i)
+    design, fingers, before, grasp, i = best
+    after = tgq.object_force_set(grasp, i, simplify=FIG4B_K)
+    out["fig4b"] = os.path.basename(figures.fig4b_simplification(
+        before, after, os.path.join(out_dir, "fig4b_simplification.png"),
+        title=f"{design} baseline, {fingers}-finger grasp, contact {i + 1}: object force "
+              f"set simplified to {FIG4B_K} vertices by edge collapse"))
     return out
 
 
@@ -400,9 +377,6 @@ def _report(info, results, figs) -> str:
     t1, t2, t3, t4 = (results[k] for k in ("table1", "table2", "table3", "table4"))
     mcr, simp = results["montecarlo"], results["simplification"]
     sp = results.get("simplified_protocol")
-    sp_reason = None
-    if sp is not None and not sp.get("available"):
-        sp_reason, sp = sp.get("reason", ""), None
     L: List[str] = []
     add = L.append
     add("# Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012), reproduced with tgq\n")
@@ -425,10 +399,9 @@ def _report(info, results, figs) -> str:
     def cell(r, col):
         if r.get(col) is not None:
             return _f(r[col], 6)
-        for kind in ("unavailable", "error"):
-            if f"{col}_{kind}" in r:
-                notes.append(f"{r['key']} {col}: {r[f'{col}_{kind}']}")
-                return "not available" if kind == "unavailable" else f"failed ({len(notes)})"
+        if f"{col}_error" in r:
+            notes.append(f"{r['key']} {col}: {r[f'{col}_error']}")
+            return f"failed ({len(notes)})"
         return "–"
 
     for key, r in t1.items():
@@ -450,7 +423,7 @@ def _report(info, results, figs) -> str:
 
     def ms(d):
         if d.get("mean") is None:
-            return "not available" if "unavailable" in d else "–"
+            return "–"
         sd = "–" if d.get("sd") is None else f"{1e3 * d['sd']:.3g}"
         return f"{1e3 * d['mean']:.3g} ({sd}), n = {d['n']}"
 
@@ -504,8 +477,6 @@ def _report(info, results, figs) -> str:
                 f"| {m['failed']} | {t['r2']:.3f} | {e['changed']} of {e['n']} | "
                 f"{_pct(e['mean'], 2)} | {_share(e['max_abs'])} |")
         add("")
-    elif sp_reason is not None:
-        add(f"The paper's protocol (simplified object force sets): not available ({sp_reason}).\n")
     add("![Fig. 8: two-finger Monte Carlo histograms](" + figs["fig8"] + ")\n")
 
     add("## Table III: stepwise regression, N+1, two fingers (elasticities)\n")
@@ -566,21 +537,14 @@ def _report(info, results, figs) -> str:
     add(f"## Simplification of the object force sets to {SIMPLIFY_K} vertices\n")
     add("Paper: < 2 % quality error; time saved 46 % (N+1, 3 fingers: 23.7 → 12.7 s) to "
         "77 % (2N, 3 fingers: 39.9 → 9.10 s).\n")
-    if not any(s.get("available") for s in simp.values()):
-        reason = next(iter(simp.values())).get("reason", "")
-        add(f"Simplification: not available in this tgq build ({reason}).\n")
-    else:
-        add("| baseline | quality (N) | k = 12 (N) | error | ms | k = 12 ms | "
-            "time saved | paper time saved |")
-        add("|---|---|---|---|---|---|---|---|")
-        for key, s in simp.items():
-            if not s.get("available"):
-                add(f"| {key} | not available | | | | | | |")
-                continue
-            paper_saved = f"{s['paper']['time_saved']:.0%}" if "paper" in s else "–"
-            add(f"| {key} | {_f(s['quality'], 5)} | {_f(s['quality_simplified'], 5)} | "
-                f"{_pct(s['error'])} | {1e3 * s['seconds']:.3g} | "
-                f"{1e3 * s['seconds_simplified']:.3g} | {s['time_saved']:.0%} | {paper_saved} |")
+    add("| baseline | quality (N) | k = 12 (N) | error | ms | k = 12 ms | "
+        "time saved | paper time saved |")
+    add("|---|---|---|---|---|---|---|---|")
+    for key, s in simp.items():
+        paper_saved = f"{s['paper']['time_saved']:.0%}" if "paper" in s else "–"
+        add(f"| {key} | {_f(s['quality'], 5)} | {_f(s['quality_simplified'], 5)} | "
+            f"{_pct(s['error'])} | {1e3 * s['seconds']:.3g} | "
+            f"{1e3 * s['seconds_simplified']:.3g} | {s['time_saved']:.0%} | {paper_saved} |")
     add("")
 
     if results.get("sensitivity"):
@@ -591,10 +555,7 @@ def _report(info, results, figs) -> str:
     add("## Figures 3 and 4b\n")
     for key, caption in (("fig3", "Fig. 3: a fingertip force set and its cut by the friction cone"),
                          ("fig4b", "Fig. 4b: an object force set before and after simplification")):
-        if figs.get(key):
-            add(f"![{caption}]({figs[key]})\n")
-        else:
-            add(f"{caption}: not available ({figs.get(key + '_unavailable', '')}).\n")
+        add(f"![{caption}]({figs[key]})\n")
     return "\n".join(L) + "\n"
 
 
