@@ -27,9 +27,8 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--cases", nargs="+", default=["N+1/2", "2N/2", "N+1/3", "2N/3"])
     args = ap.parse_args()
-    rows = []
-    print(f"| case | MC designs | MC best (N) | MC s | optimized (N) | evaluations | gradients | s | "
-          f"locally optimal | active bounds |")
+    print("| case | MC designs | MC best (N) | MC s | optimized (N) | evaluations | gradients | s | "
+          "locally optimal | active bounds |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for case in args.cases:
         design, fingers = case.split("/")

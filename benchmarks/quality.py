@@ -43,7 +43,7 @@ sys.path.insert(0, str(HERE))  # timing.py and grasps.py (also under python -P)
 
 import numpy as np  # noqa: E402
 
-from timing import median_time  # noqa: E402
+from tgq.hull_tools import format_v_file, parse_lrs_block  # noqa: E402
 
 BUILD = HERE / ".build"
 CGAL_SOURCE = HERE / "cgal_dd_hull.cpp"
@@ -195,31 +195,15 @@ def write_binary_points(points, path):
         f.write(np.ascontiguousarray(points, dtype="<f8").tobytes())
 
 
-def _rational(x):
-    p, q = float(x).as_integer_ratio()
-    return str(p) if q == 1 else f"{p}/{q}"
-
-
 def write_lrs_input(points, path):
     """V-representation of the points, each double written as its exact rational value."""
     with open(path, "w") as f:
-        f.write(f"grasp_wrench_set\nV-representation\nbegin\n{len(points)} 7 rational\n")
-        for row in points:
-            f.write("1 " + " ".join(_rational(x) for x in row) + "\n")
-        f.write("end\n")
+        f.write(format_v_file("grasp_wrench_set", [tuple(Fraction(float(x)) for x in row) for row in points]))
 
 
 def lrs_quality(text):
     """(quality, facets) from lrs's H-representation: rows b a (b + a.x >= 0)."""
-    rows, inside = [], False
-    for line in text.splitlines():
-        s = line.strip()
-        if s == "begin":
-            rows, inside = [], True
-        elif s == "end":
-            inside = False
-        elif inside and s and not s.startswith("*") and not s[0].isalpha() and "rational" not in s:
-            rows.append([Fraction(t) for t in s.split()])
+    rows, _ = parse_lrs_block(text)
     if not rows:
         return None, 0
     best = None

@@ -213,3 +213,49 @@ def test_quick_run_with_the_real_core_reproduces_table1(tmp_path):
             res["table1"][key]["float"] / 2, rel=0.02)
     assert res["table4"]["baseline"]["ours"] == pytest.approx(1.709, rel=0.01)
     assert (tmp_path / "report.md").is_file()
+
+
+def _published_numbers():
+    """Every number in tgq.paper.published as text, as a report would print it."""
+    from tgq.paper import published
+
+    def walk(x):
+        if isinstance(x, dict):
+            for k, v in x.items():
+                yield from walk(k)
+                yield from walk(v)
+        elif isinstance(x, (list, tuple)):
+            for v in x:
+                yield from walk(v)
+        elif isinstance(x, (int, float)) and not isinstance(x, bool):
+            yield x
+
+    out = set()
+    for name in dir(published):
+        if name.startswith("PAPER_"):
+            for x in walk(getattr(published, name)):
+                if isinstance(x, int) and abs(x) < 20:
+                    continue  # "2 fingers", "Table 3": too common to mean the paper's number
+                out |= {repr(x), f"{x:g}", f"{abs(x):g}", f"{100 * abs(x):g} %"}
+    return out
+
+
+def test_report_writer_takes_every_paper_number_from_the_published_table():
+    # Oracle: the text of the report functions' own literals. A paper number written there
+    # (instead of read from tgq.paper.published) would go stale when the table is corrected.
+    import ast
+    import inspect
+    import re
+
+    tree = ast.parse(inspect.getsource(reproduce))
+    numbers = _published_numbers()
+    assert "2.59" in numbers and "23.7" in numbers and "15 %" in numbers  # the scan sees the table
+    found = []
+    for fn in tree.body:
+        if isinstance(fn, ast.FunctionDef) and fn.name.startswith("_report"):
+            for node in ast.walk(fn):
+                if isinstance(node, ast.Constant) and isinstance(node.value, str):
+                    for tok in numbers:
+                        if re.search(rf"(?<![\w.]){re.escape(tok)}(?![\w]|\.\d)", node.value):
+                            found.append((fn.name, tok, node.value))
+    assert found == []

@@ -185,7 +185,8 @@ def _table3(paper, studies, label: str = "regression") -> dict:
 def _table4(make, paper, table3) -> dict:
     coefs = table3["N+1/2"]["coefficients"]
     names = list(paper.PAPER_TABLE4)
-    oat = one_at_a_time("N+1", 2, names, coefs, step=0.10, evaluate=make("N+1", 2),
+    step = abs(next(iter(paper.PAPER_TABLE4.values()))[0])  # the paper's +-10 %
+    oat = one_at_a_time("N+1", 2, names, coefs, step=step, evaluate=make("N+1", 2),
                         fallback_signs={k: v[0] for k, v in paper.PAPER_TABLE4.items()})
     rows = []
     for r in oat["rows"]:
@@ -373,7 +374,19 @@ def _rel(ours, paper) -> Optional[float]:
     return None if ours is None or paper in (None, 0) else ours / paper - 1
 
 
+def _percent(x, digits=3) -> str:
+    return f"{100 * x:.{digits}g} %"
+
+
+def _mm(metres) -> str:
+    return f"{1e3 * metres:g} mm"
+
+
 def _report(info, results, figs) -> str:
+    """The markdown report. Every number of the paper it prints comes from tgq.paper.published
+    (through the results or directly), none is written here."""
+    from .. import paper
+
     t1, t2, t3, t4 = (results[k] for k in ("table1", "table2", "table3", "table4"))
     mcr, simp = results["montecarlo"], results["simplification"]
     sp = results.get("simplified_protocol")
@@ -382,9 +395,10 @@ def _report(info, results, figs) -> str:
     add("# Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012), reproduced with tgq\n")
     add(f"Generated {info['date']} by tgq {info['code_version']}; {info['n']} Monte Carlo designs "
         f"per case, seed {info['seed']}, store `{info['store']}`. Soft-finger constant "
-        f"gamma = 2.5 mm (the value that reproduces the published two-finger numbers; the "
-        f"paper's literal 1.25 mm is shown alongside). Monte Carlo designs are evaluated "
-        f"without simplification (the paper simplified to 12 vertices for speed)"
+        f"gamma = {_mm(paper.RECONSTRUCTED_GAMMA)} (the value that reproduces the published two-finger "
+        f"numbers; the paper's literal {_mm(paper.LITERAL_GAMMA)} is shown alongside). Monte Carlo "
+        f"designs are evaluated without simplification (the paper simplified to "
+        f"{paper.PAPER_SIMPLIFIED_VERTICES} vertices for speed)"
         + (f"; the paper's protocol, object force sets simplified to {sp['k']} vertices, is "
            "shown alongside" if sp else "") + ".\n")
     if info.get("evaluator"):
@@ -392,7 +406,7 @@ def _report(info, results, figs) -> str:
 
     add("## Table I: baseline grasp quality (N)\n")
     add("| case | paper | ours (float) | ours (exact) | float vs paper | "
-        "gamma = 1.25 mm (literal) |")
+        f"gamma = {_mm(paper.LITERAL_GAMMA)} (literal) |")
     add("|---|---|---|---|---|---|")
     notes = []
 
@@ -415,10 +429,11 @@ def _report(info, results, figs) -> str:
         add("")
 
     add("## Table II: time per evaluation, mean (SD)\n")
-    add("The paper's times are MATLAB calling Qhull/LRS/QSlim on a 2 x 2.66 GHz Xeon, with "
-        "object force sets simplified to 12 vertices; ours are per design, including building "
-        "and parsing the grasp, on this machine.\n")
-    add("| case | paper (s, k = 12) | ours (ms): float | float, k = 12 | exact | exact, k = 12 |")
+    k = paper.PAPER_SIMPLIFIED_VERTICES
+    add(f"The paper's times are {paper.PAPER_MACHINE}, with object force sets simplified to {k} "
+        "vertices; ours are per design, including building and parsing the grasp, on this machine.\n")
+    add(f"| case | paper (s, k = {k}) | ours (ms): float | float, k = {SIMPLIFY_K} | exact | "
+        f"exact, k = {SIMPLIFY_K} |")
     add("|---|---|---|---|---|---|")
 
     def ms(d):
@@ -433,10 +448,12 @@ def _report(info, results, figs) -> str:
     add("")
 
     add("## Monte Carlo study\n")
-    add("Every parameter uniform in [0.8, 1.2] x baseline, independently. Converged: the "
-        "running mean and coefficient of variation each vary by less than 2 % over the last "
-        "20 % of designs (the paper's criterion; variation measured as the range over that "
-        "tail relative to the final value).\n")
+    lo, hi = paper.PAPER_MC_RANGE
+    conv = paper.PAPER_MC_CONVERGENCE
+    add(f"Every parameter uniform in [{lo}, {hi}] x baseline, independently. Converged: the "
+        f"running mean and coefficient of variation each vary by less than {_percent(conv['tolerance'])} "
+        f"over the last {_percent(conv['tail'])} of designs (the paper's criterion; variation measured as "
+        "the range over that tail relative to the final value).\n")
     add("| case | n | mean (N) | SD (N) | mean varies | CV varies | converged | failed |")
     add("|---|---|---|---|---|---|---|---|")
     for key, r in mcr.items():
@@ -452,15 +469,14 @@ def _report(info, results, figs) -> str:
 
     add("| N+1, two fingers | paper | ours |" + (f" ours, k = {sp['k']} |" if sp else ""))
     add("|---|---|---|" + ("---|" if sp else ""))
-    beats_row("designs above the 2N baseline", f"{r['paper']['beats_2N']} of 1000",
+    beats_row("designs above the 2N baseline", f"{r['paper']['beats_2N']} of {paper.PAPER_MC_ITERATIONS}",
               lambda x: f"{x['beats_2N']} of {x['n']} (threshold {_f(x['beats_2N_threshold'])} N)")
     beats_row("best design (N)", r["paper"]["best_quality"],
               lambda x: f"{_f(x['best']['quality'])} (design {x['best']['index']})")
-    beats_row("best: tension 1 vs baseline", "+15 %",
-              lambda x: _pct(x["best"]["relative"].get("tension1", 1) - 1, 2))
-    beats_row("best: moment arm 1,1 vs baseline", "+16 %",
-              lambda x: _pct(x["best"]["relative"].get("arm1,1", 1) - 1, 2))
-    beats_row("p, 2N and N+1 means equal (Welch)", "< 0.00001",
+    for name, label in (("tension1", "tension 1"), ("arm1,1", "moment arm 1,1")):
+        beats_row(f"best: {label} vs baseline", _pct(paper.PAPER_NP1_BEST_RELATIVE[name], 2),
+                  lambda x, name=name: _pct(x["best"]["relative"].get(name, 1) - 1, 2))
+    beats_row("p, 2N and N+1 means equal (Welch)", f"< {np.format_float_positional(paper.PAPER_MEANS_DIFFER_P)}",
               lambda x: f"{x['p_mean_differs_from_2N']:.2g}")
     add("")
     if sp:
@@ -480,8 +496,8 @@ def _report(info, results, figs) -> str:
     add("![Fig. 8: two-finger Monte Carlo histograms](" + figs["fig8"] + ")\n")
 
     add("## Table III: stepwise regression, N+1, two fingers (elasticities)\n")
-    add("Stepwise OLS, empty start model, entry at p < 0.05, removal at p > 0.10 "
-        "(MATLAB's stepwisefit rule); parameters / baseline, quality / mean.\n")
+    add(f"Stepwise OLS, empty start model, entry at p < {paper.PAPER_STEPWISE_P_ENTER:g} (the paper's), "
+        "removal at p > 0.10 (MATLAB's stepwisefit default); parameters / baseline, quality / mean.\n")
     r = t3["N+1/2"]
     rs = sp["table3"]["N+1/2"] if sp else None
     add(f"R^2: paper {r['paper_r2']}, ours {r['r2']:.3f}"
@@ -505,8 +521,9 @@ def _report(info, results, figs) -> str:
             o_s = rs["coefficients"][name]
             line += f" {_f(o_s, 3)} | {diff(o_s, p)} |"
         add(line)
-    add("\n(The paper prints (0.265, 1.03) for tension 1, almost surely a typo for about "
-        "(0.965, 1.03).)\n")
+    for name, intended in paper.PAPER_TABLE3_CI_INTENDED.items():
+        add(f"\n(The paper prints {ci(paper.PAPER_TABLE3_CI[name])} for {name}, almost surely a typo "
+            f"for about {ci(intended)}.)\n")
     add("Other cases (not in the paper):\n")
     add("| case | R^2 | significant elasticities, in order of entry |")
     add("|---|---|---|")
@@ -519,8 +536,9 @@ def _report(info, results, figs) -> str:
 
     add("## Table IV: one parameter at a time, N+1, two fingers\n")
     b = t4["baseline"]
+    step = abs(next(iter(paper.PAPER_TABLE4.values()))[0])
     add(f"Baseline quality: paper {b['paper']} N, ours {_f(b['ours'], 5)} N. Expected = "
-        "|coefficient| x 10 %; actual = re-evaluated quality / baseline − 1.\n")
+        f"|coefficient| x {_percent(step)}; actual = re-evaluated quality / baseline − 1.\n")
     add("| change | paper quality | ours | paper coef. | our coef. | paper expected | "
         "our expected | paper actual | our actual |")
     add("|---|---|---|---|---|---|---|---|---|")
@@ -535,8 +553,9 @@ def _report(info, results, figs) -> str:
     add("")
 
     add(f"## Simplification of the object force sets to {SIMPLIFY_K} vertices\n")
-    add("Paper: < 2 % quality error; time saved 46 % (N+1, 3 fingers: 23.7 → 12.7 s) to "
-        "77 % (2N, 3 fingers: 39.9 → 9.10 s).\n")
+    saved = sorted((1 - s / f, key, f, s) for key, (f, s) in paper.PAPER_SIMPLIFICATION_SECONDS.items())
+    add(f"Paper: < {_percent(paper.PAPER_SIMPLIFICATION_MAX_ERROR)} quality error; time saved "
+        + " to ".join(f"{_percent(x, 2)} ({d}, {n} fingers: {f} → {s} s)" for x, (d, n), f, s in saved) + ".\n")
     add("| baseline | quality (N) | k = 12 (N) | error | ms | k = 12 ms | "
         "time saved | paper time saved |")
     add("|---|---|---|---|---|---|---|---|")
@@ -560,18 +579,22 @@ def _report(info, results, figs) -> str:
 
 
 def _report_sensitivity(add, sens) -> None:
+    from .. import paper
+
     add("## Exact sensitivities of the N+1 two-finger baseline (beside Table III)\n")
     add("One-sided elasticities p/q dq/dp from the binding facets' first-order programs "
         "(`tgq.paper.sensitivity`), not from a regression: + for an increase of the "
         "parameter, - for a decrease (they differ at a kink). Every finger shares the design. "
         "Beside them, the paper's stepwise regression (Table III) and ours over the Monte Carlo "
-        "designs; a regression averages over the whole +-20 % box, the elasticity is local.\n")
+        f"designs; a regression averages over the whole [{paper.PAPER_MC_RANGE[0]}, {paper.PAPER_MC_RANGE[1]}] "
+        "x baseline box, the elasticity is local.\n")
     add("| parameter | elasticity + | elasticity - | paper (regression) | ours (regression) |")
     add("|---|---|---|---|---|")
     for name, r in sens["elasticities"].items():
         add(f"| {name} | {_f(r['elasticity_plus'], 3)} | {_f(r['elasticity_minus'], 3)} | "
             f"{_f(r['paper'], 3)} | {_f(r['regression'], 3)} |")
-    add("\n### Table IV: +-10 % changes predicted by the elasticities\n")
+    step = abs(next(iter(paper.PAPER_TABLE4.values()))[0])
+    add(f"\n### Table IV: +-{_percent(step)} changes predicted by the elasticities\n")
     add("| change | predicted by the elasticity | predicted by our regression | actual (tgq) | "
         "paper actual |")
     add("|---|---|---|---|---|")
@@ -582,8 +605,11 @@ def _report_sensitivity(add, sens) -> None:
 
 
 def _report_optimization(add, opt, figs) -> None:
+    from .. import paper
+
     add("## Optimisation: the best design in the Monte Carlo box\n")
-    add(f"`tgq optimize`: CMA-ES in the [0.8, 1.2] x baseline box, then SLSQP with the exact "
+    lo, hi = paper.PAPER_MC_RANGE
+    add(f"`tgq optimize`: CMA-ES in the [{lo}, {hi}] x baseline box, then SLSQP with the exact "
         f"one-sided derivatives, at most {opt['evaluations']} quality evaluations (gradients "
         f"counted apart). The Monte Carlo best is the best of this report's study.\n")
     add("| case | Monte Carlo best (N) | designs | optimized (N) | evaluations | gradients | seconds | "
@@ -598,9 +624,11 @@ def _report_optimization(add, opt, figs) -> None:
     if figs.get("optimization"):
         add(f"![best quality against evaluations]({figs['optimization']})\n")
     add("### Can N+1 match 2N with the same tension budget?\n")
-    add("N+1 optimised with each finger's maximal tensions summing to at most 1000 N, the 2N "
+    budget = f"{paper.BASELINE_TENSION_SUM:g} N"
+    add(f"N+1 optimised with each finger's maximal tensions summing to at most {budget}, the 2N "
         "baseline's total, against the 2N baseline.\n")
-    add("| case | 2N baseline (N) | N+1 optimized under 1000 N (N) | evaluations | seconds | active constraints |")
+    add(f"| case | 2N baseline (N) | N+1 optimized under {budget} (N) | evaluations | seconds | "
+        "active constraints |")
     add("|---|---|---|---|---|---|")
     for key, r in opt["budget"].items():
         add(f"| {key} | {_f(r['baseline_2N'], 4)} | {_f(r['quality'], 5)} | {r['evaluations']} | "

@@ -55,7 +55,7 @@ import make_golden  # noqa: E402  (tests/data/golden/make_golden.py: seeded rand
 import strategies  # noqa: E402
 
 import tgq  # noqa: E402
-from tgq.verify import _run_capped  # noqa: E402
+from tgq.hull_tools import run_capped as _run_capped  # noqa: E402
 
 GRASP_DIR = HERE / "grasps"
 INDEX = HERE / "index.json"

@@ -388,7 +388,7 @@ def _cdd_answer(path, cap, from_index):
         return None
     sys.path.insert(0, str(HERE.parent / "cdd"))
     import derive
-    from tgq.verify import _run_capped
+    from tgq.hull_tools import run_capped as _run_capped
 
     status, value = _run_capped(derive.derive, (str(path),), cap)
     return value if status == "ok" else None
@@ -396,7 +396,7 @@ def _cdd_answer(path, cap, from_index):
 
 def _oracle_answer(d, cap):
     import oracle  # tests/oracle.py
-    from tgq.verify import _run_capped
+    from tgq.hull_tools import run_capped as _run_capped
 
     def run(d):
         r = oracle.evaluate(d)
