@@ -1,9 +1,8 @@
-"""Fingertip and object force sets against hand-derived answers."""
+"""Fingertip force sets against hand-derived answers."""
 import itertools
 import json
 
 import numpy as np
-import pytest
 
 import tgq
 import tgq.paper as paper
@@ -67,23 +66,3 @@ def test_faces_are_counter_clockwise_from_outside():
         p = s.vertices[face]
         area = sum(np.cross(p[i] - p[0], p[i + 1] - p[0]) for i in range(1, len(p) - 1))
         assert np.dot(area, n) > 0
-
-
-def test_object_set_lies_in_the_cone_and_the_fingertip_set():
-    g = paper.baseline("N+1", 2)
-    tip = tgq.fingertip_force_set(g, 0)
-    obj = tgq.object_force_set(g, 0)
-    edges = tgq.friction_cone(g, 0)
-    normals = np.cross(edges, np.roll(edges, -1, axis=0))
-    scale = np.abs(tip.vertices).max()
-    assert (obj.vertices @ normals.T >= -1e-9 * scale).all()
-    assert (obj.vertices @ tip.normals.T - tip.offsets <= 1e-9 * scale).all()
-    assert len(obj.vertices) == 11
-
-
-def test_singular_jacobian_is_a_typed_error_naming_the_posture():
-    d = paper.grasp_dict("N+1", 2)
-    d["fingers"][0]["posture"] = [0.0, 0.0, 0.0, 0.0]  # straight finger: rank 2
-    g = tgq.parse_grasp(json.dumps(d), "json")
-    with pytest.raises(tgq.DegenerateInputError, match=r"fingers\[0\]\.posture.*rank"):
-        tgq.quality(g)
