@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Sets up everything and runs every test: the C++ tests (ctest, then under
-# ASan + UBSan), the installed C++ package through examples/consumer, and the
-# Python tests (pytest + hypothesis) against the installed Python package.
+# ASan + UBSan), the installed C++ package through examples/consumer, the
+# Python tests (pytest + hypothesis) against the installed Python package, and
+# the documentation build (warnings are errors).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 python3 -m pip install -q --upgrade pip
-python3 -m pip install -q ".[test]"
+python3 -m pip install -q ".[test,docs]"
 cmake -S . -B build/ctest -DTGQ_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
 cmake --build build/ctest -j"$(nproc)" --target tgq_tests
 (cd build/ctest && ctest --output-on-failure)
@@ -88,7 +89,12 @@ echo "hypothesis profile: $TGQ_HYPOTHESIS_PROFILE (derandomized); fuzz seed: $TG
 # installed package (with its compiled core), not ./tgq.
 python3 -P -m pytest -q tests
 
-# pytest is done: stop the one-core sanitizer build (make deletes a half-built
+# The documentation (docs/, Sphinx + MyST): the Python API from the installed package's
+# docstrings, the C++ API from the public headers, the CLI from its parsers; any warning
+# (a broken docstring, an undocumented public C++ function) fails the build.
+python3 -P -m sphinx -W --keep-going -q -b html docs build/docs
+
+# pytest and the docs are done: stop the one-core sanitizer build (make deletes a half-built
 # object) and finish it on both cores; what it compiled so far is kept.
 kill -TERM -- "-$asan_build" 2>/dev/null || true
 wait "$asan_build" 2>/dev/null || true

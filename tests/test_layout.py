@@ -8,6 +8,7 @@ below (``tgq paper`` and ``tgq optimize --case``, both imported when they run).
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -102,3 +103,64 @@ def test_import_scanner_sees_relative_and_nested_imports(tmp_path):
         PACKAGE = saved
     assert ("A", "tgq.paper") in found and ("A", "tgq.paper.montecarlo") in found
     assert ("g", "tgq.paper") in found
+
+
+# ----------------------------------------------------------------------------- README
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def _section(title):
+    start = README.index(f"\n## {title}\n")
+    end = README.find("\n## ", start + 1)
+    return README[start:end if end > 0 else len(README)]
+
+
+def test_readme_is_a_short_page():
+    assert len(README.splitlines()) <= 120
+
+
+def test_readme_layout_table_names_only_paths_that_exist():
+    # Oracle: the file system. A row's bare file names are relative to its first cell.
+    checked = 0
+    for line in _section("Layout").splitlines():
+        if not line.startswith("| `"):
+            continue
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        first = re.findall(r"`([^`]+)`", cells[0])
+        for token in re.findall(r"`([^`]+)`", line):
+            if token.startswith("tgq.") or " " in token or "<" in token:
+                continue
+            if "/" in token:
+                path = ROOT / token
+            elif re.search(r"\.(py|cpp|hpp|md)$", token):
+                path = ROOT / first[0] / token
+            else:
+                continue
+            assert path.exists(), f"README layout names {token}, which is not in the tree"
+            checked += 1
+    assert checked >= 30
+
+
+def test_each_stage_has_one_name_in_every_layer():
+    rows = re.findall(r"^\| \d \| `(\w+)` \| `tgq\.(\w+)` \|$", _section("Layout"), re.M)
+    assert [name for name, _ in rows] == ["kinematics", "fingertip_force_set", "friction_cone", "object_force_set",
+                                          "simplify", "contact_wrenches", "grasp_wrench_set", "quality"]
+    for name, function in rows:
+        for path in (f"cpp/include/tgq/{name}.hpp", f"cpp/src/stages/{name}.cpp", f"cpp/tests/test_{name}.cpp",
+                     f"cpp/bindings/bind_{name}.cpp", f"tests/test_{name}.py"):
+            assert (ROOT / path).is_file(), path
+        assert callable(getattr(tgq, function)), function
+    # ... and no stage source is left out of the table.
+    assert {p.stem for p in (ROOT / "cpp/src/stages").glob("*.cpp")} == {name for name, _ in rows}
+
+
+def test_readme_first_example_runs_without_a_file():
+    code = re.search(r"```python\n(.*?)```", _section("Five lines"), re.S).group(1)
+    assert "read_grasp" not in code and len(code.strip().splitlines()) <= 5
+    out = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, timeout=300,
+                         cwd=ROOT / "tests")
+    assert out.returncode == 0, out.stderr
+    value, squared = out.stdout.split()
+    assert abs(float(value) - 1.72) < 0.01 and "/" in squared

@@ -140,8 +140,9 @@ def _optimize(args) -> int:
     return 0
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every ``tgq`` command but ``tgq paper``, whose options are the study's
+    (``tgq.paper.reproduce``) and are parsed there."""
     parser = argparse.ArgumentParser(prog="tgq", description="Grasp quality of tendon-driven hands (float and exact).")
     sub = parser.add_subparsers(dest="command", required=True)
     q = sub.add_parser("quality", help="grasp quality of grasp files")
@@ -196,6 +197,13 @@ def main(argv=None) -> int:
     op.add_argument("--dask", help="Dask scheduler address, instead of local processes")
     op.add_argument("--no-resume", action="store_true", help="start afresh instead of continuing OUT's store")
     op.add_argument("--out", required=True, help="output directory")
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the ``tgq`` command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
     if argv[:1] == ["paper"]:
         from .paper import reproduce
 

@@ -22,8 +22,8 @@ __all__ = ["affine_rank", "cdd_hull", "cdd_module", "explicit_minkowski_sum", "f
 
 
 def run_capped(fn, args, timeout):
-    """Run fn(*args) in a forked child, returning ("ok", value) or ("timeout", None) or
-    ("error", message). Forking keeps a runaway exact computation killable and inherits any
+    """Run ``fn(*args)`` in a forked child, returning ``("ok", value)``, ``("timeout", None)`` or
+    ``("error", message)``. Forking keeps a runaway exact computation killable and inherits any
     monkeypatching the caller did."""
     try:
         ctx = multiprocessing.get_context("fork")

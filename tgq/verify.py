@@ -4,13 +4,15 @@ Inouye, Kutch & Valero-Cuevas verified their floating-point Qhull results with L
 arithmetic. :func:`verify` repeats that check for one grasp, on each fingertip force set, each
 object force set and the grasp wrench set, with up to five tools:
 
-``float``   tgq in double precision;
-``exact``   tgq in exact rationals: the reference every other tool is measured against;
-``qhull``   scipy's Qhull on tgq's float points (the explicit Minkowski sum of the float
-            contact wrenches for the wrench set), options ``Qx Q12``;
-``lrs``     Debian's ``lrs`` (lrslib, exact) on tgq's exact rational vertices, as a
-            V-representation file; facets from ``lrs``, vertices from its ``redund`` option;
-``cddlib``  pycddlib's exact (GMP) double description on the same rational vertices.
+- ``float``: tgq in double precision;
+- ``exact``: tgq in exact rationals, the reference every other tool is measured against;
+- ``qhull``: scipy's Qhull on tgq's float points (the explicit Minkowski sum of the float
+  contact wrenches for the wrench set), options ``Qx Q12``;
+- ``lrs``: Debian's ``lrs`` (lrslib, exact) on tgq's exact rational vertices, as a
+  V-representation file; facets from ``lrs``, vertices from its ``redund`` option;
+- ``cddlib``: pycddlib's exact (GMP) double description on the same rational vertices.
+
+The tools themselves are in :mod:`tgq.hull_tools`.
 
 Exact tools must agree with the reference exactly (compared as Fractions); float tools must
 agree to ``tolerance`` relative (absolute ``tolerance * scale`` where the answer is 0). The

@@ -249,8 +249,11 @@ def run_study(design: str, fingers: int, n: int = 1000, seed: int = 2012, *, sto
     resume : False deletes a stored study of this case first.
     baseline : dict name -> baseline value (default ``tgq.paper.baseline_parameters``).
 
-    Raises :class:`tgq.store.StoreMismatchError` if the store holds this case with other
-    settings. Returns a :class:`StudyResults` with every stored design in index order.
+    Returns
+    -------
+    StudyResults
+        Every stored design in index order. Raises :class:`tgq.store.StoreMismatchError` if
+        the store holds this case with other settings.
     """
     names, base = _resolve_baseline(design, baseline)
     if evaluate is None:

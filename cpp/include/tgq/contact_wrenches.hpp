@@ -20,6 +20,8 @@ struct ContactWrenches {
     std::vector<std::array<std::string, 6>> exact_wrenches;  ///< "p/q" (Exact only)
 };
 
+/// The wrenches of grasp.contacts[contact] (a valid grasp), from its object
+/// force set in the given arithmetic; `exact_wrenches` is filled in Exact only.
 ContactWrenches contact_wrenches(const Grasp& grasp, int contact, Arithmetic arithmetic = Arithmetic::Float);
 
 }  // namespace tgq

@@ -14,6 +14,7 @@
 
 namespace tgq {
 
+/// The grasp wrench set enumerated in full, and the quality read off its facets.
 struct GraspWrenchSet {
     int dimension = -1;                                   ///< 6 when full-dimensional; -1 when empty or flat
     Eigen::Matrix<double, Eigen::Dynamic, 6> vertices;    ///< extreme points
@@ -28,6 +29,9 @@ struct GraspWrenchSet {
     std::string quality_squared_exact;                    ///< "p/q" (Exact only)
 };
 
+/// Every vertex and true facet of the grasp wrench set of a valid grasp, in the
+/// given arithmetic. Float raises tgq::NumericalFailure rather than return a
+/// hull that lost convexity; use Exact there.
 GraspWrenchSet grasp_wrench_set(const Grasp& grasp, Arithmetic arithmetic = Arithmetic::Float);
 
 }  // namespace tgq

@@ -12,6 +12,7 @@
 
 namespace tgq {
 
+/// How quality() computes: the arithmetic and its checks, simplification, ties.
 struct QualityOptions {
     Arithmetic arithmetic = Arithmetic::Float;
     /// Float answer, then an exact check of that answer (its binding facet
@@ -57,6 +58,7 @@ struct BindingFacet {
     std::vector<std::vector<int>> support;
 };
 
+/// The quality and how it was obtained (the spec's result object, and more).
 struct QualityResult {
     double value = 0;             ///< N; correctly rounded sqrt of value_squared when exact
     bool force_closure = false;

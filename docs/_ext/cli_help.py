@@ -1,0 +1,42 @@
+"""The ``tgq-cli-help`` directive: the ``--help`` text of every ``tgq`` command, from the
+parsers themselves (``tgq.cli.build_parser`` and, for ``tgq paper``, the study's), so the CLI
+page cannot drift from the code."""
+from __future__ import annotations
+
+import argparse
+
+from docutils import nodes
+from sphinx.util.docutils import SphinxDirective
+
+
+def _helps():
+    from tgq import cli
+    from tgq.paper import reproduce
+
+    parser = cli.build_parser()
+    yield "tgq", parser.format_help()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, p in sub.choices.items():
+        if name == "paper":
+            p = reproduce._parser()
+        yield f"tgq {name}", p.format_help()
+
+
+class CliHelp(SphinxDirective):
+    has_content = False
+
+    def run(self):
+        out = []
+        for name, text in _helps():
+            section = nodes.section(ids=[nodes.make_id(f"cli-{name}")])
+            section += nodes.title(text=name)
+            block = nodes.literal_block(text, text)
+            block["language"] = "text"
+            section += block
+            out.append(section)
+        return out
+
+
+def setup(app):
+    app.add_directive("tgq-cli-help", CliHelp)
+    return {"version": "1", "parallel_read_safe": True}
