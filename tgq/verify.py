@@ -39,7 +39,6 @@ from . import grasp_io, pipeline
 from .hull_tools import cdd_hull, cdd_module, explicit_minkowski_sum, lrs_available, lrs_hull, qhull_hull, run_capped
 
 TOOLS = ("float", "exact", "qhull", "lrs", "cddlib")
-EXACT_TOOLS = frozenset({"exact", "lrs", "cddlib"})
 
 # Beyond this many explicit sum points the wrench set is not even handed to lrs or cddlib:
 # writing and parsing it alone would take longer than any useful time cap.
