@@ -11,6 +11,7 @@ namespace py = pybind11;
 void bind_contact_wrenches(py::module_& m) {
     py::class_<tgq::ContactWrenches>(m, "ContactWrenches")
         .def_readonly("point", &tgq::ContactWrenches::point)
+        .def_readonly("normal", &tgq::ContactWrenches::normal)
         .def_readonly("wrenches", &tgq::ContactWrenches::wrenches)
         .def_property_readonly("exact_wrenches",
                                [](const tgq::ContactWrenches& w) { return tgq_py::rationals(w.exact_wrenches); });
