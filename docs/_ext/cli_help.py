@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from docutils import nodes
+from docnodes import code, register, section
 from sphinx.util.docutils import SphinxDirective
 
 
@@ -28,15 +28,11 @@ class CliHelp(SphinxDirective):
     def run(self):
         out = []
         for name, text in _helps():
-            section = nodes.section(ids=[nodes.make_id(f"cli-{name}")])
-            section += nodes.title(text=name)
-            block = nodes.literal_block(text, text)
-            block["language"] = "text"
-            section += block
-            out.append(section)
+            s = section(f"cli-{name}", name)
+            s += code(text, "text")
+            out.append(s)
         return out
 
 
 def setup(app):
-    app.add_directive("tgq-cli-help", CliHelp)
-    return {"version": "1", "parallel_read_safe": True}
+    return register(app, "tgq-cli-help", CliHelp)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from docnodes import code, register, section
 from docutils import nodes
 from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
@@ -105,16 +106,13 @@ class CppHeaders(SphinxDirective):
             head, items, missing = parse_header(path)
             for text, line in missing:
                 logger.warning(f"public function without a /// comment: {text}", location=(str(path), line))
-            section = nodes.section(ids=[nodes.make_id(f"cpp-{path.name}")])
-            section += nodes.title(text=f"tgq/{path.name}")
+            sec = section(f"cpp-{path.name}", f"tgq/{path.name}")
             if head:
-                section += nodes.paragraph(text=head)
+                sec += nodes.paragraph(text=head)
             for decl, doc, members in items:
-                block = nodes.literal_block(decl, decl)
-                block["language"] = "cpp"
-                section += block
+                sec += code(decl, "cpp")
                 if doc:
-                    section += nodes.paragraph(text=doc)
+                    sec += nodes.paragraph(text=doc)
                 if members:
                     lst = nodes.bullet_list()
                     for member, mdoc in members:
@@ -124,11 +122,10 @@ class CppHeaders(SphinxDirective):
                         para += nodes.Text(f": {mdoc}")
                         item += para
                         lst += item
-                    section += lst
-            out.append(section)
+                    sec += lst
+            out.append(sec)
         return out
 
 
 def setup(app):
-    app.add_directive("tgq-cpp-headers", CppHeaders)
-    return {"version": "1", "parallel_read_safe": True}
+    return register(app, "tgq-cpp-headers", CppHeaders)
