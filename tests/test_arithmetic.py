@@ -39,10 +39,15 @@ def test_every_exact_result_is_a_fraction(grasp):
     assert all(isinstance(x, Fraction) for row in w.exact_wrenches for x in row)
     assert np.array_equal(np.array(w.exact_wrenches, dtype=object).astype(float), w.wrenches)
 
-    ws = _core.grasp_wrench_set(grasp, E)
-    assert isinstance(ws.volume_exact, Fraction) and ws.volume_exact > 0
+    # The exact full enumeration of the baseline takes a minute; a 3-edge pyramid with less
+    # friction keeps 6 object vertices per contact and the set full-dimensional (about 1 s).
+    small = paper.baseline("N+1", 2, cone_edges=3, friction=0.2)
+    ws = _core.grasp_wrench_set(small, E)
+    assert ws.dimension == 6 and isinstance(ws.volume_exact, Fraction) and ws.volume_exact > 0
+    assert float(ws.volume_exact) == pytest.approx(_core.grasp_wrench_set(small).volume, rel=1e-9)
     # Two routes to q^2 (the full facet enumeration and the quality iteration) agree exactly.
-    assert isinstance(ws.quality_squared_exact, Fraction) and ws.quality_squared_exact == q.value_squared
+    assert isinstance(ws.quality_squared_exact, Fraction)
+    assert ws.quality_squared_exact == _core.quality(small, E).value_squared
 
 
 def test_float_results_have_no_exact_numbers(grasp):
