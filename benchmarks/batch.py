@@ -1,7 +1,7 @@
 """Batch evaluation (issue 14, part 2): parameters to quality, per design, old route next to
 tgq.batch, in one run.
 
-Per paper case, the first --designs Monte Carlo designs (tgq.montecarlo.sample_designs):
+Per paper case, the first --designs Monte Carlo designs (tgq.paper.montecarlo.sample_designs):
 
 - `per design`: what tgq paper did per design before: sample_design (the dict), then
   TgqEvaluator's grasp_dict -> json -> parse_grasp -> tgq.quality, one after the other;
@@ -14,12 +14,12 @@ Wall time of the whole call divided by the designs (ms per design), median and p
 per-row times the core reports (ms), over --repeats repeats (median of the repeats' totals).
 Answers are checked equal (bit for bit) between the routes before anything is printed.
 
-With --study N, a second table: tgq.montecarlo.run_study of N designs per case on every core
+With --study N, a second table: tgq.paper.montecarlo.run_study of N designs per case on every core
 (fresh temporary store), the old route (a process pool calling the evaluator design by design,
 as before tgq.batch) next to the batch route (chunks on threads in this process): wall seconds,
 and the two studies' qualities compared bit for bit.
 
-    cd /tmp && PYTHONPATH=/work/wt-NAME python3 -P /work/wt-NAME/benchmarks/batch.py [--designs 200]
+    cd /tmp && PYTHONPATH=<dir holding tgq> python3 -P benchmarks/batch.py [--designs 200]
 """
 from __future__ import annotations
 
@@ -45,7 +45,8 @@ def main():
     args = ap.parse_args()
 
     import tgq
-    from tgq import batch, montecarlo as mc
+    from tgq.paper import montecarlo as mc
+    from tgq.paper.family import PaperFamily
 
     cores = os.cpu_count()
     print(f"designs per case {args.designs}, repeats {args.repeats}, cores {cores}, "
@@ -64,7 +65,7 @@ def main():
                 secs.append(time.perf_counter() - t)
             return out, secs
 
-        fam = batch.PaperFamily(design, fingers)
+        fam = PaperFamily(design, fingers)
 
         def batched(threads):
             def run():
@@ -103,7 +104,7 @@ class PerDesign:
     """The paper's evaluator without evaluate_many: the study's old, design-by-design route."""
 
     def __init__(self, design, fingers):
-        from tgq import montecarlo as mc
+        from tgq.paper import montecarlo as mc
 
         self.inner = mc.TgqEvaluator(design, fingers)
         self.settings = self.inner.settings
@@ -113,7 +114,7 @@ class PerDesign:
 
 
 def _study(n):
-    from tgq import montecarlo as mc
+    from tgq.paper import montecarlo as mc
 
     print(f"\nrun_study, {n} designs per case, workers {os.cpu_count()}, load {os.getloadavg()[0]:.1f}")
     print(f"{'case':<7} {'old route s':>12} {'batch s':>8} {'ratio':>6}  same bits")

@@ -12,7 +12,10 @@ import numpy as np
 import pytest
 
 import tgq
-from tgq import batch, montecarlo as mc, paper
+from tgq import batch, paper
+from tgq.paper import baselines
+from tgq.paper import montecarlo as mc
+from tgq.paper.family import PaperFamily
 from tgq.optimize import GraspInputs, _evaluate
 
 
@@ -25,7 +28,7 @@ def _per_design(design, fingers, names, rows, **kw):
 def test_paper_family_same_bits_as_grasp_dict(design, fingers):
     names = paper.parameter_names(design)
     P = mc.sample_designs(design, fingers, range(12))
-    r = batch.PaperFamily(design, fingers).quality_many(P, threads=2)
+    r = PaperFamily(design, fingers).quality_many(P, threads=2)
     expected = _per_design(design, fingers, names, P)
     assert all(e is None for e in r.errors)
     assert [float(q) for q in r.value] == [q for q, _ in expected]
@@ -34,7 +37,7 @@ def test_paper_family_same_bits_as_grasp_dict(design, fingers):
 
 def test_paper_family_with_joint_angles_same_bits_as_paper_evaluator():
     names = ["link2", "tension3", "arm2,4", "q2", "q4"]
-    ev = paper._PaperEvaluator("N+1", 3, paper.RECONSTRUCTED_GAMMA)
+    ev = baselines._PaperEvaluator("N+1", 3, paper.RECONSTRUCTED_GAMMA)
     rng = np.random.default_rng(7)
     base = paper.baseline_parameters("N+1")
     rows = []
@@ -114,7 +117,7 @@ def test_bad_templates_and_matrices_are_typed_errors():
 def test_exact_batch_matches_exact_quality():
     names = paper.parameter_names("N+1")
     P = mc.sample_designs("N+1", 2, [5])
-    r = batch.PaperFamily("N+1", 2).quality_many(P, exact=True)
+    r = PaperFamily("N+1", 2).quality_many(P, exact=True)
     g = mc.TgqEvaluator("N+1", 2).grasp(dict(zip(names, P[0])))
     assert r.value[0] == tgq.quality(g, exact=True).value
 
@@ -136,16 +139,16 @@ def test_simplified_batch_same_bits_as_simplified_evaluator():
     # The paper's protocol (object force sets simplified to 12 vertices) through the batch.
     names = paper.parameter_names("2N")
     P = mc.sample_designs("2N", 3, range(4))
-    r = batch.PaperFamily("2N", 3).quality_many(P, simplify=12, threads=2)
+    r = PaperFamily("2N", 3).quality_many(P, simplify=12, threads=2)
     assert [float(q) for q in r.value] == [q for q, _ in _per_design("2N", 3, names, P, simplify=12)]
-    assert r.value.tolist() != batch.PaperFamily("2N", 3).quality_many(P).value.tolist()
+    assert r.value.tolist() != PaperFamily("2N", 3).quality_many(P).value.tolist()
 
 
 def test_exact_rows_on_two_threads_equal_one_thread():
     # Rows share nothing but the template; a race in the exact path would show up here as a
     # changed q^2 (probabilistically: the rows run concurrently only when a core is free).
     P = mc.sample_designs("N+1", 2, range(4))
-    fam = batch.PaperFamily("N+1", 2)
+    fam = PaperFamily("N+1", 2)
     a = fam.quality_many(P, exact=True, threads=1)
     b = fam.quality_many(P, exact=True, threads=2)
     assert a.value.tolist() == b.value.tolist() and a.errors == b.errors == [None] * 4

@@ -18,6 +18,7 @@ Quick use::
 from __future__ import annotations
 
 from ._core import (
+    Arithmetic,
     Contact,
     DegenerateInputError,
     Finger,
@@ -26,6 +27,7 @@ from ._core import (
     NumericalError,
     TgqError,
 )
+from .grasp_io import parse_grasp, read_grasp, write_grasp
 from .pipeline import (
     QualityResult,
     contact_wrenches,
@@ -34,17 +36,15 @@ from .pipeline import (
     friction_cone,
     grasp_wrench_set,
     object_force_set,
-    parse_grasp,
     quality,
-    read_grasp,
     simplify_force_set,
-    write_grasp,
 )
 from .sensitivity import InputSensitivity, SensitivityResult, input_paths, sensitivity
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Arithmetic",
     "Contact",
     "DegenerateInputError",
     "Finger",

@@ -23,6 +23,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -273,7 +274,7 @@ class OptimizationResult:
     names: List[str]
     x: np.ndarray
     quality: float
-    quality_squared_exact: Optional[str]
+    quality_squared_exact: Optional[Fraction]
     certificate: str
     evaluations: int
     gradients: int
@@ -289,7 +290,8 @@ class OptimizationResult:
     def to_dict(self) -> dict:
         return {
             "quality": self.quality,
-            "quality_squared_exact": self.quality_squared_exact,
+            "quality_squared_exact": (None if self.quality_squared_exact is None else
+                                      f"{self.quality_squared_exact.numerator}/{self.quality_squared_exact.denominator}"),
             "certificate": self.certificate,
             "start_quality": self.start_quality,
             "evaluations": self.evaluations,
@@ -380,7 +382,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
     import cma
     from scipy.optimize import minimize
 
-    from .store import StudyStore
+    from .store import StudyStore, code_version
 
     space.check()
     evaluations = int(evaluations)
@@ -404,8 +406,6 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
             case = f"optimize {space.label}"
             if not resume:
                 db.delete_study(case)
-            from .montecarlo import code_version
-
             study = db.open_study(case, evaluations, seed, space.names, settings=settings, code_version=code_version())
             run = _Runner(space, db, study, workers, dask, progress, evaluations)
             try:

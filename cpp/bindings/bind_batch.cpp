@@ -52,7 +52,7 @@ void bind_batch(py::module_& m) {
              },
              py::arg("parameters"));
     m.def("quality_many",
-          [](const tgq::DesignTemplate& t, py::array parameters, const std::string& arithmetic, bool certified,
+          [](const tgq::DesignTemplate& t, py::array parameters, py::handle arithmetic, bool certified,
              int simplify, bool conservative, bool certify_on_failure, int threads, int max_iterations) {
               if (parameters.ndim() != 2)
                   throw tgq::InvalidInput("parameters", "a 2-D array (rows x " + std::to_string(t.parameters()) + ")",

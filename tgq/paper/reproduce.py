@@ -31,7 +31,7 @@ from typing import Callable, Dict, List, Optional
 import numpy as np
 
 from . import montecarlo as mc
-from .montecarlo import FeatureUnavailable, TgqEvaluator, _outcome, case_name
+from .montecarlo import TgqEvaluator, _outcome, case_name
 from .oat import one_at_a_time
 from .regression import normalized_stepwise
 
@@ -91,16 +91,14 @@ def _table1(make, paper) -> dict:
         base = paper.baseline_parameters(design)
         row = {"paper": paper.PAPER_TABLE1[(design, fingers)],
                "float": _outcome(make(design, fingers)(base))[0]}
-        # The secondary columns must not sink the whole reproduction: a missing option or
-        # a failure of that one evaluation is reported in place of the number.
+        # The secondary columns must not sink the whole reproduction: a failure of that
+        # one evaluation is reported in place of the number.
         columns = [("exact", {"exact": True})]
         if fingers == 2:
             columns.append(("float_literal_gamma", {"gamma": paper.LITERAL_GAMMA}))
         for col, kw in columns:
             try:
                 row[col] = _outcome(make(design, fingers, **kw)(base))[0]
-            except FeatureUnavailable as exc:
-                row[col], row[col + "_unavailable"] = None, str(exc)
             except (ValueError, ArithmeticError) as exc:
                 row[col], row[col + "_error"] = None, f"{type(exc).__name__}: {exc}"
         out[case_name(design, fingers)] = row
@@ -121,15 +119,11 @@ def _table2(make, paper, studies, m_float: int, m_exact: int) -> dict:
                            ("exact", {"exact": True}, m_exact),
                            ("exact_simplified", {"exact": True, "simplify": SIMPLIFY_K}, m_exact)):
             ev, times, failed = make(design, fingers, **kw), [], 0
-            try:
-                for p in rows[:m]:
-                    try:
-                        times.append(_timed(ev, p)[1])
-                    except (ValueError, ArithmeticError):
-                        failed += 1
-            except FeatureUnavailable as exc:
-                row[key] = {"mean": None, "sd": None, "n": 0, "unavailable": str(exc)}
-                continue
+            for p in rows[:m]:
+                try:
+                    times.append(_timed(ev, p)[1])
+                except (ValueError, ArithmeticError):
+                    failed += 1
             row[key] = {**_mean_sd(times), "failed": failed}
         out[case_name(design, fingers)] = row
     return out
@@ -191,7 +185,8 @@ def _table3(paper, studies, label: str = "regression") -> dict:
 def _table4(make, paper, table3) -> dict:
     coefs = table3["N+1/2"]["coefficients"]
     names = list(paper.PAPER_TABLE4)
-    oat = one_at_a_time("N+1", 2, names, coefs, step=0.10, evaluate=make("N+1", 2),
+    step = abs(next(iter(paper.PAPER_TABLE4.values()))[0])  # the paper's +-10 %
+    oat = one_at_a_time("N+1", 2, names, coefs, step=step, evaluate=make("N+1", 2),
                         fallback_signs={k: v[0] for k, v in paper.PAPER_TABLE4.items()})
     rows = []
     for r in oat["rows"]:
@@ -210,12 +205,8 @@ def _simplification(make, paper, repeat: int) -> dict:
         base = paper.baseline_parameters(design)
         key = case_name(design, fingers)
         q_full, t_full = _timed(make(design, fingers), base, repeat)
-        try:
-            q_s, t_s = _timed(make(design, fingers, simplify=SIMPLIFY_K), base, repeat)
-        except FeatureUnavailable as exc:
-            out[key] = {"available": False, "reason": str(exc), "k": SIMPLIFY_K}
-            continue
-        row = {"available": True, "k": SIMPLIFY_K, "quality": q_full, "quality_simplified": q_s,
+        q_s, t_s = _timed(make(design, fingers, simplify=SIMPLIFY_K), base, repeat)
+        row = {"k": SIMPLIFY_K, "quality": q_full, "quality_simplified": q_s,
                "error": q_s / q_full - 1 if q_full else None,
                "seconds": t_full, "seconds_simplified": t_s,
                "time_saved": 1 - t_s / t_full if t_full > 0 else None}
@@ -234,14 +225,11 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
     Carlo summary and regressions of those qualities and their per-design error against the
     unsimplified study. The 2N threshold stays Table I's unsimplified baseline."""
     simplified = {}
-    try:
-        for design, fingers in CASES:
-            _say(f"paper's protocol, k = {k}: Monte Carlo {case_name(design, fingers)}")
-            simplified[(design, fingers)] = mc.run_study(
-                design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
-                progress=progress, evaluate=make(design, fingers, simplify=k), resume=resume)
-    except FeatureUnavailable as exc:
-        return {"k": k, "available": False, "reason": str(exc)}
+    for design, fingers in CASES:
+        _say(f"paper's protocol, k = {k}: Monte Carlo {case_name(design, fingers)}")
+        simplified[(design, fingers)] = mc.run_study(
+            design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
+            progress=progress, evaluate=make(design, fingers, simplify=k), resume=resume)
     errors = {}
     for key, res in simplified.items():
         full = studies[key]
@@ -256,7 +244,7 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
             "max_abs": float(np.abs(rel).max()) if rel.size else None,
             "changed": int(np.sum(np.abs(rel) > 1e-9)),
         }
-    return {"k": k, "available": True, "store": os.path.basename(store),
+    return {"k": k, "store": os.path.basename(store),
             "table3": _table3(paper, simplified, f"regression, k = {k},"), "montecarlo": _montecarlo(paper, simplified, table1),
             "error_vs_unsimplified": errors}
 
@@ -264,12 +252,12 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
 def _optimization(paper, studies, table1, store: str, *, evaluations: int, workers, dask, progress) -> dict:
     """``tgq optimize`` on every case in the Monte Carlo box, beside the study's best design,
     and N+1 under the 2N tension budget beside the 2N baseline (the paper's question)."""
-    from .optimize import optimize
+    from ..optimize import optimize
 
     def run(space):
         r = optimize(space, evaluations=evaluations, workers=workers, dask=dask, store=store,
                      progress=progress)
-        return {"quality": r.quality, "quality_squared_exact": r.quality_squared_exact,
+        return {"quality": r.quality, "quality_squared_exact": r.to_dict()["quality_squared_exact"],
                 "certificate": r.certificate, "evaluations": r.evaluations, "gradients": r.gradients,
                 "seconds": r.seconds, "active_bounds": r.active_bounds,
                 "active_constraints": r.active_constraints, "locally_optimal": r.locally_optimal,
@@ -330,49 +318,39 @@ def _cone_edges(contact: dict) -> np.ndarray:
     return n + mu * (np.cos(ang)[:, None] * t + np.sin(ang)[:, None] * np.cross(n, t))
 
 
-def _figures(out_dir, paper, studies, table1) -> Dict[str, Optional[str]]:
-    """Write the figures; value None plus a reason under "<name>_unavailable" if impossible."""
+def _figures(out_dir, paper, studies, table1) -> Dict[str, str]:
+    """Write the figures; returns name -> file name."""
+    import tgq
+
     from . import figures
 
-    out: Dict[str, Optional[str]] = {}
+    out: Dict[str, str] = {}
     q2n, qn1 = studies[("2N", 2)].quality, studies[("N+1", 2)].quality
     out["fig8"] = os.path.basename(figures.fig8_histograms(
         q2n, qn1, table1["2N/2"]["float"], os.path.join(out_dir, "fig8_histograms.png")))
-    try:
-        import tgq
+    grasp = TgqEvaluator("2N", 2).grasp()
+    tip = tgq.fingertip_force_set(grasp, 0)
+    cut = tgq.object_force_set(grasp, 0)
+    edges = _cone_edges(paper.grasp_dict("2N", 2)["contacts"][0])
+    out["fig3"] = os.path.basename(figures.fig3_force_sets(
+        tip, cut, os.path.join(out_dir, "fig3_force_sets.png"), cone_edges=edges,
+        title="2N baseline, top finger: fingertip force set and its friction-cone cut"))
 
-        grasp = TgqEvaluator("2N", 2).grasp()
-        tip = tgq.fingertip_force_set(grasp, 0)
-        cut = tgq.object_force_set(grasp, 0)
-        edges = _cone_edges(paper.grasp_dict("2N", 2)["contacts"][0])
-        out["fig3"] = os.path.basename(figures.fig3_force_sets(
-            tip, cut, os.path.join(out_dir, "fig3_force_sets.png"), cone_edges=edges,
-            title="2N baseline, top finger: fingertip force set and its friction-cone cut"))
-    except (ImportError, AttributeError) as exc:
-        out["fig3"], out["fig3_unavailable"] = None, f"tgq core not available ({exc})"
-    try:
-        import tgq
-
-        # The paper's Fig. 4b shows a set with more vertices than its target; take the
-        # baseline contact with the most object-set vertices.
-        best = None
-        for design, fingers in CASES:
-            grasp = TgqEvaluator(design, fingers).grasp()
-            for i in range(fingers):
-                s = tgq.object_force_set(grasp, i)
-                if best is None or len(s.vertices) > len(best[2].vertices):
-                    best = (design, fingers, s, grasp, i)
-        design, fingers, before, grasp, i = best
-        try:
-            after = tgq.object_force_set(grasp, i, simplify=FIG4B_K)
-        except TypeError as exc:
-            raise FeatureUnavailable(f"tgq.object_force_set has no 'simplify' option ({exc})")
-        out["fig4b"] = os.path.basename(figures.fig4b_simplification(
-            before, after, os.path.join(out_dir, "fig4b_simplification.png"),
-            title=f"{design} baseline, {fingers}-finger grasp, contact {i + 1}: object force "
-                  f"set simplified to {FIG4B_K} vertices by edge collapse"))
-    except (ImportError, AttributeError, FeatureUnavailable) as exc:
-        out["fig4b"], out["fig4b_unavailable"] = None, str(exc)
+    # The paper's Fig. 4b shows a set with more vertices than its target; take the
+    # baseline contact with the most object-set vertices.
+    best = None
+    for design, fingers in CASES:
+        grasp = TgqEvaluator(design, fingers).grasp()
+        for i in range(fingers):
+            s = tgq.object_force_set(grasp, i)
+            if best is None or len(s.vertices) > len(best[2].vertices):
+                best = (design, fingers, s, grasp, i)
+    design, fingers, before, grasp, i = best
+    after = tgq.object_force_set(grasp, i, simplify=FIG4B_K)
+    out["fig4b"] = os.path.basename(figures.fig4b_simplification(
+        before, after, os.path.join(out_dir, "fig4b_simplification.png"),
+        title=f"{design} baseline, {fingers}-finger grasp, contact {i + 1}: object force "
+              f"set simplified to {FIG4B_K} vertices by edge collapse"))
     return out
 
 
@@ -396,21 +374,31 @@ def _rel(ours, paper) -> Optional[float]:
     return None if ours is None or paper in (None, 0) else ours / paper - 1
 
 
+def _percent(x, digits=3) -> str:
+    return f"{100 * x:.{digits}g} %"
+
+
+def _mm(metres) -> str:
+    return f"{1e3 * metres:g} mm"
+
+
 def _report(info, results, figs) -> str:
+    """The markdown report. Every number of the paper it prints comes from tgq.paper.published
+    (through the results or directly), none is written here."""
+    from .. import paper
+
     t1, t2, t3, t4 = (results[k] for k in ("table1", "table2", "table3", "table4"))
     mcr, simp = results["montecarlo"], results["simplification"]
     sp = results.get("simplified_protocol")
-    sp_reason = None
-    if sp is not None and not sp.get("available"):
-        sp_reason, sp = sp.get("reason", ""), None
     L: List[str] = []
     add = L.append
     add("# Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012), reproduced with tgq\n")
     add(f"Generated {info['date']} by tgq {info['code_version']}; {info['n']} Monte Carlo designs "
         f"per case, seed {info['seed']}, store `{info['store']}`. Soft-finger constant "
-        f"gamma = 2.5 mm (the value that reproduces the published two-finger numbers; the "
-        f"paper's literal 1.25 mm is shown alongside). Monte Carlo designs are evaluated "
-        f"without simplification (the paper simplified to 12 vertices for speed)"
+        f"gamma = {_mm(paper.RECONSTRUCTED_GAMMA)} (the value that reproduces the published two-finger "
+        f"numbers; the paper's literal {_mm(paper.LITERAL_GAMMA)} is shown alongside). Monte Carlo "
+        f"designs are evaluated without simplification (the paper simplified to "
+        f"{paper.PAPER_SIMPLIFIED_VERTICES} vertices for speed)"
         + (f"; the paper's protocol, object force sets simplified to {sp['k']} vertices, is "
            "shown alongside" if sp else "") + ".\n")
     if info.get("evaluator"):
@@ -418,17 +406,16 @@ def _report(info, results, figs) -> str:
 
     add("## Table I: baseline grasp quality (N)\n")
     add("| case | paper | ours (float) | ours (exact) | float vs paper | "
-        "gamma = 1.25 mm (literal) |")
+        f"gamma = {_mm(paper.LITERAL_GAMMA)} (literal) |")
     add("|---|---|---|---|---|---|")
     notes = []
 
     def cell(r, col):
         if r.get(col) is not None:
             return _f(r[col], 6)
-        for kind in ("unavailable", "error"):
-            if f"{col}_{kind}" in r:
-                notes.append(f"{r['key']} {col}: {r[f'{col}_{kind}']}")
-                return "not available" if kind == "unavailable" else f"failed ({len(notes)})"
+        if f"{col}_error" in r:
+            notes.append(f"{r['key']} {col}: {r[f'{col}_error']}")
+            return f"failed ({len(notes)})"
         return "–"
 
     for key, r in t1.items():
@@ -442,15 +429,16 @@ def _report(info, results, figs) -> str:
         add("")
 
     add("## Table II: time per evaluation, mean (SD)\n")
-    add("The paper's times are MATLAB calling Qhull/LRS/QSlim on a 2 x 2.66 GHz Xeon, with "
-        "object force sets simplified to 12 vertices; ours are per design, including building "
-        "and parsing the grasp, on this machine.\n")
-    add("| case | paper (s, k = 12) | ours (ms): float | float, k = 12 | exact | exact, k = 12 |")
+    k = paper.PAPER_SIMPLIFIED_VERTICES
+    add(f"The paper's times are {paper.PAPER_MACHINE}, with object force sets simplified to {k} "
+        "vertices; ours are per design, including building and parsing the grasp, on this machine.\n")
+    add(f"| case | paper (s, k = {k}) | ours (ms): float | float, k = {SIMPLIFY_K} | exact | "
+        f"exact, k = {SIMPLIFY_K} |")
     add("|---|---|---|---|---|---|")
 
     def ms(d):
         if d.get("mean") is None:
-            return "not available" if "unavailable" in d else "–"
+            return "–"
         sd = "–" if d.get("sd") is None else f"{1e3 * d['sd']:.3g}"
         return f"{1e3 * d['mean']:.3g} ({sd}), n = {d['n']}"
 
@@ -460,10 +448,12 @@ def _report(info, results, figs) -> str:
     add("")
 
     add("## Monte Carlo study\n")
-    add("Every parameter uniform in [0.8, 1.2] x baseline, independently. Converged: the "
-        "running mean and coefficient of variation each vary by less than 2 % over the last "
-        "20 % of designs (the paper's criterion; variation measured as the range over that "
-        "tail relative to the final value).\n")
+    lo, hi = paper.PAPER_MC_RANGE
+    conv = paper.PAPER_MC_CONVERGENCE
+    add(f"Every parameter uniform in [{lo}, {hi}] x baseline, independently. Converged: the "
+        f"running mean and coefficient of variation each vary by less than {_percent(conv['tolerance'])} "
+        f"over the last {_percent(conv['tail'])} of designs (the paper's criterion; variation measured as "
+        "the range over that tail relative to the final value).\n")
     add("| case | n | mean (N) | SD (N) | mean varies | CV varies | converged | failed |")
     add("|---|---|---|---|---|---|---|---|")
     for key, r in mcr.items():
@@ -479,15 +469,14 @@ def _report(info, results, figs) -> str:
 
     add("| N+1, two fingers | paper | ours |" + (f" ours, k = {sp['k']} |" if sp else ""))
     add("|---|---|---|" + ("---|" if sp else ""))
-    beats_row("designs above the 2N baseline", f"{r['paper']['beats_2N']} of 1000",
+    beats_row("designs above the 2N baseline", f"{r['paper']['beats_2N']} of {paper.PAPER_MC_ITERATIONS}",
               lambda x: f"{x['beats_2N']} of {x['n']} (threshold {_f(x['beats_2N_threshold'])} N)")
     beats_row("best design (N)", r["paper"]["best_quality"],
               lambda x: f"{_f(x['best']['quality'])} (design {x['best']['index']})")
-    beats_row("best: tension 1 vs baseline", "+15 %",
-              lambda x: _pct(x["best"]["relative"].get("tension1", 1) - 1, 2))
-    beats_row("best: moment arm 1,1 vs baseline", "+16 %",
-              lambda x: _pct(x["best"]["relative"].get("arm1,1", 1) - 1, 2))
-    beats_row("p, 2N and N+1 means equal (Welch)", "< 0.00001",
+    for name, label in (("tension1", "tension 1"), ("arm1,1", "moment arm 1,1")):
+        beats_row(f"best: {label} vs baseline", _pct(paper.PAPER_NP1_BEST_RELATIVE[name], 2),
+                  lambda x, name=name: _pct(x["best"]["relative"].get(name, 1) - 1, 2))
+    beats_row("p, 2N and N+1 means equal (Welch)", f"< {np.format_float_positional(paper.PAPER_MEANS_DIFFER_P)}",
               lambda x: f"{x['p_mean_differs_from_2N']:.2g}")
     add("")
     if sp:
@@ -504,13 +493,11 @@ def _report(info, results, figs) -> str:
                 f"| {m['failed']} | {t['r2']:.3f} | {e['changed']} of {e['n']} | "
                 f"{_pct(e['mean'], 2)} | {_share(e['max_abs'])} |")
         add("")
-    elif sp_reason is not None:
-        add(f"The paper's protocol (simplified object force sets): not available ({sp_reason}).\n")
     add("![Fig. 8: two-finger Monte Carlo histograms](" + figs["fig8"] + ")\n")
 
     add("## Table III: stepwise regression, N+1, two fingers (elasticities)\n")
-    add("Stepwise OLS, empty start model, entry at p < 0.05, removal at p > 0.10 "
-        "(MATLAB's stepwisefit rule); parameters / baseline, quality / mean.\n")
+    add(f"Stepwise OLS, empty start model, entry at p < {paper.PAPER_STEPWISE_P_ENTER:g} (the paper's), "
+        "removal at p > 0.10 (MATLAB's stepwisefit default); parameters / baseline, quality / mean.\n")
     r = t3["N+1/2"]
     rs = sp["table3"]["N+1/2"] if sp else None
     add(f"R^2: paper {r['paper_r2']}, ours {r['r2']:.3f}"
@@ -534,8 +521,9 @@ def _report(info, results, figs) -> str:
             o_s = rs["coefficients"][name]
             line += f" {_f(o_s, 3)} | {diff(o_s, p)} |"
         add(line)
-    add("\n(The paper prints (0.265, 1.03) for tension 1, almost surely a typo for about "
-        "(0.965, 1.03).)\n")
+    for name, intended in paper.PAPER_TABLE3_CI_INTENDED.items():
+        add(f"\n(The paper prints {ci(paper.PAPER_TABLE3_CI[name])} for {name}, almost surely a typo "
+            f"for about {ci(intended)}.)\n")
     add("Other cases (not in the paper):\n")
     add("| case | R^2 | significant elasticities, in order of entry |")
     add("|---|---|---|")
@@ -548,8 +536,9 @@ def _report(info, results, figs) -> str:
 
     add("## Table IV: one parameter at a time, N+1, two fingers\n")
     b = t4["baseline"]
+    step = abs(next(iter(paper.PAPER_TABLE4.values()))[0])
     add(f"Baseline quality: paper {b['paper']} N, ours {_f(b['ours'], 5)} N. Expected = "
-        "|coefficient| x 10 %; actual = re-evaluated quality / baseline − 1.\n")
+        f"|coefficient| x {_percent(step)}; actual = re-evaluated quality / baseline − 1.\n")
     add("| change | paper quality | ours | paper coef. | our coef. | paper expected | "
         "our expected | paper actual | our actual |")
     add("|---|---|---|---|---|---|---|---|---|")
@@ -564,23 +553,17 @@ def _report(info, results, figs) -> str:
     add("")
 
     add(f"## Simplification of the object force sets to {SIMPLIFY_K} vertices\n")
-    add("Paper: < 2 % quality error; time saved 46 % (N+1, 3 fingers: 23.7 → 12.7 s) to "
-        "77 % (2N, 3 fingers: 39.9 → 9.10 s).\n")
-    if not any(s.get("available") for s in simp.values()):
-        reason = next(iter(simp.values())).get("reason", "")
-        add(f"Simplification: not available in this tgq build ({reason}).\n")
-    else:
-        add("| baseline | quality (N) | k = 12 (N) | error | ms | k = 12 ms | "
-            "time saved | paper time saved |")
-        add("|---|---|---|---|---|---|---|---|")
-        for key, s in simp.items():
-            if not s.get("available"):
-                add(f"| {key} | not available | | | | | | |")
-                continue
-            paper_saved = f"{s['paper']['time_saved']:.0%}" if "paper" in s else "–"
-            add(f"| {key} | {_f(s['quality'], 5)} | {_f(s['quality_simplified'], 5)} | "
-                f"{_pct(s['error'])} | {1e3 * s['seconds']:.3g} | "
-                f"{1e3 * s['seconds_simplified']:.3g} | {s['time_saved']:.0%} | {paper_saved} |")
+    saved = sorted((1 - s / f, key, f, s) for key, (f, s) in paper.PAPER_SIMPLIFICATION_SECONDS.items())
+    add(f"Paper: < {_percent(paper.PAPER_SIMPLIFICATION_MAX_ERROR)} quality error; time saved "
+        + " to ".join(f"{_percent(x, 2)} ({d}, {n} fingers: {f} → {s} s)" for x, (d, n), f, s in saved) + ".\n")
+    add("| baseline | quality (N) | k = 12 (N) | error | ms | k = 12 ms | "
+        "time saved | paper time saved |")
+    add("|---|---|---|---|---|---|---|---|")
+    for key, s in simp.items():
+        paper_saved = f"{s['paper']['time_saved']:.0%}" if "paper" in s else "–"
+        add(f"| {key} | {_f(s['quality'], 5)} | {_f(s['quality_simplified'], 5)} | "
+            f"{_pct(s['error'])} | {1e3 * s['seconds']:.3g} | "
+            f"{1e3 * s['seconds_simplified']:.3g} | {s['time_saved']:.0%} | {paper_saved} |")
     add("")
 
     if results.get("sensitivity"):
@@ -591,26 +574,27 @@ def _report(info, results, figs) -> str:
     add("## Figures 3 and 4b\n")
     for key, caption in (("fig3", "Fig. 3: a fingertip force set and its cut by the friction cone"),
                          ("fig4b", "Fig. 4b: an object force set before and after simplification")):
-        if figs.get(key):
-            add(f"![{caption}]({figs[key]})\n")
-        else:
-            add(f"{caption}: not available ({figs.get(key + '_unavailable', '')}).\n")
+        add(f"![{caption}]({figs[key]})\n")
     return "\n".join(L) + "\n"
 
 
 def _report_sensitivity(add, sens) -> None:
+    from .. import paper
+
     add("## Exact sensitivities of the N+1 two-finger baseline (beside Table III)\n")
     add("One-sided elasticities p/q dq/dp from the binding facets' first-order programs "
         "(`tgq.paper.sensitivity`), not from a regression: + for an increase of the "
         "parameter, - for a decrease (they differ at a kink). Every finger shares the design. "
         "Beside them, the paper's stepwise regression (Table III) and ours over the Monte Carlo "
-        "designs; a regression averages over the whole +-20 % box, the elasticity is local.\n")
+        f"designs; a regression averages over the whole [{paper.PAPER_MC_RANGE[0]}, {paper.PAPER_MC_RANGE[1]}] "
+        "x baseline box, the elasticity is local.\n")
     add("| parameter | elasticity + | elasticity - | paper (regression) | ours (regression) |")
     add("|---|---|---|---|---|")
     for name, r in sens["elasticities"].items():
         add(f"| {name} | {_f(r['elasticity_plus'], 3)} | {_f(r['elasticity_minus'], 3)} | "
             f"{_f(r['paper'], 3)} | {_f(r['regression'], 3)} |")
-    add("\n### Table IV: +-10 % changes predicted by the elasticities\n")
+    step = abs(next(iter(paper.PAPER_TABLE4.values()))[0])
+    add(f"\n### Table IV: +-{_percent(step)} changes predicted by the elasticities\n")
     add("| change | predicted by the elasticity | predicted by our regression | actual (tgq) | "
         "paper actual |")
     add("|---|---|---|---|---|")
@@ -621,8 +605,11 @@ def _report_sensitivity(add, sens) -> None:
 
 
 def _report_optimization(add, opt, figs) -> None:
+    from .. import paper
+
     add("## Optimisation: the best design in the Monte Carlo box\n")
-    add(f"`tgq optimize`: CMA-ES in the [0.8, 1.2] x baseline box, then SLSQP with the exact "
+    lo, hi = paper.PAPER_MC_RANGE
+    add(f"`tgq optimize`: CMA-ES in the [{lo}, {hi}] x baseline box, then SLSQP with the exact "
         f"one-sided derivatives, at most {opt['evaluations']} quality evaluations (gradients "
         f"counted apart). The Monte Carlo best is the best of this report's study.\n")
     add("| case | Monte Carlo best (N) | designs | optimized (N) | evaluations | gradients | seconds | "
@@ -637,9 +624,11 @@ def _report_optimization(add, opt, figs) -> None:
     if figs.get("optimization"):
         add(f"![best quality against evaluations]({figs['optimization']})\n")
     add("### Can N+1 match 2N with the same tension budget?\n")
-    add("N+1 optimised with each finger's maximal tensions summing to at most 1000 N, the 2N "
+    budget = f"{paper.BASELINE_TENSION_SUM:g} N"
+    add(f"N+1 optimised with each finger's maximal tensions summing to at most {budget}, the 2N "
         "baseline's total, against the 2N baseline.\n")
-    add("| case | 2N baseline (N) | N+1 optimized under 1000 N (N) | evaluations | seconds | active constraints |")
+    add(f"| case | 2N baseline (N) | N+1 optimized under {budget} (N) | evaluations | seconds | "
+        "active constraints |")
     add("|---|---|---|---|---|---|")
     for key, r in opt["budget"].items():
         add(f"| {key} | {_f(r['baseline_2N'], 4)} | {_f(r['quality'], 5)} | {r['evaluations']} | "
@@ -655,9 +644,9 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     """Reproduce every table and figure of the paper into ``out_dir``.
 
     ``n`` designs per case (``quick`` caps it at 40 and shortens the timing samples);
-    ``workers``/``dask`` as in :func:`tgq.montecarlo.run_study`; ``resume=False`` discards
+    ``workers``/``dask`` as in :func:`tgq.paper.montecarlo.run_study`; ``resume=False`` discards
     the stored designs of ``out_dir/study.sqlite``. ``evaluator`` is a factory with
-    :class:`tgq.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
+    :class:`tgq.paper.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
     simplify=None, gamma=0.0025) -> picklable callable params -> quality`` (default
     TgqEvaluator: the real tgq core). ``simplify=k`` also runs every Monte Carlo design the
     paper's way, object force sets simplified to k vertices (store
@@ -667,7 +656,7 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     """
     if simplify is not None and int(simplify) < 4:
         raise ValueError(f"simplify: expected at least 4 vertices, got {simplify}")
-    from . import paper
+    from .. import paper
 
     make = evaluator or TgqEvaluator
     if quick:

@@ -26,11 +26,11 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .store import StudyStore
+from ..store import StudyStore, code_version
 
 __all__ = [
     "LOW", "HIGH", "case_name", "case_code", "sample_design", "sample_designs",
-    "TgqEvaluator", "FeatureUnavailable", "StudyResults", "run_study", "convergence",
+    "TgqEvaluator", "StudyResults", "run_study", "convergence",
     "summarize", "count_above", "best_design", "code_version",
 ]
 
@@ -56,7 +56,7 @@ def case_code(design: str, fingers: int) -> int:
 
 def _resolve_baseline(design: str, baseline: Optional[Dict[str, float]]) -> Tuple[List[str], np.ndarray]:
     if baseline is None:
-        from . import paper  # lazily: the paper module may pull in the compiled core
+        from .. import paper  # lazily: the paper module may pull in the compiled core
 
         names = list(paper.parameter_names(design))
         values = paper.baseline_parameters(design)
@@ -90,10 +90,6 @@ def sample_designs(design: str, fingers: int, indices: Sequence[int], seed: int 
 
 # --- evaluation --------------------------------------------------------------------------
 
-class FeatureUnavailable(RuntimeError):
-    """The installed tgq core lacks an option the evaluation asked for (e.g. ``simplify``)."""
-
-
 class TgqEvaluator:
     """The default evaluator: builds the paper's grasp for a design and asks tgq for its quality.
 
@@ -116,7 +112,7 @@ class TgqEvaluator:
     def grasp(self, params: Optional[Dict[str, float]] = None):
         """The tgq.Grasp of a design (the baseline when ``params`` is None)."""
         import tgq
-        from . import paper
+        from .. import paper
 
         data = paper.grasp_dict(self.design, self.fingers, params, gamma=self.gamma)
         return tgq.parse_grasp(json.dumps(data), "json")
@@ -130,20 +126,7 @@ class TgqEvaluator:
             kwargs["exact"] = True
         if self.simplify is not None:
             kwargs["simplify"] = int(self.simplify)
-        try:
-            return tgq.quality(grasp, **kwargs)
-        except NotImplementedError as exc:
-            raise FeatureUnavailable(f"tgq.quality({sorted(kwargs)}): {exc}") from exc
-        except TypeError as exc:
-            # An unknown keyword: Python names it, pybind11 says "incompatible function
-            # arguments". Either way this build lacks the option, which is not the design's
-            # fault, so say so instead of recording a per-design error.
-            msg = str(exc)
-            if kwargs and ("incompatible function" in msg
-                           or any(f"'{key}'" in msg for key in kwargs)):
-                raise FeatureUnavailable(
-                    f"tgq.quality does not accept {sorted(kwargs)} in this build: {msg}") from exc
-            raise
+        return tgq.quality(grasp, **kwargs)
 
     def __call__(self, params: Dict[str, float]) -> Tuple[float, bool]:
         result = self.quality(self.grasp(params))
@@ -154,7 +137,7 @@ class TgqEvaluator:
         error)`` per row, the answers of ``__call__``; None if these cannot be batched."""
         if type(self).__call__ is not TgqEvaluator.__call__ or type(self).quality is not TgqEvaluator.quality:
             return None  # a subclass changed how one design is evaluated
-        from .batch import paper_rows
+        from .family import paper_rows
 
         return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads,
                           exact=self.exact, simplify=self.simplify)
@@ -256,18 +239,6 @@ def _load(store: StudyStore, study, baseline_vec: np.ndarray) -> StudyResults:
     )
 
 
-def code_version() -> str:
-    """The tgq version recorded with each study."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("tgq")
-    except PackageNotFoundError:  # running from a source tree
-        import tgq
-
-        return str(getattr(tgq, "__version__", "unknown"))
-
-
 def _chunks(items: List, size: int) -> List[List]:
     return [items[k:k + size] for k in range(0, len(items), size)]
 
@@ -293,8 +264,11 @@ def run_study(design: str, fingers: int, n: int = 1000, seed: int = 2012, *, sto
     resume : False deletes a stored study of this case first.
     baseline : dict name -> baseline value (default ``tgq.paper.baseline_parameters``).
 
-    Raises :class:`tgq.store.StoreMismatchError` if the store holds this case with other
-    settings. Returns a :class:`StudyResults` with every stored design in index order.
+    Returns
+    -------
+    StudyResults
+        Every stored design in index order. Raises :class:`tgq.store.StoreMismatchError` if
+        the store holds this case with other settings.
     """
     names, base = _resolve_baseline(design, baseline)
     if evaluate is None:
