@@ -363,3 +363,20 @@ def test_perturbed_designs_exact_equals_float(case, seed):
         a, b = e.inputs[p], f.inputs[p]
         scale = max(abs(b.d_plus), abs(b.d_minus), f.quality / _size(g, p, b.value))
         assert abs(a.d_plus - b.d_plus) <= 1e-9 * scale and abs(a.d_minus - b.d_minus) <= 1e-9 * scale, (p, a, b)
+
+
+def test_paper_parameters_exact():
+    # The exact elasticities of the shared tension and moment-arm parameters against the float
+    # ones (tgq against tgq), and one fact of this baseline: its quality is carried by
+    # tendon 1 alone, so it is homogeneous of degree 1 in tension1 and the elasticity is
+    # exactly 1 on both sides.
+    names = ["link1", "tension1", "tension2", "arm1,1", "arm2,5"]
+    f = paper.sensitivity("N+1", 2, names=names)
+    e = paper.sensitivity("N+1", 2, names=names, exact=True)
+    assert "exact_elasticity_plus" not in e["link1"]
+    assert e["tension1"]["exact_elasticity_plus"] == e["tension1"]["exact_elasticity_minus"] == 1
+    for n in names[1:]:
+        for side in ("plus", "minus"):
+            exact = e[n][f"exact_elasticity_{side}"]
+            assert isinstance(exact, Fraction)
+            assert float(exact) == pytest.approx(f[n][f"elasticity_{side}"], rel=1e-12, abs=1e-12)

@@ -609,6 +609,18 @@ class SensitivityResult:
             raise _core.InvalidInputError("direction: this result has no local model")
         return self._model.derivative(direction)
 
+    def exact_relative_derivative(self, direction: Mapping[str, float]) -> Optional[Tuple[Fraction, Fraction]]:
+        """Exact one-sided relative derivatives ``(dq/q along +direction, -(dq/q) along
+        -direction)`` of an ``exact=True`` result; times an input's value they are its exact
+        elasticities. None where they are not exact: a float result, no force closure
+        (q = 0), or a direction that moves an input entering the exact computation through
+        rounded doubles (``InputSensitivity.exact``)."""
+        if self._model is None or not self.exact or not self.force_closure:
+            return None
+        if not all(w == 0 or (p in self._model.inputs and self._model.rational(p)) for p, w in direction.items()):
+            return None
+        return self._model.relative_derivative_exact(direction)
+
     def to_dict(self) -> dict:
         def entry(s: InputSensitivity) -> dict:
             d = {"value": s.value, "d_plus": s.d_plus, "d_minus": s.d_minus,

@@ -339,7 +339,7 @@ def _parameter_direction(design, fingers, name, model):
     return direction
 
 
-def sensitivity(design, fingers, params=None, *, names=None, **kwargs) -> dict:
+def sensitivity(design, fingers, params=None, *, names=None, exact=False, **kwargs) -> dict:
     """One-sided derivatives and elasticities of a paper grasp's quality with respect to its
     design parameters (``parameter_names(design)``: ``link1``, ``tension1``, ``arm1,1``, ...).
 
@@ -348,21 +348,36 @@ def sensitivity(design, fingers, params=None, *, names=None, **kwargs) -> dict:
     not the sum of the per-finger one-sided values). Returns name -> dict with ``value``,
     ``d_plus``, ``d_minus`` (N per unit) and ``elasticity_plus``/``elasticity_minus``
     (value / q times them). ``params`` and keyword arguments are as for ``grasp_dict``;
-    ``names`` restricts the parameters.
+    ``names`` restricts the parameters. With ``exact=True`` the tension and moment-arm
+    parameters also get ``exact_elasticity_plus``/``exact_elasticity_minus``
+    (``fractions.Fraction``, from ``tgq.sensitivity(..., exact=True)``); link lengths, which
+    reach the exact sets through rounded cosines, stay float.
     """
+    from fractions import Fraction
+
     import tgq
 
     values = _resolve_parameters(design, params)
     g = baseline(design, fingers, params=params, **kwargs)
     result = tgq.sensitivity(g, paths=[])
+    exact_result = tgq.sensitivity(g, paths=[], exact=True) if exact else None
     q = result.quality
     out = {}
     for name in names or parameter_names(design):
         if name not in values:
             raise ValueError(f"names: unknown parameter {name!r} for design {design}; "
                              f"expected one of {list(values)}")
-        up, down = result.derivative(_parameter_direction(design, fingers, name, result._model))
+        direction = _parameter_direction(design, fingers, name, result._model)
         v = values[name]
+        rel = exact_result.exact_relative_derivative(direction) if exact_result is not None else None
+        if rel is not None:
+            e_up, e_down = Fraction(v) * rel[0], Fraction(v) * rel[1]
+            out[name] = {"value": v, "d_plus": exact_result.quality * float(rel[0]),
+                         "d_minus": exact_result.quality * float(rel[1]),
+                         "elasticity_plus": float(e_up), "elasticity_minus": float(e_down),
+                         "exact_elasticity_plus": e_up, "exact_elasticity_minus": e_down}
+            continue
+        up, down = result.derivative(direction)
         out[name] = {"value": v, "d_plus": up, "d_minus": down,
                      "elasticity_plus": v / q * up if q else math.nan,
                      "elasticity_minus": v / q * down if q else math.nan}
