@@ -57,20 +57,7 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
                 kin[fi] = finger_kinematics(grasp.fingers[fi], field);
                 tips[fi] = fingertip_set<NT>(grasp.fingers[fi], kin[fi], field);
             } else {
-                // Tensions and lengths normalised (unit_scale.hpp); only the
-                // tension scale reaches the forces, the length scale only the
-                // fingertip position, which is brought back exactly.
-                shift[fi] = tension_exponent(grasp.fingers[fi]);
-                const int m = length_exponent(grasp.fingers[fi]);
-                const Finger unit = scale_lengths(scale_tensions(grasp.fingers[fi], -shift[fi]), -m);
-                try {
-                    kin[fi] = finger_kinematics(unit, field);
-                } catch (const DegenerateInput&) {
-                    finger_kinematics(grasp.fingers[fi], field);  // the message in the file's units
-                    throw;
-                }
-                tips[fi] = fingertip_set<NT>(unit, kin[fi], field);
-                kin[fi].fingertip = kin[fi].fingertip.unaryExpr([m](double x) { return std::ldexp(x, m); });
+                shift[fi] = unit_scaled_fingertip_set(grasp.fingers[fi], field, kin[fi], tips[fi]);
             }
             done[fi] = true;
         }

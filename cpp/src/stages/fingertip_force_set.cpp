@@ -9,6 +9,7 @@
 
 #include "geometry/linalg.hpp"
 #include "stages/stages.hpp"
+#include "stages/unit_scale.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {
@@ -961,6 +962,24 @@ template Hull3<Exact> fingertip_set_enumerated(const Finger&, const FingerKinema
 template Hull3<double> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
 template Hull3<Exact> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
 
+int unit_scaled_fingertip_set(const Finger& finger, const std::string& field, FingerKinematics& kin,
+                              Hull3<double>& tip) {
+    // Only the tension scale reaches the forces; the length scale only the
+    // fingertip position, which is brought back exactly.
+    const int k = tension_exponent(finger);
+    const int m = length_exponent(finger);
+    const Finger unit = scale_lengths(scale_tensions(finger, -k), -m);
+    try {
+        kin = finger_kinematics(unit, field);
+    } catch (const DegenerateInput&) {
+        finger_kinematics(finger, field);  // the message in the file's units
+        throw;
+    }
+    tip = fingertip_set<double>(unit, kin, field);
+    kin.fingertip = kin.fingertip.unaryExpr([m](double x) { return std::ldexp(x, m); });
+    return k;
+}
+
 }  // namespace tgq::detail
 
 namespace tgq {
@@ -970,9 +989,15 @@ Polytope3 fingertip_force_set(const Grasp& grasp, int finger, Arithmetic arithme
         throw InvalidInput("finger", "an index in [0, " + std::to_string(grasp.fingers.size()) + ")", std::to_string(finger));
     const std::string field = "fingers[" + std::to_string(finger) + "]";
     const Finger& f = grasp.fingers[finger];
-    const FingerKinematics kin = finger_kinematics(f, field);
-    if (arithmetic == Arithmetic::Exact) return detail::to_public(detail::fingertip_set<detail::Exact>(f, kin, field));
-    return detail::to_public(detail::fingertip_set<double>(f, kin, field));
+    if (arithmetic == Arithmetic::Exact)
+        return detail::to_public(detail::fingertip_set<detail::Exact>(f, finger_kinematics(f, field), field));
+    // Float: built at the unit scale and brought back, as in the pipeline
+    // (at tensions x 1e80 the direct build lost 9 of the 17 vertices).
+    FingerKinematics kin;
+    detail::Hull3<double> tip;
+    const int k = detail::unit_scaled_fingertip_set(f, field, kin, tip);
+    detail::unscale(tip, k);
+    return detail::to_public(tip);
 }
 
 }  // namespace tgq

@@ -29,6 +29,14 @@ Hull3<NT> fingertip_set_enumerated(const Finger& finger, const FingerKinematics&
 template <class NT>
 Hull3<NT> fingertip_set_support(const Finger& finger, const FingerKinematics& kin, const std::string& field);
 
+/// The float fingertip set of `finger` built at the unit scale
+/// (unit_scale.hpp: tensions and lengths normalised by powers of two, so the
+/// float geometry stays in range at any scale): `tip` receives the set at
+/// tensions x 2^-k, `kin` the kinematics with the fingertip position in the
+/// finger's own units; returns k (unscale(tip, k) gives the set itself).
+int unit_scaled_fingertip_set(const Finger& finger, const std::string& field, FingerKinematics& kin,
+                              Hull3<double>& tip);
+
 /// friction_cone.cpp: unit normal and the k edge directions (doubles: they
 /// need a square root and trigonometry, so they are rounded once).
 struct Cone {
