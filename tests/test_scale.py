@@ -190,3 +190,38 @@ def test_float_quality_ignores_order_names_and_tendon_labels(data):
     assert r.value == pytest.approx(base.value, rel=REL, abs=REL)
     # Each contact's sets are the same sets: the counts follow the contacts.
     assert [r.contacts[contact_order.index(i)] for i in range(len(contact_order))] == base.contacts
+
+
+def _vertex_sets_match(float_set, exact_set, rel):
+    """Every float vertex within rel (of the set's size) of one exact vertex, and as many of them."""
+    exact = [[float(Fraction(x)) for x in v] for v in exact_set.exact_vertices]
+    size = max(abs(x) for v in exact for x in v)
+    assert len(float_set.vertices) == len(exact)
+    for v in float_set.vertices:
+        gap = min(max(abs(a - b) for a, b in zip(v, w)) for w in exact)
+        assert gap <= rel * size, (gap, size)
+
+
+@pytest.mark.parametrize("path", LADDER_GRASPS[:1], ids=[p.stem for p in LADDER_GRASPS[:1]])
+def test_standalone_fingertip_force_set_ladder(path):
+    # tgq.fingertip_force_set called on its own went straight to the float 3-D hull: at
+    # tensions x 1e80 the N+1 set had 8 vertices instead of 17 (the hull's triple test, degree
+    # 4 in the forces, overflowed). It is now built at the unit scale as the pipeline builds it.
+    # Oracle: tgq's exact fingertip set of the same scaled grasp (exact rationals, no range).
+    d = json.loads(path.read_text())
+    for e in range(-300, 301, 25):
+        g = grasp_of(strategies.scale_tensions(d, 10.0 ** e))
+        for finger in range(len(d["fingers"])):
+            try:
+                f = tgq.fingertip_force_set(g, finger)
+            except tgq.NumericalError:
+                continue  # a typed refusal is allowed; a wrong set is not
+            _vertex_sets_match(f, tgq.fingertip_force_set(g, finger, exact=True), REL)
+
+
+def test_standalone_fingertip_force_set_power_of_two_is_bit_for_bit():
+    d = json.loads(LADDER_GRASPS[0].read_text())
+    base = tgq.fingertip_force_set(grasp_of(d), 0).vertices
+    for j in (-900, -266, 266, 900):
+        got = tgq.fingertip_force_set(grasp_of(strategies.scale_tensions(d, math.ldexp(1.0, j))), 0).vertices
+        assert (got == base * math.ldexp(1.0, j)).all(), j
