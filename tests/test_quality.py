@@ -6,6 +6,7 @@ which shares no code with tgq's C++ support-function iteration.
 import copy
 import json
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -164,3 +165,26 @@ def test_monte_carlo_designs_match_oracle(case):
         assert r.value == pytest.approx(ref["quality"], rel=1e-9)
         assert [c["fingertip_vertices"] for c in r.contacts] == [c["fingertip_vertices"] for c in ref["contacts"]]
         assert [c["object_vertices"] for c in r.contacts] == [c["object_vertices"] for c in ref["contacts"]]
+
+
+def test_thin_binding_facet_float_is_accurate_or_refuses():
+    # The N+1 two-finger baseline with fingers[0].dh[2][1] = 1e-9: the float iteration's
+    # binding simplex has condition 7e10 (six points nearly in a 4-flat) and its tilted normal
+    # put the distance at 1.721412786792 (-1.9e-8 relative) while Hull6's widened tolerance
+    # still called it supporting; certified mode said "verified" because the facet is right.
+    # The float answer is now read off the plane fitted through the whole facet.
+    # Oracle: tgq's exact quality (its own exact path, certified against the exact sets; not
+    # an independent tool) -- and the value was confirmed in a numpy refit over the explicit sum.
+    d = json.loads((Path(__file__).parent / "data" / "grasps" / "paper" / "N+1_2finger.json").read_text())
+    d["fingers"][0]["dh"][2][1] = 1e-9
+    g = grasp_of(d)
+    x = tgq.quality(g, exact=True)
+    assert x.value == pytest.approx(1.721412819023, rel=1e-12)
+    r = tgq.quality(g)  # measured: 4e-13 relative (before: -1.9e-8)
+    assert r.force_closure
+    assert r.value == pytest.approx(x.value, rel=1e-12), (r.value, x.value)
+    assert r.binding_offset == r.value
+    c = tgq.quality(g, certified=True)
+    assert c.certificate == "verified"
+    assert c.value == x.value and c.value_squared == x.value_squared
+    assert c.float_value == pytest.approx(x.value, rel=1e-12)

@@ -10,6 +10,7 @@
 
 #include "geometry/certificate.hpp"
 #include "geometry/expanding_polytope.hpp"
+#include "geometry/facet_plane.hpp"
 #include "geometry/hull6.hpp"
 #include "stages/stages.hpp"
 #include "tgq/errors.hpp"
@@ -99,8 +100,54 @@ std::vector<std::vector<V6<NT>>> wrench_sets(const std::vector<ContactSets<NT>>&
     return w;
 }
 
+// Float: where the binding simplex is thin, its own normal is not accurate
+// enough for the distance (facet_plane.hpp); the distance is then read off
+// the whole facet's fitted plane, or NumericalFailure says float cannot
+// tell. Thin: the simplex's tolerance, widened for its condition number
+// (Hull6::new_facet), exceeds 1e-9 of the distance, so the normal's error
+// could reach the 1e-12 the float answer promises.
+void refine_thin_binding(QualityResult& r, Epa<double>& e, SupportFunction<double>& support) {
+    const auto& hull = e.hull;
+    const auto& F = hull.facets[e.binding];
+    const double un = std::sqrt(dot(F.u, F.u));
+    const double key = F.b / un, t = F.tol / un;
+    if (!(t > 10 * Hull6<double>::tol() * hull.scale && t > 1e-9 * std::fabs(key))) return;
+    // Coplanarity of a true facet's float points: their rounding (eps times
+    // the set's size, a few sums deep) with room to spare.
+    const double tight = 1e-12 * hull.scale;
+    const FittedPlane p = fit_facet_plane(hull, e.binding, support, tight);
+    if (!p.ok)
+        throw NumericalFailure("grasp quality: the binding facet is too thin to place in float arithmetic on these near-degenerate sets; use certified=True or exact arithmetic");
+    // Lower bound: Q lies in K, and every point of a boundary simplex G of Q
+    // is at least min_k u_G . p_k / |u_G| from the origin along G's own
+    // normal, whatever its tilt; the binding simplex and its neighbours on
+    // the same facet are at least min_k u . p_k along the fitted normal.
+    // Both are dot products with rounding of order eps times the set's
+    // size, not amplified by any condition number. If some simplex could be
+    // nearer than the fitted plane by more than `tight`, float cannot tell.
+    for (std::size_t g = 0; g < hull.facets.size(); ++g) {
+        const auto& G = hull.facets[g];
+        if (!G.alive) continue;
+        const double gn = std::sqrt(dot(G.u, G.u));
+        double own = std::numeric_limits<double>::infinity(), fitted = own;
+        for (int v : G.v) {
+            own = std::min(own, dot(G.u, hull.points[v].p) / gn);
+            fitted = std::min(fitted, dot(p.u, hull.points[v].p));
+        }
+        if (std::max(own, fitted) < p.b - tight)
+            throw NumericalFailure("grasp quality: a simplex within float error of the thin binding facet may be nearer on these near-degenerate sets; use certified=True or exact arithmetic");
+    }
+    e.force_closure = Num<double>::sign_within(p.b, hull.scale * Hull6<double>::tol()) > 0;
+    r.force_closure = e.force_closure;
+    for (int j = 0; j < 6; ++j) r.binding.normal(j) = p.u[j];
+    r.binding.offset = p.b;
+    r.value = e.force_closure ? p.b : 0.0;
+}
+
+// `refine`: the float answer stands as it is (not about to be replaced by
+// a certificate's exact one), so a thin binding facet is fitted again.
 template <class NT>
-void fill_result(QualityResult& r, Epa<NT>& e, const SupportFunction<NT>& support) {
+void fill_result(QualityResult& r, Epa<NT>& e, SupportFunction<NT>& support, bool refine = true) {
     r.force_closure = e.force_closure;
     r.iterations += e.iterations;
     r.support_queries += static_cast<int>(support.queries());
@@ -138,6 +185,7 @@ void fill_result(QualityResult& r, Epa<NT>& e, const SupportFunction<NT>& suppor
     } else {
         r.binding.offset = F.b / un;
         r.value = e.force_closure ? F.b / un : 0.0;
+        if (refine) refine_thin_binding(r, e, support);
     }
 }
 
@@ -279,7 +327,7 @@ QualityResult quality_at_unit_scale(const Grasp& grasp, const QualityOptions& op
             if (!e.has_binding) return false;
             const Certificate c = certify(e.hull, e.binding, exact_sets, id);
             if (!c.ok) return false;
-            fill_result(r, e, support);
+            fill_result(r, e, support, false);
             apply(r, c, id);
             return true;
         } catch (const NumericalFailure&) {
