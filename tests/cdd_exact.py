@@ -399,3 +399,77 @@ def _facets(points):
 def ratio(x: Fraction) -> str:
     x = Fraction(x)
     return f"{x.numerator}/{x.denominator}"
+
+
+# ----------------------------------------------------------------------------- exact volume
+
+
+def _det(rows):
+    """Exact determinant of a square matrix of Fractions (rows), by elimination."""
+    m = [list(r) for r in rows]
+    n = len(m)
+    det = Fraction(1)
+    for c in range(n):
+        p = next((i for i in range(c, n) if m[i][c] != 0), None)
+        if p is None:
+            return F0
+        if p != c:
+            m[c], m[p] = m[p], m[c]
+            det = -det
+        det *= m[c][c]
+        for i in range(c + 1, n):
+            f = m[i][c] / m[c][c]
+            if f:
+                for j in range(c, n):
+                    m[i][j] -= f * m[c][j]
+    return det
+
+
+def volume(points):
+    """Exact 6-volume (a Fraction) of conv(points), points exact 6-tuples, full-dimensional.
+
+    cdd gives the exact facets; the face lattice follows from the vertex-facet incidences alone
+    (the facets of a face V are the inclusion-maximal sets V n G over facets G not containing V),
+    and a pulling triangulation (each face coned from its smallest vertex over its facets that
+    miss it) gives simplices whose determinants sum, exactly, to 720 times the volume. No
+    geometry is shared with tgq's enumeration or its certificate."""
+    pts = sorted(set(tuple(Fraction(x) for x in p) for p in points))
+    facets, equations = _facets(pts)
+    if equations:
+        return F0
+    inc = []
+    for f in facets:
+        on = frozenset(i for i, p in enumerate(pts) if f[0] + sum(a * x for a, x in zip(f[1:], p)) == 0)
+        inc.append(on)
+    verts = sorted(set().union(*inc))
+
+    def subfaces(face):
+        cands = {face & g for g in inc if not face <= g}
+        cands.discard(frozenset())
+        return [c for c in cands if not any(c < d for d in cands)]
+
+    memo = {}
+
+    def simplices(face, dim):
+        """Pulling triangulation of a face of dimension dim, as tuples of point indices."""
+        key = face
+        if key in memo:
+            return memo[key]
+        if dim == 0:
+            out = [(min(face),)]
+        else:
+            apex = min(face)
+            out = [s + (apex,) for sub in subfaces(face) if apex not in sub for s in simplices(sub, dim - 1)]
+        memo[key] = out
+        return out
+
+    total = F0
+    whole = frozenset(verts)
+    apex = min(whole)
+    o = pts[apex]
+    for sub in inc:
+        if apex in sub:
+            continue
+        for s in simplices(sub, 5):
+            total += abs(_det([[pts[i][k] - o[k] for k in range(6)] for i in s[:6]]))
+    return total / math.factorial(6)

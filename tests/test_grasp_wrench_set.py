@@ -18,6 +18,7 @@ found). Both fixtures pin tgq's float volume to the exact one.
 """
 import json
 import math
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -89,3 +90,67 @@ def test_pinned_sums_oracle_and_tgq_give_the_exact_volume(name, exact, float_rel
     readings = qhull_volumes(oracle.evaluate(d))
     assert any(v == pytest.approx(exact, rel=rel) for v, rel in readings), readings
     assert tgq.grasp_wrench_set(tgq.parse_grasp(json.dumps(d), "json")).volume == pytest.approx(exact, rel=float_rel)
+
+
+# Certified mode (issue 17 part 7): the float enumeration proved on the exact contact sets, then
+# facets, quality and volume computed exactly from the proof (enumeration_certificate.hpp).
+PAPER = Path(__file__).parent / "data" / "grasps" / "paper"
+
+
+def test_certified_enumeration_of_the_n1_baseline_is_the_exact_one():
+    # Regression guard against tgq's own exact enumeration (run once: 89.7 s, 60 facets, volume
+    # 39470533.20858718); the quality against tgq's exact quality, a different code path (the
+    # expanding iteration and its certificate, not the enumeration); the volume against Qhull.
+    g = tgq.read_grasp(PAPER / "N+1_2finger.json")
+    w = tgq.grasp_wrench_set(g, certified=True)
+    assert (w.arithmetic, w.certificate) == ("certified", "verified")
+    assert len(w.offsets) == 60
+    assert w.volume == 39470533.20858718
+    assert float(Fraction(w.volume_exact)) == w.volume
+    assert Fraction(w.quality_squared_exact) == tgq.quality(g, exact=True).value_squared
+    assert w.volume == pytest.approx(39470533.208586894, rel=1e-9)  # Qhull (the C++ test's oracle)
+    assert w.float_volume == pytest.approx(w.volume, rel=1e-12)
+    assert np.allclose(np.linalg.norm(w.normals, axis=1), 1.0)
+
+
+@pytest.mark.parametrize("name,volume,facets", [
+    # tgq's exact enumeration (196 s; 151 facets); float gets it to 1e-13
+    ("qhull_wide_merge.json", 62119802.44980236, 151),
+    # tgq's exact enumeration (184 s; 434 facets, float splits 8 of them: 442)
+    ("qhull_joggle_off.json", 9628712.5058603548, 434),
+])
+def test_certified_enumeration_gives_the_exact_volume_on_the_pinned_sums(name, volume, facets):
+    w = tgq.grasp_wrench_set(tgq.read_grasp(DATA / name), certified=True)
+    assert w.certificate == "verified"
+    assert w.volume == pytest.approx(volume, rel=1e-15)
+    assert len(w.offsets) == facets
+
+
+def _small_cdd_cases():
+    import json as _json
+    index = _json.loads((Path(__file__).parent / "data" / "cdd" / "index.json").read_text())
+    # coplanar_0 (160 points) also agrees (measured once: 138 facets, volume and q^2 equal) but
+    # cdd takes 4 min on it; boundary_2 (117 points, the origin on the boundary) about 20 s.
+    names = ("boundary_2",)
+    return [c for c in index["cases"] if c["name"] in names]
+
+
+@pytest.mark.parametrize("case", _small_cdd_cases(), ids=lambda c: c["name"])
+def test_certified_enumeration_equals_cdd(case):
+    # Independent oracle: cddlib's exact H-representation of the explicit sum (cdd.gmp) and an
+    # exact pulling triangulation of it in Fractions (tests/cdd_exact.py::volume), from tgq's
+    # exact contact wrenches: the same facets, q^2 and volume, as rationals.
+    pytest.importorskip("cdd.gmp")
+    import itertools
+
+    import cdd_exact
+
+    g = tgq.read_grasp(Path(__file__).parent / "data" / case["file"])
+    sets = [[tuple(r) for r in tgq.contact_wrenches(g, c, exact=True)] for c in range(len(g.contacts))]
+    points = {tuple(sum(x) for x in zip(*combo)) for combo in itertools.product(*sets)}
+    w = tgq.grasp_wrench_set(g, certified=True)
+    assert w.certificate in ("verified", "corrected")
+    facets, equations = cdd_exact._facets(sorted(points))
+    assert not equations and len(w.offsets) == len(facets)
+    assert Fraction(w.volume_exact) == cdd_exact.volume(points)
+    assert Fraction(w.quality_squared_exact) == Fraction(case["quality_squared_exact"])

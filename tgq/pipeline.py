@@ -103,10 +103,20 @@ def contact_wrenches(grasp, contact: int, *, exact: bool = False) -> np.ndarray:
     return np.array([[Fraction(x) for x in row] for row in w.exact_wrenches], dtype=object).reshape(-1, 6)
 
 
-def grasp_wrench_set(grasp, *, exact: bool = False):
+def grasp_wrench_set(grasp, *, exact: bool = False, certified: bool = False):
     """The full grasp wrench set: vertices, true facets (unit normals and
-    offsets), volume and the quality read off its facets."""
-    return _core.grasp_wrench_set(grasp, _arith(exact))
+    offsets), volume and the quality read off its facets.
+
+    The float enumeration raises ``NumericalError`` where its hull cannot stay
+    convex. ``certified=True`` runs it and then proves it exactly on the exact
+    contact sets (every boundary simplex on an exact supporting hyperplane, the
+    simplices a cycle winding once around the interior): facets, offsets, force
+    closure, ``quality_squared_exact`` and ``volume_exact`` are then the exact
+    ones, computed from that proof. ``certificate`` is "verified" when the float
+    run itself was proved, "corrected" when another enumeration had to be (the
+    float one of the exact sets rounded once, else the exact one);
+    ``float_volume`` is the float answer that was checked."""
+    return _core.grasp_wrench_set(grasp, _arith(exact), bool(certified))
 
 
 @dataclass

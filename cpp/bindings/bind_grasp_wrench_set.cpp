@@ -20,12 +20,15 @@ void bind_grasp_wrench_set(py::module_& m) {
         .def_readonly("quality", &W::quality)
         .def_readonly("force_closure", &W::force_closure)
         .def_readonly("volume_exact", &W::volume_exact)
-        .def_readonly("quality_squared_exact", &W::quality_squared_exact);
+        .def_readonly("quality_squared_exact", &W::quality_squared_exact)
+        .def_readonly("arithmetic", &W::arithmetic)
+        .def_readonly("certificate", &W::certificate)
+        .def_readonly("float_volume", &W::float_volume);
     m.def("grasp_wrench_set",
-          [](const tgq::Grasp& g, const std::string& arithmetic) {
+          [](const tgq::Grasp& g, const std::string& arithmetic, bool certified) {
               const auto a = parse_arithmetic(arithmetic);
               py::gil_scoped_release release;
-              return tgq::grasp_wrench_set(g, a);
+              return tgq::grasp_wrench_set(g, a, certified);
           },
-          py::arg("grasp"), py::arg("arithmetic") = "float");
+          py::arg("grasp"), py::arg("arithmetic") = "float", py::arg("certified") = false);
 }
