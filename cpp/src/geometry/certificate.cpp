@@ -85,17 +85,6 @@ int det_sign(std::array<IV6, 6> a) {
     return sgn;
 }
 
-/// Parity (+1 even, -1 odd) of the permutation that sorts r, which it sorts.
-int sort_parity(std::array<int, 5>& r) {
-    int par = 1;
-    for (int i = 1; i < 5; ++i)
-        for (int j = i; j > 0 && r[j - 1] > r[j]; --j) {
-            std::swap(r[j - 1], r[j]);
-            par = -par;
-        }
-    return par;
-}
-
 }  // namespace
 
 std::vector<std::vector<int>> match_wrenches(const std::vector<std::vector<V6<double>>>& float_sets,
@@ -119,139 +108,208 @@ std::vector<std::vector<int>> match_wrenches(const std::vector<std::vector<V6<do
 }
 
 namespace {
+/// Parity (+1 even, -1 odd) of the permutation that sorts r, which it sorts.
+int sort_parity(std::array<int, 5>& r) {
+    int par = 1;
+    for (int i = 1; i < 5; ++i)
+        for (int j = i; j > 0 && r[j - 1] > r[j]; --j) {
+            std::swap(r[j - 1], r[j]);
+            par = -par;
+        }
+    return par;
+}
 
-// One attempt with `binding` as the candidate; when some facet turns out
-// nearer the origin than it, `nearer` receives that facet.
-Certificate certify_once(const Hull6<double>& hull, int binding, const std::vector<std::vector<V6<Exact>>>& exact_sets,
-                         const std::vector<std::vector<int>>& to_exact, int& nearer) {
-    Certificate cert;
-    nearer = -1;
-    auto fail = [&](const char* why) {
-        cert.ok = false;
-        cert.failure = why;
-        return cert;
-    };
-    const std::size_t nc = exact_sets.size();
-    const std::size_t np = hull.points.size();
-    if (binding < 0 || binding >= static_cast<int>(hull.facets.size()) || !hull.facets[binding].alive)
-        return fail("no binding facet");
-    if (to_exact.size() != nc) return fail("contact count differs between float and exact sets");
+}  // namespace
 
-    // Exact wrench indices of every point a facet uses.
-    std::vector<int> alive;
-    std::vector<std::vector<int>> idx(np);
-    for (std::size_t f = 0; f < hull.facets.size(); ++f) {
-        if (!hull.facets[f].alive) continue;
-        alive.push_back(static_cast<int>(f));
-        for (int v : hull.facets[f].v) {
-            if (!idx[v].empty()) continue;
-            const auto& parts = hull.points[v].parts;
-            if (parts.size() != nc) return fail("support point with a wrong number of parts");
-            for (std::size_t c = 0; c < nc; ++c) {
-                const int j = parts[c];
-                const int e = j >= 0 && j < static_cast<int>(to_exact[c].size()) ? to_exact[c][j] : -1;
-                if (e < 0 || e >= static_cast<int>(exact_sets[c].size()))
-                    return fail("a float wrench has no exact counterpart");
-                idx[v].push_back(e);
-            }
+bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, const std::vector<int>& signs) {
+    std::vector<std::pair<std::array<int, 5>, int>> ridges;
+    ridges.reserve(simplices.size() * 6);
+    for (std::size_t a = 0; a < simplices.size(); ++a) {
+        const auto& v = *simplices[a];
+        for (int k = 0; k < 6; ++k) {
+            std::array<int, 5> r{};
+            for (int i = 0, t = 0; i < 6; ++i)
+                if (i != k) r[t++] = v[i];
+            const int par = sort_parity(r);
+            ridges.emplace_back(r, signs[a] * par * (k % 2 ? -1 : 1));
         }
     }
-    std::vector<std::vector<IV6>> wi(nc);
-    for (std::size_t c = 0; c < nc; ++c)
-        for (const auto& w : exact_sets[c]) wi[c].push_back(to_interval(w));
-    std::vector<std::optional<V6<Exact>>> exact_points(np);
-    auto point = [&](int v) -> const V6<Exact>& {
-        if (!exact_points[v]) {
-            V6<Exact> s = exact_sets[0][idx[v][0]];
-            for (std::size_t c = 1; c < nc; ++c) s = add(s, exact_sets[c][idx[v][c]]);
-            exact_points[v] = std::move(s);
-        }
-        return *exact_points[v];
-    };
-    auto normal_through = [&](const std::array<int, 6>& v) {
-        return exact_normal({&point(v[0]), &point(v[1]), &point(v[2]), &point(v[3]), &point(v[4]), &point(v[5])});
-    };
+    std::sort(ridges.begin(), ridges.end());
+    for (std::size_t i = 0; i < ridges.size();) {
+        std::size_t j = i;
+        int sum = 0;
+        while (j < ridges.size() && ridges[j].first == ridges[i].first) sum += ridges[j++].second;
+        if (sum != 0) return false;
+        i = j;
+    }
+    return true;
+}
 
-    // Upper bound: the binding hyperplane supports K exactly.
-    const auto& F = hull.facets[binding];
-    V6<Exact> u;
-    try {
-        u = normal_through(F.v);
-    } catch (const NumericalFailure&) {
-        return fail("the binding facet is degenerate in exact arithmetic");
-    }
-    Exact b = dot(u, point(F.v[0]));
-    {
-        Plane probe(u, b, 0);
-        double along = 0;
-        for (int j = 0; j < 6; ++j) along += probe.dir[j] * F.u[j];
-        if (along == 0) return fail("the binding facet's exact normal is orthogonal to its float normal");
-        if (along < 0) {
-            for (auto& x : u) x = -x;
-            b = -b;
-        }
-    }
-    Plane top(u, b, np);
-    std::vector<std::pair<std::size_t, int>> ties;
-    {
-        Guard guard;
-        for (std::size_t c = 0; c < nc; ++c) {
-            const int j0 = idx[F.v[0]][c];
-            for (int k = 0; k < static_cast<int>(wi[c].size()); ++k) {
-                if (k == j0) continue;
-                I d(0);
-                for (int j = 0; j < 6; ++j) d += top.ui[j] * (wi[c][k][j] - wi[c][j0][j]);
-                if (d.sup() < 0) continue;
-                if (d.inf() > 0) return fail("the binding hyperplane does not support the grasp wrench set");
-                ties.emplace_back(c, k);
-            }
-        }
-    }
-    for (const auto& [c, k] : ties) {
-        ++cert.exact_tests;
-        if (dot(u, sub(exact_sets[c][k], exact_sets[c][idx[F.v[0]][c]])) > 0)
-            return fail("the binding hyperplane does not support the grasp wrench set");
-    }
-    if (CGAL::sign(b) <= 0) {
-        // K lies in u.x <= b <= 0: the origin is not interior, the quality is 0.
-        cert.ok = true;
-        cert.force_closure = false;
-        cert.quality_squared = 0;
-        return cert;
-    }
-    const Exact q2 = b * b / dot(u, u);
+namespace {
 
-    // Lower bound, interval pass: orientation and distance of every facet.
+// One attempt with `binding` as the candidate, one method per proof step
+// of certificate.hpp; when some facet turns out nearer the origin than it,
+// `nearer` receives that facet. A step that fails records why and returns
+// false; nothing is assumed of the float run.
+class CertifyOnce {
+public:
+    CertifyOnce(const Hull6<double>& hull, int binding, const std::vector<std::vector<V6<Exact>>>& exact_sets,
+                const std::vector<std::vector<int>>& to_exact)
+        : hull_(hull), binding_(binding), sets_(exact_sets), to_exact_(to_exact), nc_(exact_sets.size()),
+          np_(hull.points.size()) {}
+
+    Certificate run(int& nearer) {
+        nearer = -1;
+        if (!exact_indices() || !binding_plane() || !binding_plane_supports_k()) return cert_;
+        if (CGAL::sign(top_->b) <= 0) {
+            // K lies in u.x <= b <= 0: the origin is not interior, the quality is 0.
+            cert_.ok = true;
+            cert_.force_closure = false;
+            cert_.quality_squared = 0;
+            return cert_;
+        }
+        q2_ = top_->b * top_->b / dot(top_->u, top_->u);
+        facets_by_intervals();
+        if (!facets_exactly(nearer) || !facets_form_a_cycle()) return cert_;
+        cert_.ok = true;
+        cert_.force_closure = true;
+        cert_.quality_squared = q2_;
+        return cert_;
+    }
+
+private:
     struct Status {
         int sign = 0;      ///< sign of det[p_0; ...; p_5], 0 undecided
         bool far = false;  ///< proven to miss the open ball B(0, q*)
     };
-    std::vector<Status> st(alive.size());
-    const I q2i = to_interval(q2);
-    {
-        Guard guard;
-        std::vector<IV6> pi(np);
-        for (std::size_t v = 0; v < np; ++v) {
-            if (idx[v].empty()) continue;
-            pi[v] = wi[0][idx[v][0]];
-            for (std::size_t c = 1; c < nc; ++c)
-                for (int j = 0; j < 6; ++j) pi[v][j] += wi[c][idx[v][c]][j];
+
+    bool fail(const char* why) {
+        cert_.ok = false;
+        cert_.failure = why;
+        return false;
+    }
+
+    const V6<Exact>& point(int v) {
+        if (!exact_points_[v]) {
+            V6<Exact> s = sets_[0][idx_[v][0]];
+            for (std::size_t c = 1; c < nc_; ++c) s = add(s, sets_[c][idx_[v][c]]);
+            exact_points_[v] = std::move(s);
         }
-        for (std::size_t a = 0; a < alive.size(); ++a) {
-            const auto& G = hull.facets[alive[a]];
+        return *exact_points_[v];
+    }
+
+    V6<Exact> normal_through(const std::array<int, 6>& v) {
+        return exact_normal({&point(v[0]), &point(v[1]), &point(v[2]), &point(v[3]), &point(v[4]), &point(v[5])});
+    }
+
+    // Exact wrench indices of every point a facet uses.
+    bool exact_indices() {
+        if (binding_ < 0 || binding_ >= static_cast<int>(hull_.facets.size()) || !hull_.facets[binding_].alive)
+            return fail("no binding facet");
+        if (to_exact_.size() != nc_) return fail("contact count differs between float and exact sets");
+        idx_.assign(np_, {});
+        for (std::size_t f = 0; f < hull_.facets.size(); ++f) {
+            if (!hull_.facets[f].alive) continue;
+            alive_.push_back(static_cast<int>(f));
+            for (int v : hull_.facets[f].v) {
+                if (!idx_[v].empty()) continue;
+                const auto& parts = hull_.points[v].parts;
+                if (parts.size() != nc_) return fail("support point with a wrong number of parts");
+                for (std::size_t c = 0; c < nc_; ++c) {
+                    const int j = parts[c];
+                    const int e = j >= 0 && j < static_cast<int>(to_exact_[c].size()) ? to_exact_[c][j] : -1;
+                    if (e < 0 || e >= static_cast<int>(sets_[c].size())) return fail("a float wrench has no exact counterpart");
+                    idx_[v].push_back(e);
+                }
+            }
+        }
+        wi_.assign(nc_, {});
+        for (std::size_t c = 0; c < nc_; ++c)
+            for (const auto& w : sets_[c]) wi_[c].push_back(to_interval(w));
+        exact_points_.assign(np_, std::nullopt);
+        return true;
+    }
+
+    // Upper bound, 1: the hyperplane through the binding facet's exact
+    // points, oriented as its float normal.
+    bool binding_plane() {
+        const auto& F = hull_.facets[binding_];
+        V6<Exact> u;
+        try {
+            u = normal_through(F.v);
+        } catch (const NumericalFailure&) {
+            return fail("the binding facet is degenerate in exact arithmetic");
+        }
+        Exact b = dot(u, point(F.v[0]));
+        {
+            Plane probe(u, b, 0);
+            double along = 0;
+            for (int j = 0; j < 6; ++j) along += probe.dir[j] * F.u[j];
+            if (along == 0) return fail("the binding facet's exact normal is orthogonal to its float normal");
+            if (along < 0) {
+                for (auto& x : u) x = -x;
+                b = -b;
+            }
+        }
+        top_.emplace(u, b, np_);
+        return true;
+    }
+
+    // Upper bound, 2: it supports K exactly (per contact, the wrench the
+    // first vertex uses maximises the normal), so no wider ball fits.
+    bool binding_plane_supports_k() {
+        const auto& F = hull_.facets[binding_];
+        const Plane& top = *top_;
+        std::vector<std::pair<std::size_t, int>> ties;
+        {
+            Guard guard;
+            for (std::size_t c = 0; c < nc_; ++c) {
+                const int j0 = idx_[F.v[0]][c];
+                for (int k = 0; k < static_cast<int>(wi_[c].size()); ++k) {
+                    if (k == j0) continue;
+                    I d(0);
+                    for (int j = 0; j < 6; ++j) d += top.ui[j] * (wi_[c][k][j] - wi_[c][j0][j]);
+                    if (d.sup() < 0) continue;
+                    if (d.inf() > 0) return fail("the binding hyperplane does not support the grasp wrench set");
+                    ties.emplace_back(c, k);
+                }
+            }
+        }
+        for (const auto& [c, k] : ties) {
+            ++cert_.exact_tests;
+            if (dot(top.u, sub(sets_[c][k], sets_[c][idx_[F.v[0]][c]])) > 0)
+                return fail("the binding hyperplane does not support the grasp wrench set");
+        }
+        return true;
+    }
+
+    // Lower bound, interval pass: orientation and distance of every facet.
+    void facets_by_intervals() {
+        st_.assign(alive_.size(), Status{});
+        const I q2i = to_interval(q2_);
+        Guard guard;
+        std::vector<IV6> pi(np_);
+        for (std::size_t v = 0; v < np_; ++v) {
+            if (idx_[v].empty()) continue;
+            pi[v] = wi_[0][idx_[v][0]];
+            for (std::size_t c = 1; c < nc_; ++c)
+                for (int j = 0; j < 6; ++j) pi[v][j] += wi_[c][idx_[v][c]][j];
+        }
+        for (std::size_t a = 0; a < alive_.size(); ++a) {
+            const auto& G = hull_.facets[alive_[a]];
             // Rows p_0 and p_k - p_0, the differences taken contact by
             // contact so that shared wrenches cancel exactly.
             std::array<IV6, 6> m;
             m[0] = pi[G.v[0]];
             for (int k = 1; k < 6; ++k) {
                 m[k].fill(I(0));
-                for (std::size_t c = 0; c < nc; ++c) {
-                    const int ik = idx[G.v[k]][c], i0 = idx[G.v[0]][c];
+                for (std::size_t c = 0; c < nc_; ++c) {
+                    const int ik = idx_[G.v[k]][c], i0 = idx_[G.v[0]][c];
                     if (ik == i0) continue;
-                    for (int j = 0; j < 6; ++j) m[k][j] += wi[c][ik][j] - wi[c][i0][j];
+                    for (int j = 0; j < 6; ++j) m[k][j] += wi_[c][ik][j] - wi_[c][i0][j];
                 }
             }
-            st[a].sign = det_sign(m);
+            st_[a].sign = det_sign(m);
             // The simplex lies in the slab min_k u.p_k <= u.x: its points
             // are at least that far from the origin, over |u|.
             double tmin = std::numeric_limits<double>::infinity();
@@ -262,105 +320,111 @@ Certificate certify_once(const Hull6<double>& hull, int binding, const std::vect
                 for (int j = 0; j < 6; ++j) t += I(G.u[j]) * pi[G.v[k]][j];
                 tmin = std::min(tmin, t.inf());
             }
-            if (tmin > 0) st[a].far = (I(tmin) * I(tmin)).inf() > (q2i * uu).sup();
+            if (tmin > 0) st_[a].far = (I(tmin) * I(tmin)).inf() > (q2i * uu).sup();
         }
     }
 
-    // Exact pass for what the intervals left open.
-    std::vector<Plane> planes;
-    planes.push_back(std::move(top));
-    auto on_far_side = [&](Plane& P, int v) {
+    bool on_far_side(Plane& P, int v) {
         if (P.holds[v] == 0) {
             int verdict = 0;
             {
                 Guard guard;
                 I d = -P.bi;
-                for (std::size_t c = 0; c < nc; ++c)
-                    for (int j = 0; j < 6; ++j) d += P.ui[j] * wi[c][idx[v][c]][j];
+                for (std::size_t c = 0; c < nc_; ++c)
+                    for (int j = 0; j < 6; ++j) d += P.ui[j] * wi_[c][idx_[v][c]][j];
                 verdict = d.inf() >= 0 ? 1 : (d.sup() < 0 ? -1 : 0);
             }
             if (verdict == 0) {
-                ++cert.exact_tests;
+                ++cert_.exact_tests;
                 verdict = dot(P.u, point(v)) >= P.b ? 1 : -1;
             }
             P.holds[v] = static_cast<signed char>(verdict);
         }
         return P.holds[v] > 0;
-    };
-    for (std::size_t a = 0; a < alive.size(); ++a) {
-        if (st[a].sign != 0 && st[a].far) continue;
-        const auto& G = hull.facets[alive[a]];
-        std::optional<V6<Exact>> c;
-        Exact d;
-        auto own = [&]() -> bool {
-            if (c) return true;
-            ++cert.exact_tests;
-            try {
-                c = normal_through(G.v);
-            } catch (const NumericalFailure&) {
-                return false;
+    }
+
+    // Lower bound, exact pass for what the intervals left open: each
+    // facet's orientation, and that it misses the open ball (on the far
+    // side of a proven plane, or of its own).
+    bool facets_exactly(int& nearer) {
+        std::vector<Plane> planes;
+        planes.push_back(std::move(*top_));
+        top_.reset();
+        for (std::size_t a = 0; a < alive_.size(); ++a) {
+            if (st_[a].sign != 0 && st_[a].far) continue;
+            const auto& G = hull_.facets[alive_[a]];
+            std::optional<V6<Exact>> c;
+            Exact d;
+            auto own = [&]() -> bool {
+                if (c) return true;
+                ++cert_.exact_tests;
+                try {
+                    c = normal_through(G.v);
+                } catch (const NumericalFailure&) {
+                    return false;
+                }
+                d = dot(*c, point(G.v[0]));
+                return true;
+            };
+            if (st_[a].sign == 0) {
+                if (!own() || CGAL::sign(d) == 0) return fail("a facet of the float polytope is degenerate in exact arithmetic");
+                st_[a].sign = CGAL::sign(d) > 0 ? 1 : -1;
             }
-            d = dot(*c, point(G.v[0]));
-            return true;
-        };
-        if (st[a].sign == 0) {
-            if (!own() || CGAL::sign(d) == 0) return fail("a facet of the float polytope is degenerate in exact arithmetic");
-            st[a].sign = CGAL::sign(d) > 0 ? 1 : -1;
-        }
-        if (st[a].far) continue;
-        double gn = 0;
-        for (double x : G.u) gn += x * x;
-        gn = std::sqrt(gn);
-        bool far = false;
-        for (auto& P : planes) {
-            double cosine = 0;
-            for (int j = 0; j < 6; ++j) cosine += P.dir[j] * G.u[j] / gn;
-            if (cosine < 1 - 1e-9) continue;
-            far = std::all_of(G.v.begin(), G.v.end(), [&](int v) { return on_far_side(P, v); });
-            if (far) break;
-        }
-        if (!far) {
-            if (!own()) return fail("a facet of the float polytope is degenerate in exact arithmetic");
-            far = d * d >= q2 * dot(*c, *c);
+            if (st_[a].far) continue;
+            double gn = 0;
+            for (double x : G.u) gn += x * x;
+            gn = std::sqrt(gn);
+            bool far = false;
+            for (auto& P : planes) {
+                double cosine = 0;
+                for (int j = 0; j < 6; ++j) cosine += P.dir[j] * G.u[j] / gn;
+                if (cosine < 1 - 1e-9) continue;
+                far = std::all_of(G.v.begin(), G.v.end(), [&](int v) { return on_far_side(P, v); });
+                if (far) break;
+            }
             if (!far) {
-                nearer = alive[a];
-                return fail("a facet of the float polytope is nearer the origin than the binding facet");
+                if (!own()) return fail("a facet of the float polytope is degenerate in exact arithmetic");
+                far = d * d >= q2_ * dot(*c, *c);
+                if (!far) {
+                    nearer = alive_[a];
+                    return fail("a facet of the float polytope is nearer the origin than the binding facet");
+                }
+                // Orient the plane so that the simplex is on its far side.
+                if (CGAL::sign(d) < 0) {
+                    for (auto& x : *c) x = -x;
+                    d = -d;
+                }
+                planes.emplace_back(std::move(*c), d, np_);
             }
-            // Orient the plane so that the simplex is on its far side.
-            if (CGAL::sign(d) < 0) {
-                for (auto& x : *c) x = -x;
-                d = -d;
-            }
-            planes.emplace_back(std::move(*c), d, np);
         }
+        return true;
     }
 
     // The oriented facets must form a cycle: every ridge cancels.
-    std::vector<std::pair<std::array<int, 5>, int>> ridges;
-    ridges.reserve(alive.size() * 6);
-    for (std::size_t a = 0; a < alive.size(); ++a) {
-        const auto& v = hull.facets[alive[a]].v;
-        for (int k = 0; k < 6; ++k) {
-            std::array<int, 5> r{};
-            for (int i = 0, t = 0; i < 6; ++i)
-                if (i != k) r[t++] = v[i];
-            const int par = sort_parity(r);
-            ridges.emplace_back(r, st[a].sign * par * (k % 2 ? -1 : 1));
+    bool facets_form_a_cycle() {
+        std::vector<const std::array<int, 6>*> simplices;
+        std::vector<int> signs;
+        for (std::size_t a = 0; a < alive_.size(); ++a) {
+            simplices.push_back(&hull_.facets[alive_[a]].v);
+            signs.push_back(st_[a].sign);
         }
+        return ridges_cancel(simplices, signs) || fail("the facets of the float polytope do not close up");
     }
-    std::sort(ridges.begin(), ridges.end());
-    for (std::size_t i = 0; i < ridges.size();) {
-        std::size_t j = i;
-        int sum = 0;
-        while (j < ridges.size() && ridges[j].first == ridges[i].first) sum += ridges[j++].second;
-        if (sum != 0) return fail("the facets of the float polytope do not close up");
-        i = j;
-    }
-    cert.ok = true;
-    cert.force_closure = true;
-    cert.quality_squared = q2;
-    return cert;
-}
+
+    const Hull6<double>& hull_;
+    const int binding_;
+    const std::vector<std::vector<V6<Exact>>>& sets_;
+    const std::vector<std::vector<int>>& to_exact_;
+    const std::size_t nc_, np_;
+    Certificate cert_;
+    std::vector<int> alive_;
+    std::vector<std::vector<int>> idx_;
+    std::vector<std::vector<IV6>> wi_;
+    std::vector<std::optional<V6<Exact>>> exact_points_;
+    std::optional<Plane> top_;
+    Exact q2_;
+    std::vector<Status> st_;
+};
 
 }  // namespace
 
@@ -373,7 +437,7 @@ Certificate certify(const Hull6<double>& hull, int binding, const std::vector<st
     int exact_tests = 0;
     for (int round = 0; round < 16; ++round) {
         int nearer = -1;
-        Certificate c = certify_once(hull, binding, exact_sets, to_exact, nearer);
+        Certificate c = CertifyOnce(hull, binding, exact_sets, to_exact).run(nearer);
         exact_tests += c.exact_tests;
         c.exact_tests = exact_tests;
         if (c.ok || nearer < 0 || round == 15) return c;

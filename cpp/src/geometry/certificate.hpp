@@ -49,6 +49,11 @@ struct Certificate {
 Certificate certify(const Hull6<double>& hull, int binding, const std::vector<std::vector<V6<Exact>>>& exact_sets,
                     const std::vector<std::vector<int>>& to_exact);
 
+/// True when the 6-vertex simplices (point ids), each with its sign (+-1),
+/// cancel on every ridge: as a chain their boundary is zero, a cycle. Both
+/// certificates rest on it (winding numbers are defined for cycles).
+bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, const std::vector<int>& signs);
+
 /// For each float wrench of every contact, the index of the exact wrench
 /// nearest to it, or -1 when none is within `tol` (max-norm, absolute).
 std::vector<std::vector<int>> match_wrenches(const std::vector<std::vector<V6<double>>>& float_sets,

@@ -8,6 +8,7 @@
 #include <limits>
 #include <utility>
 
+#include "geometry/certificate.hpp"
 #include "geometry/linalg.hpp"
 
 namespace tgq::detail {
@@ -51,28 +52,6 @@ struct Plane {
         bi = scaled_interval(b, shift);
     }
 };
-
-int sort_parity(std::array<int, 5>& r) {
-    int par = 1;
-    for (int i = 1; i < 5; ++i)
-        for (int j = i; j > 0 && r[j - 1] > r[j]; --j) {
-            std::swap(r[j - 1], r[j]);
-            par = -par;
-        }
-    return par;
-}
-
-/// det[r_0; ...; r_5] of rational rows, fraction-free (each row made
-/// integral by its own denominator).
-Exact det_of_rows(const std::array<V6<Exact>, 6>& rows) {
-    std::array<std::array<CGAL::Gmpz, 6>, 6> m;
-    CGAL::Gmpz scale(1), l;
-    for (int i = 0; i < 6; ++i) {
-        m[i] = integral_row(rows[i], l);
-        scale *= l;
-    }
-    return Exact(bareiss_det(m)) / Exact(scale);
-}
 
 class Prover {
 public:
@@ -262,27 +241,13 @@ bool Prover::assign_planes(const std::vector<std::vector<int>>& groups) {
 }
 
 bool Prover::cycle() {
-    std::vector<std::pair<std::array<int, 5>, int>> ridges;
-    ridges.reserve(alive_.size() * 6);
+    std::vector<const std::array<int, 6>*> simplices;
+    std::vector<int> signs;
     for (int f : alive_) {
-        const auto& F = hull_.facets[f];
-        for (int k = 0; k < 6; ++k) {
-            std::array<int, 5> r{};
-            for (int i = 0, t = 0; i < 6; ++i)
-                if (i != k) r[t++] = F.v[i];
-            const int par = sort_parity(r);
-            ridges.emplace_back(r, F.orient * par * (k % 2 ? -1 : 1));
-        }
+        simplices.push_back(&hull_.facets[f].v);
+        signs.push_back(hull_.facets[f].orient);
     }
-    std::sort(ridges.begin(), ridges.end());
-    for (std::size_t i = 0; i < ridges.size();) {
-        std::size_t j = i;
-        int sum = 0;
-        while (j < ridges.size() && ridges[j].first == ridges[i].first) sum += ridges[j++].second;
-        if (sum != 0) return fail("the boundary simplices do not close up");
-        i = j;
-    }
-    return true;
+    return ridges_cancel(simplices, signs) || fail("the boundary simplices do not close up");
 }
 
 bool Prover::winding() {
@@ -326,7 +291,7 @@ bool Prover::winding() {
             rows[k] = sub(point(v[k]), c);
             for (int j = 0; j < 6; ++j) m(j, k) = rows[k][j];
         }
-        const Exact det = det_of_rows(rows);
+        const Exact det = det6(rows);
         if (CGAL::sign(det) == 0) return fail("a boundary simplex near the winding ray is degenerate");
         const V6<Exact> rhs = sub(y, c);
         std::vector<Exact> lambda(rhs.begin(), rhs.end());
@@ -351,7 +316,7 @@ void Prover::volume() {
         const auto& v = hull_.facets[f].v;
         std::array<V6<Exact>, 6> rows;
         for (int k = 0; k < 6; ++k) rows[k] = point(v[k]);
-        const Exact d = det_of_rows(rows);
+        const Exact d = det6(rows);
         if (hull_.facets[f].orient > 0) sum += d;
         else sum -= d;
     }

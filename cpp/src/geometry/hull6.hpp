@@ -86,6 +86,44 @@ inline std::array<CGAL::Gmpz, 6> integral_row(const V6<Exact>& d, CGAL::Gmpz& l)
     return r;
 }
 
+/// det[r_0; ...; r_5], the one 6x6 determinant of the float and exact
+/// paths. Exact: fraction-free (each row made integral by its own
+/// denominator, then Bareiss): rational elimination was the largest cost of
+/// the exact enumeration, one determinant per boundary simplex. Float:
+/// Gaussian elimination with the solvers' pivoting rule.
+template <class NT>
+NT det6(const std::array<V6<NT>, 6>& rows) {
+    if constexpr (Num<NT>::exact) {
+        std::array<std::array<CGAL::Gmpz, 6>, 6> m;
+        CGAL::Gmpz scale(1), l;
+        for (int i = 0; i < 6; ++i) {
+            m[i] = integral_row(rows[i], l);
+            scale *= l;
+        }
+        return Exact(bareiss_det(m)) / Exact(scale);
+    } else {
+        Matrix<NT> m(6, 6);
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j) m(i, j) = rows[i][j];
+        NT det(1);
+        for (int c = 0; c < 6; ++c) {
+            int best = -1;
+            double mag = 0;
+            for (int i = c; i < 6; ++i)
+                if (m(i, c) != NT(0) && (best < 0 || Num<NT>::magnitude(m(i, c)) > mag)) { best = i; mag = Num<NT>::magnitude(m(i, c)); }
+            if (best < 0) return NT(0);
+            if (best != c) { for (int j = 0; j < 6; ++j) std::swap(m(c, j), m(best, j)); det = -det; }
+            det *= m(c, c);
+            for (int i = c + 1; i < 6; ++i) {
+                if (m(i, c) == NT(0)) continue;
+                const NT f = m(i, c) / m(c, c);
+                for (int j = c; j < 6; ++j) m(i, j) -= f * m(c, j);
+            }
+        }
+        return det;
+    }
+}
+
 /// The cofactor vector w of a 5x6 integer matrix m (w_j = (-1)^j times
 /// the minor without column j, so that det[x; m] = x . w), minor by minor.
 inline std::array<CGAL::Gmpz, 6> cofactors_by_minors(const std::array<std::array<CGAL::Gmpz, 6>, 5>& m) {

@@ -18,42 +18,6 @@
 namespace tgq::detail {
 namespace {
 
-template <class NT>
-NT det6(const std::array<V6<NT>, 6>& rows) {
-    if constexpr (Num<NT>::exact) {
-        // Fraction-free: rational elimination was the largest cost of the
-        // exact enumeration (one determinant per boundary simplex).
-        std::array<std::array<CGAL::Gmpz, 6>, 6> m;
-        CGAL::Gmpz scale(1), l;
-        for (int i = 0; i < 6; ++i) {
-            m[i] = integral_row(rows[i], l);
-            scale *= l;
-        }
-        return Exact(bareiss_det(m)) / Exact(scale);
-    } else {
-        Matrix<NT> m(6, 6);
-        for (int i = 0; i < 6; ++i)
-            for (int j = 0; j < 6; ++j) m(i, j) = rows[i][j];
-        // Gaussian elimination with the same pivoting rule as the solvers.
-        NT det(1);
-        for (int c = 0; c < 6; ++c) {
-            int best = -1;
-            double mag = 0;
-            for (int i = c; i < 6; ++i)
-                if (m(i, c) != NT(0) && (best < 0 || Num<NT>::magnitude(m(i, c)) > mag)) { best = i; mag = Num<NT>::magnitude(m(i, c)); }
-            if (best < 0) return NT(0);
-            if (best != c) { for (int j = 0; j < 6; ++j) std::swap(m(c, j), m(best, j)); det = -det; }
-            det *= m(c, c);
-            for (int i = c + 1; i < 6; ++i) {
-                if (m(i, c) == NT(0)) continue;
-                const NT f = m(i, c) / m(c, c);
-                for (int j = c; j < 6; ++j) m(i, j) -= f * m(c, j);
-            }
-        }
-        return det;
-    }
-}
-
 // The enumerated boundary complex: Hull6's simplices, grouped into
 // candidate facets (each group's seed first), with each simplex's
 // determinant over the interior point.
@@ -324,6 +288,10 @@ GraspWrenchSet certified(const Grasp& grasp) {
         if (!attempt(rounded, id, false, out)) {
             const Enumerated<Exact> e = build(exact_sets);
             out = report(e);
+            if (!e.full) {  // flat or empty, decided exactly: no interior, no volume
+                out.volume_exact = "0";
+                out.quality_squared_exact = "0";
+            }
             // A flat or empty set, decided exactly, confirms a float run that found it so.
             const bool agrees = !e.full && std::isfinite(float_volume) && float_volume == 0;
             out.certificate = agrees ? "verified" : "corrected";
