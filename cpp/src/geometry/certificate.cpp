@@ -121,6 +121,30 @@ int sort_parity(std::array<int, 5>& r) {
 
 }  // namespace
 
+const char* exact_support_indices(const Hull6<double>& hull, const std::vector<std::vector<V6<Exact>>>& exact_sets,
+                                  const std::vector<std::vector<int>>& to_exact, std::vector<int>& alive,
+                                  std::vector<std::vector<int>>& idx) {
+    const std::size_t nc = exact_sets.size();
+    if (to_exact.size() != nc) return "contact count differs between float and exact sets";
+    idx.assign(hull.points.size(), {});
+    for (std::size_t f = 0; f < hull.facets.size(); ++f) {
+        if (!hull.facets[f].alive) continue;
+        alive.push_back(static_cast<int>(f));
+        for (int v : hull.facets[f].v) {
+            if (!idx[v].empty()) continue;
+            const auto& parts = hull.points[v].parts;
+            if (parts.size() != nc) return "support point with a wrong number of parts";
+            for (std::size_t c = 0; c < nc; ++c) {
+                const int j = parts[c];
+                const int e = j >= 0 && j < static_cast<int>(to_exact[c].size()) ? to_exact[c][j] : -1;
+                if (e < 0 || e >= static_cast<int>(exact_sets[c].size())) return "a float wrench has no exact counterpart";
+                idx[v].push_back(e);
+            }
+        }
+    }
+    return nullptr;
+}
+
 bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, const std::vector<int>& signs) {
     std::vector<std::pair<std::array<int, 5>, int>> ridges;
     ridges.reserve(simplices.size() * 6);
@@ -206,23 +230,7 @@ private:
     bool exact_indices() {
         if (binding_ < 0 || binding_ >= static_cast<int>(hull_.facets.size()) || !hull_.facets[binding_].alive)
             return fail("no binding facet");
-        if (to_exact_.size() != nc_) return fail("contact count differs between float and exact sets");
-        idx_.assign(np_, {});
-        for (std::size_t f = 0; f < hull_.facets.size(); ++f) {
-            if (!hull_.facets[f].alive) continue;
-            alive_.push_back(static_cast<int>(f));
-            for (int v : hull_.facets[f].v) {
-                if (!idx_[v].empty()) continue;
-                const auto& parts = hull_.points[v].parts;
-                if (parts.size() != nc_) return fail("support point with a wrong number of parts");
-                for (std::size_t c = 0; c < nc_; ++c) {
-                    const int j = parts[c];
-                    const int e = j >= 0 && j < static_cast<int>(to_exact_[c].size()) ? to_exact_[c][j] : -1;
-                    if (e < 0 || e >= static_cast<int>(sets_[c].size())) return fail("a float wrench has no exact counterpart");
-                    idx_[v].push_back(e);
-                }
-            }
-        }
+        if (const char* why = exact_support_indices(hull_, sets_, to_exact_, alive_, idx_)) return fail(why);
         wi_.assign(nc_, {});
         for (std::size_t c = 0; c < nc_; ++c)
             for (const auto& w : sets_[c]) wi_[c].push_back(to_interval(w));

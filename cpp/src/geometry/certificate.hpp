@@ -54,6 +54,14 @@ Certificate certify(const Hull6<double>& hull, int binding, const std::vector<st
 /// certificates rest on it (winding numbers are defined for cycles).
 bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, const std::vector<int>& signs);
 
+/// The float hull's live facets (`alive`) and, for every point they use, the
+/// exact wrench index chosen in each contact (`idx[v][c]`; empty for unused
+/// points), through `to_exact` as for certify. Both certificates start from
+/// it. Returns nullptr, or why the float points have no exact counterpart.
+const char* exact_support_indices(const Hull6<double>& hull, const std::vector<std::vector<V6<Exact>>>& exact_sets,
+                                  const std::vector<std::vector<int>>& to_exact, std::vector<int>& alive,
+                                  std::vector<std::vector<int>>& idx);
+
 /// For each float wrench of every contact, the index of the exact wrench
 /// nearest to it, or -1 when none is within `tol` (max-norm, absolute).
 std::vector<std::vector<int>> match_wrenches(const std::vector<std::vector<V6<double>>>& float_sets,

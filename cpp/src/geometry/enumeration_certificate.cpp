@@ -92,23 +92,7 @@ private:
 };
 
 bool Prover::map_points() {
-    if (to_exact_.size() != nc_) return fail("contact count differs between float and exact sets");
-    idx_.assign(np_, {});
-    for (std::size_t f = 0; f < hull_.facets.size(); ++f) {
-        if (!hull_.facets[f].alive) continue;
-        alive_.push_back(static_cast<int>(f));
-        for (int v : hull_.facets[f].v) {
-            if (!idx_[v].empty()) continue;
-            const auto& parts = hull_.points[v].parts;
-            if (parts.size() != nc_) return fail("support point with a wrong number of parts");
-            for (std::size_t c = 0; c < nc_; ++c) {
-                const int j = parts[c];
-                const int e = j >= 0 && j < static_cast<int>(to_exact_[c].size()) ? to_exact_[c][j] : -1;
-                if (e < 0 || e >= static_cast<int>(sets_[c].size())) return fail("a float wrench has no exact counterpart");
-                idx_[v].push_back(e);
-            }
-        }
-    }
+    if (const char* why = exact_support_indices(hull_, sets_, to_exact_, alive_, idx_)) return fail(why);
     if (alive_.empty()) return fail("no boundary simplices");
     wi_.resize(nc_);
     for (std::size_t c = 0; c < nc_; ++c)
