@@ -357,6 +357,11 @@ public:
         V6<NT> u;                 ///< outward normal (not unit)
         NT b;                     ///< u . x <= b on Q
         double tol = 0;           ///< float: |u.x - b| below this is "on" (see new_facet)
+        double err = 0;           ///< float: estimated error of the unit normal u
+        /// Float, lazy hulls only: u is the cheap normal from the two facets
+        /// at its horizon ridge and b is lowered so that b / |u| is a lower
+        /// bound of the facet's distance key; finalize() before any side test.
+        bool pending = false;
         bool alive = false;
         bool verified = false;    ///< its hyperplane supports K
         unsigned mark = 0;
@@ -373,6 +378,17 @@ public:
     std::vector<Facet> facets;
     V6<NT> interior;  ///< strictly inside Q (centroid of the first simplex)
     double scale = 1;  ///< size of K, for float tolerances
+    /// Float: defer the QR normal of each facet made by insert() until
+    /// finalize() (the expanding iteration tests only a few of them).
+    bool lazy = false;
+
+    /// Gives a pending facet its QR normal, offset and tolerance; true when
+    /// it was pending (its key may then have grown).
+    bool finalize(int f) {
+        if (!facets[f].pending) return false;
+        plane_by_qr(f);
+        return true;
+    }
 
     int add_point(SupportPoint<NT> p) {
         known_.emplace(p.parts, static_cast<int>(points.size()));
@@ -407,6 +423,7 @@ public:
             }
             return CGAL::compare(dot(F.u, q), F.b);
         } else {
+            if (F.pending) throw NumericalFailure("6-D hull: side test on a pending facet (internal error)");
             return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol);
         }
     }
@@ -443,6 +460,7 @@ public:
     /// side() with the facet's tolerance widened by `factor`.
     int side_within(int f, const V6<NT>& q, double factor) const {
         const Facet& F = facets[f];
+        if (F.pending) throw NumericalFailure("6-D hull: side test on a pending facet (internal error)");
         return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol * factor);
     }
 
@@ -494,6 +512,7 @@ public:
             const bool barely = !Num<NT>::exact && side_within(f, p, kBarely) == 0;
             for (int g : facets[f].nb) {
                 if (facets[g].mark == epoch_ || facets[g].mark == epoch_ + 1) continue;
+                finalize(g);
                 const int sg = side(g, p, Num<NT>::exact ? &pb : nullptr);
                 if (sg > 0 || (sg == 0 && barely)) {
                     facets[g].mark = epoch_;
@@ -518,7 +537,7 @@ public:
                 int m = 0;
                 for (int j = 0; j < 6; ++j) if (j != k) v[m++] = facets[f].v[j];
                 v[5] = q;
-                const int nf = new_facet(v);
+                const int nf = new_facet(v, f, g);
                 Facet& N = facets[nf];
                 // N replaces f next to g across the ridge (f without v[k]):
                 // (ridge, q) takes the orientation of (ridge, v[k]), and
@@ -602,7 +621,9 @@ private:
     std::vector<std::pair<Box6, Iv>> fbox_;
     Box6 interior_box_{};
 
-    int new_facet(const std::array<int, 6>& v) {
+    // parent, horizon: the visible facet this one replaces and the facet
+    // beyond their common ridge (-1 for the first simplex).
+    int new_facet(const std::array<int, 6>& v, int parent = -1, int horizon = -1) {
         int id;
         if (!free_.empty()) { id = free_.back(); free_.pop_back(); }
         else { id = static_cast<int>(facets.size()); facets.emplace_back(); }
@@ -612,7 +633,12 @@ private:
         F.alive = true;
         F.verified = false;
         F.mark = 0;
+        F.pending = false;
         ++F.gen;
+        if constexpr (!Num<NT>::exact) {
+            if (!(lazy && parent >= 0 && pending_plane(id, parent, horizon))) plane_by_qr(id);
+            return id;
+        }
         double kappa = 1;
         F.u = normal_of(v, kappa);
         const V6<NT>& p0 = points[v[0]].p;
@@ -638,24 +664,74 @@ private:
             }
             F.b = dot(F.u, p0);
             fbox_[id].second = scaled_interval(F.b, top);
-        } else {
-            if (dot(F.u, sub(interior, p0)) > NT(0))
-                for (auto& x : F.u) x = -x;
-            F.b = dot(F.u, p0);
         }
+        return id;
+    }
+
+    // Float: the facet's unit normal by QR of its edges, outward.
+    void plane_by_qr(int id) {
+        Facet& F = facets[id];
+        double kappa = 1;
+        F.u = normal_of(F.v, kappa);
+        const V6<NT>& p0 = points[F.v[0]].p;
+        if (dot(F.u, sub(interior, p0)) > NT(0))
+            for (auto& x : F.u) x = -x;
+        F.b = dot(F.u, p0);
+        F.pending = false;
         // The float normal of a thin simplex is only as good as eps times its
         // condition number; deciding sides finer than that error makes
         // visibility inconsistent, and a point then joins a horizon ridge
         // whose affine hull it lies in, creating a zero-volume simplex whose
         // normal is noise (and a polytope that is no longer convex). Points
         // within the error count as on the plane, which never creates one.
-        if constexpr (!Num<NT>::exact)
-            F.tol = unorm(F) * scale * std::max(tol(), kNormalErr * kappa);
-        return id;
+        F.err = kNormalErr * kappa;
+        F.tol = unorm(F) * scale * std::max(tol(), F.err);
+    }
+
+    // Float, lazy: a provisional plane for facet id = (ridge v[0..4], new
+    // point v[5]) from the two finalized unit normals u_f (parent, which
+    // sees v[5]) and u_g (horizon, which does not) at that ridge. Both are
+    // orthogonal to the ridge, so the new normal is the combination of them
+    // orthogonal to d = v[5] - v[0]: (-u_g.d) u_f + (u_f.d) u_g, which has
+    // nonnegative weights (no cancellation) when visibility was decided
+    // right. Its error: the parents' errors in the ridge's directions, which
+    // turning the normal to stay orthogonal to d amplifies by at most
+    // 1 + |d| / h for the height h >= max(|u_f.d|, |u_g.d|) of the new point
+    // over the ridge, and the rounding of the weights. The offset is then
+    // lowered by a margin well above that error so that the distance key
+    // is a lower bound of the QR one, the order the iteration relies on.
+    // False (use the QR) when a parent is pending or the estimate exceeds
+    // kLazyMaxErr: the new point is then too near the ridge's affine hull.
+    bool pending_plane(int id, int parent, int horizon) {
+        const Facet& P = facets[parent];
+        const Facet& G = facets[horizon];
+        if (P.pending || G.pending) return false;
+        const V6<NT>& p0 = points[facets[id].v[0]].p;
+        const V6<NT> d = sub(points[facets[id].v[5]].p, p0);
+        const double a = dot(P.u, d), c = dot(G.u, d);
+        V6<NT> w;
+        for (int j = 0; j < 6; ++j) w[j] = -c * P.u[j] + a * G.u[j];
+        const double wn = std::sqrt(dot(w, w)), dn = std::sqrt(dot(d, d));
+        const double h = std::max(std::fabs(a), std::fabs(c));
+        if (!(wn > 0) || !(h > 0)) return false;
+        const double err = (std::max(P.err, G.err) + kNormalErr) * (std::fabs(a) + std::fabs(c)) / wn * (1 + dn / h);
+        if (!(err <= kLazyMaxErr)) return false;
+        Facet& F = facets[id];
+        for (int j = 0; j < 6; ++j) F.u[j] = w[j] / wn;
+        if (dot(F.u, sub(interior, p0)) > 0) return false;  // inward: visibility was marginal here
+        // |x| <= sqrt(6) scale on K; 8 times the estimate covers the QR
+        // normal's own error as well (it is of the same order).
+        F.b = dot(F.u, p0) - 8 * err * 2.5 * scale;
+        F.err = err;
+        F.tol = 0;
+        F.pending = true;
+        return true;
     }
 
     /// Float: error of a unit normal per unit of condition number.
     static constexpr double kNormalErr = 16 * std::numeric_limits<double>::epsilon();
+    /// Float, lazy: largest normal error estimate accepted for a pending plane.
+    static constexpr double kLazyMaxErr = 1e-10;
 
     V6<NT> normal_of(const std::array<int, 6>& v, double& kappa) const {
         const V6<NT>& p0 = points[v[0]].p;

@@ -60,6 +60,11 @@ void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter, bool collect
         queue.pop();
         const auto& F = hull.facets[top.id];
         if (!F.alive || F.gen != top.gen) continue;
+        // A pending facet's key was a lower bound: back into the queue with its own.
+        if (hull.finalize(top.id)) {
+            queue.push({key_of<NT>(F), top.id, F.gen});
+            continue;
+        }
         SupportPoint<NT> sp = support(F.u);
         // (A lost-convexity failure here is caught by certified mode, which
         // then corrects through the exact path.)
@@ -147,6 +152,7 @@ template <class NT>
 Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter,
             bool collect_ties) {
     Epa<NT> e;
+    e.hull.lazy = true;  // float: most facets made are never nearest nor tested
     if (start_hull(e.hull, support, sets) != Start::Ok) return e;
     expand(e, support, max_iter, collect_ties);
     return e;
