@@ -22,6 +22,10 @@ class RayFilter {  // float: nothing to save
 public:
     explicit RayFilter(const Hull3<NT>&) {}
     bool surely_misses(const V3<double>&, std::size_t) const { return false; }
+    void set_planes(const std::vector<V3<NT>>&) {}
+    int vertex_sign(std::size_t, int) const { return 0; }
+    bool crossing_surely_out(std::size_t, std::size_t, int) const { return false; }
+    int contains(const V3<NT>&) const { return -1; }
 };
 
 template <>
@@ -29,7 +33,8 @@ class RayFilter<Exact> {
     using I = CGAL::Interval_nt_advanced;
 
 public:
-    explicit RayFilter(const Hull3<Exact>& set) {
+    explicit RayFilter(const Hull3<Exact>& set) : set_(&set) {
+        for (const auto& v : set.vertices) v_.push_back(iv3(v));
         for (const auto& h : set.halfspaces) {
             a_.push_back({I(CGAL::to_interval(h.a[0])), I(CGAL::to_interval(h.a[1])), I(CGAL::to_interval(h.a[2]))});
             b_.push_back(I(CGAL::to_interval(h.b)));
@@ -51,9 +56,58 @@ public:
         return false;
     }
 
+    /// The cone's planes; caches the sign of each against every vertex
+    /// where intervals decide it (0 where they do not).
+    void set_planes(const std::vector<V3<Exact>>& planes) {
+        k_ = static_cast<int>(planes.size());
+        for (const auto& q : planes) c_.push_back(iv3(q));
+        CGAL::Protect_FPU_rounding<true> guard;
+        for (const auto& v : v_)
+            for (const auto& c : c_) vsign_.push_back(interval_sign(c[0] * v[0] + c[1] * v[1] + c[2] * v[2]));
+    }
+    int vertex_sign(std::size_t v, int j) const { return vsign_[v * k_ + j]; }
+    /// True when the point where edge (a, b) crosses cone plane j surely
+    /// lies strictly outside another cone plane, so in_cone() rejects it.
+    bool crossing_surely_out(std::size_t a, std::size_t b, int j) const {
+        CGAL::Protect_FPU_rounding<true> guard;
+        const auto& c = c_[j];
+        const I da = c[0] * v_[a][0] + c[1] * v_[a][1] + c[2] * v_[a][2];
+        const I db = c[0] * v_[b][0] + c[1] * v_[b][1] + c[2] * v_[b][2];
+        const I den = da - db;
+        if (den.inf() <= 0 && den.sup() >= 0) return false;
+        const I t = da / den;
+        std::array<I, 3> p;
+        for (int i = 0; i < 3; ++i) p[i] = v_[a][i] + (v_[b][i] - v_[a][i]) * t;
+        for (int l = 0; l < k_; ++l)
+            if (l != j && (c_[l][0] * p[0] + c_[l][1] * p[1] + c_[l][2] * p[2]).sup() < 0) return true;
+        return false;
+    }
+    /// contains(set, p) with the halfspaces' intervals computed once and
+    /// p's once: 1 or 0 (exact only where the intervals do not decide).
+    int contains(const V3<Exact>& p) const {
+        const std::array<I, 3> pi = iv3(p);
+        for (std::size_t h = 0; h < a_.size(); ++h) {
+            int s;
+            {
+                CGAL::Protect_FPU_rounding<true> guard;
+                s = interval_sign(a_[h][0] * pi[0] + a_[h][1] * pi[1] + a_[h][2] * pi[2] - b_[h]);
+            }
+            if (s == 0) s = CGAL::sign(dot((*set_).halfspaces[h].a, p) - (*set_).halfspaces[h].b);
+            if (s > 0) return 0;
+        }
+        return 1;
+    }
+
 private:
+    static std::array<I, 3> iv3(const V3<Exact>& x) {
+        return {I(CGAL::to_interval(x[0])), I(CGAL::to_interval(x[1])), I(CGAL::to_interval(x[2]))};
+    }
+    const Hull3<Exact>* set_;
     std::vector<std::array<I, 3>> a_;
     std::vector<I> b_;
+    std::vector<std::array<I, 3>> v_, c_;  // the set's vertices, the cone's planes
+    std::vector<int> vsign_;
+    int k_ = 0;
 };
 
 }  // namespace
@@ -86,22 +140,29 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
         return true;
     };
 
-    std::vector<V3<NT>> cand;
-    for (const auto& v : fingertip.vertices)
-        if (in_cone(v)) cand.push_back(v);
-    const V3<NT> zero{NT(0), NT(0), NT(0)};
-    if (contains(fingertip, zero)) cand.push_back(zero);
+    // Exact: intervals decide most signs below (each point converted once).
+    RayFilter<NT> filter(fingertip);
+    filter.set_planes(planes);
     // Side of every fingertip vertex against every cone plane, once.
     const std::size_t nv = fingertip.vertices.size();
     std::vector<int> vside(nv * k);
     for (std::size_t v = 0; v < nv; ++v)
-        for (int j = 0; j < k; ++j)
-            vside[v * k + j] = sign_affine(planes[j], fingertip.vertices[v], NT(0), Num<double>::eps * plane_norm[j] * scale);
+        for (int j = 0; j < k; ++j) {
+            const int s = filter.vertex_sign(v, j);
+            vside[v * k + j] = s != 0 ? s : sign_affine(planes[j], fingertip.vertices[v], NT(0), Num<double>::eps * plane_norm[j] * scale);
+        }
+    std::vector<V3<NT>> cand;
+    for (std::size_t v = 0; v < nv; ++v)  // in_cone() of the vertex, from its sides
+        if (std::all_of(vside.begin() + v * k, vside.begin() + (v + 1) * k, [](int s) { return s >= 0; }))
+            cand.push_back(fingertip.vertices[v]);
+    const V3<NT> zero{NT(0), NT(0), NT(0)};
+    if (contains(fingertip, zero)) cand.push_back(zero);
     for (const auto& [ia, ib] : fingertip.edges) {
         const V3<NT>& a = fingertip.vertices[ia];
         const V3<NT>& b = fingertip.vertices[ib];
         for (int j = 0; j < k; ++j) {
             if (vside[ia * k + j] * vside[ib * k + j] >= 0) continue;  // no strict crossing (touching ends are vertices)
+            if (filter.crossing_surely_out(ia, ib, j)) continue;
             const NT da = dot(planes[j], a), db = dot(planes[j], b);
             const NT t = da / (da - db);
             const V3<NT> p = add(a, scale_v(sub(b, a), t));
@@ -130,7 +191,6 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
         const auto& h = fingertip.halfspaces[hi];
         return sign_affine(h.a, p, h.b, Num<double>::eps * hnorm[hi] * s) > 0;
     };
-    const RayFilter<NT> filter(fingertip);
     for (int j = 0; j < k; ++j) {
         const V3<NT>& e = edges[j];
         int leave = -1, enter = -1;
@@ -153,7 +213,8 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
             if ((leave >= 0 && static_cast<int>(hi) != leave && outside(leave, p)) ||
                 (enter >= 0 && static_cast<int>(hi) != enter && outside(enter, p)))
                 continue;
-            if (contains(fingertip, p)) cand.push_back(p);
+            const int in = filter.contains(p);
+            if (in > 0 || (in < 0 && contains(fingertip, p))) cand.push_back(p);
         }
     }
     // Float: a candidate within rounding of the cone's apex is the apex.
