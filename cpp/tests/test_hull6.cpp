@@ -45,3 +45,44 @@ TEST_CASE("cofactors by one elimination equal the six minors", "[hull6][exact]")
     }
     CHECK(eliminated > 150);
 }
+
+#include "geometry/expanding_polytope.hpp"
+
+// Float, lazy facets: a pending facet's plane (from its two neighbours at
+// the horizon ridge) is checked against the QR plane of its own vertices
+// (the oracle, an independent computation): its distance key must not
+// exceed the QR one (the iteration's order relies on that) and its normal
+// must be within the error band that side tests grant it (64 err).
+TEST_CASE("pending facet planes bound the QR keys and stay within their error estimate", "[hull6][float]") {
+    using tgq::detail::V6;
+    std::mt19937_64 rng(14);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    int pending = 0;
+    for (int trial = 0; trial < 6; ++trial) {
+        std::vector<std::vector<V6<double>>> sets(3);
+        for (auto& s : sets)
+            for (int k = 0; k < 12 + 4 * trial; ++k) {
+                V6<double> w;
+                for (auto& x : w) x = unit(rng) * (trial % 2 ? 1e3 : 1.0);
+                s.push_back(w);
+            }
+        tgq::detail::SupportFunction<double> support(sets);
+        auto e = tgq::detail::run(sets, support, 100000);
+        REQUIRE(e.has_binding);
+        auto& hull = e.hull;
+        for (std::size_t f = 0; f < hull.facets.size(); ++f) {
+            auto& F = hull.facets[f];
+            if (!F.alive || !F.pending) continue;
+            ++pending;
+            const V6<double> u = F.u;
+            const double b = F.b, err = F.err;
+            REQUIRE(hull.finalize(static_cast<int>(f)));
+            REQUIRE_FALSE(F.pending);
+            double du = 0;
+            for (int j = 0; j < 6; ++j) du = std::max(du, std::fabs(u[j] - F.u[j]));
+            CHECK(du <= 64 * err);
+            CHECK(b <= F.b);  // both normals are unit
+        }
+    }
+    CHECK(pending > 100);
+}

@@ -360,7 +360,8 @@ public:
         double err = 0;           ///< float: estimated error of the unit normal u
         /// Float, lazy hulls only: u is the cheap normal from the two facets
         /// at its horizon ridge and b is lowered so that b / |u| is a lower
-        /// bound of the facet's distance key; finalize() before any side test.
+        /// bound of the facet's distance key. Side tests decide on it where it
+        /// is clear of its error band and finalize() it where not.
         bool pending = false;
         bool alive = false;
         bool verified = false;    ///< its hyperplane supports K
@@ -423,7 +424,11 @@ public:
             }
             return CGAL::compare(dot(F.u, q), F.b);
         } else {
-            if (F.pending) throw NumericalFailure("6-D hull: side test on a pending facet (internal error)");
+            if (F.pending) {
+                const int s = pending_side(F, q, 1);
+                if (s != 2) return s;
+                const_cast<Hull6*>(this)->finalize(f);  // fills a cache: the plane keeps its meaning
+            }
             return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol);
         }
     }
@@ -460,7 +465,11 @@ public:
     /// side() with the facet's tolerance widened by `factor`.
     int side_within(int f, const V6<NT>& q, double factor) const {
         const Facet& F = facets[f];
-        if (F.pending) throw NumericalFailure("6-D hull: side test on a pending facet (internal error)");
+        if (F.pending) {
+            const int s = pending_side(F, q, factor);
+            if (s != 2) return s;
+            const_cast<Hull6*>(this)->finalize(f);  // as in side()
+        }
         return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol * factor);
     }
 
@@ -493,13 +502,16 @@ public:
     }
 
     /// Inserts point id q, which must be strictly beyond facet `start`.
-    /// Returns the ids of the new facets.
-    std::vector<int> insert(int q, int start) {
+    /// Returns the ids of the new facets (valid until the next insert).
+    const std::vector<int>& insert(int q, int start) {
         const V6<NT>& p = points[q].p;
         Box6 pb{};
         if constexpr (Num<NT>::exact) pb = box_of(p);
         ++epoch_;
-        std::vector<int> visible{start}, stack{start};
+        std::vector<int>& visible = visible_;  // scratch kept across calls, as open_
+        std::vector<int>& stack = stack_;
+        visible.assign(1, start);
+        stack.assign(1, start);
         facets[start].mark = epoch_;
         while (!stack.empty()) {
             const int f = stack.back();
@@ -512,7 +524,6 @@ public:
             const bool barely = !Num<NT>::exact && side_within(f, p, kBarely) == 0;
             for (int g : facets[f].nb) {
                 if (facets[g].mark == epoch_ || facets[g].mark == epoch_ + 1) continue;
-                finalize(g);
                 const int sg = side(g, p, Num<NT>::exact ? &pb : nullptr);
                 if (sg > 0 || (sg == 0 && barely)) {
                     facets[g].mark = epoch_;
@@ -523,7 +534,8 @@ public:
                 }  // on but not (yet) next to a barely-beyond facet: may be reached again
             }
         }
-        std::vector<int> created;
+        std::vector<int>& created = created_;
+        created.clear();
         // New facets meet each other across ridges through q; each such
         // ridge is listed once per side (this is the hot loop of the float
         // path). Every such ridge contains q, so its other four ids, sorted
@@ -612,6 +624,7 @@ private:
         int state = kEmpty;
     };
     std::vector<Open> open_;   // scratch of insert(), kept to avoid reallocation
+    std::vector<int> visible_, stack_, created_;
     std::vector<Slot> table_;
     unsigned epoch_ = 1;
     std::vector<int> free_;
@@ -668,6 +681,22 @@ private:
         return id;
     }
 
+    // Float: the side of q that the QR plane would give with its tolerance
+    // times `factor`, when the pending plane already decides it, else 2.
+    // The QR normal's error is of the order of the pending one's estimate
+    // (both follow the simplex's shape), so its tolerance is taken as at
+    // most 64 times that estimate; the two planes differ by at most about
+    // 2 err |q - p_0| <= 10 err scale on K.
+    int pending_side(const Facet& F, const V6<NT>& q, double factor) const {
+        if constexpr (Num<NT>::exact) {
+            return 2;
+        } else {
+            const double v = dot(F.u, q) - dot(F.u, points[F.v[0]].p);
+            const double band = scale * (factor * std::max(tol(), 64 * F.err) + 10 * F.err);
+            return v > band ? 1 : (v < -band ? -1 : 2);
+        }
+    }
+
     // Float: the facet's unit normal by QR of its edges, outward.
     void plane_by_qr(int id) {
         Facet& F = facets[id];
@@ -700,12 +729,12 @@ private:
     // over the ridge, and the rounding of the weights. The offset is then
     // lowered by a margin well above that error so that the distance key
     // is a lower bound of the QR one, the order the iteration relies on.
-    // False (use the QR) when a parent is pending or the estimate exceeds
-    // kLazyMaxErr: the new point is then too near the ridge's affine hull.
+    // A pending parent passes its own estimate on, so estimates grow along
+    // chains of pending facets until one exceeds kLazyMaxErr (the new point
+    // near the ridge's affine hull, or a long chain): then false, use the QR.
     bool pending_plane(int id, int parent, int horizon) {
         const Facet& P = facets[parent];
         const Facet& G = facets[horizon];
-        if (P.pending || G.pending) return false;
         const V6<NT>& p0 = points[facets[id].v[0]].p;
         const V6<NT> d = sub(points[facets[id].v[5]].p, p0);
         const double a = dot(P.u, d), c = dot(G.u, d);
