@@ -1,0 +1,96 @@
+"""Instructions inside tgq.quality, old core next to new, counted by callgrind (issue 14).
+
+Wall times on a machine shared with other builds move by 2x from one minute to the next;
+callgrind's instruction counts do not depend on the load, so they give before/after ratios
+that one run can be trusted with. Each contender runs under
+`valgrind --tool=callgrind --toggle-collect='tgq::quality(*'` (only instructions executed
+inside tgq.quality count: no imports, no grasp parsing), one after the other:
+
+- `float`: tgq.quality(g) of the first N Monte Carlo designs of each paper case
+  (tgq.montecarlo.sample_designs, seeds 0..N-1), grasps parsed before counting;
+- `exact`: tgq.quality(b, exact=True) of the four paper baselines.
+
+Columns: instructions per design (float) or per baseline (exact), in millions, for `old`
+(the tgq package in the directory given with --old, e.g. a copy of main's `tgq/` with
+main's `_core*.so`) and `new` (the one on PYTHONPATH), and old / new.
+
+    cd /tmp && PYTHONPATH=<dir holding tgq> python3 -P benchmarks/instructions.py --old /tmp/tgq_old [--designs 10]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve()
+CASES = (("2N", 2), ("2N", 3), ("N+1", 2), ("N+1", 3))
+
+
+def child(what, design, fingers, n):
+    import tgq
+    import tgq.paper
+    from tgq import montecarlo
+
+    if what == "float":
+        names = tgq.paper.parameter_names(design)
+        params = montecarlo.sample_designs(design, fingers, range(n))
+        grasps = [tgq.parse_grasp(json.dumps(tgq.paper.grasp_dict(design, fingers, dict(zip(names, p.tolist())))),
+                                  "json") for p in params]
+        for g in grasps:
+            tgq.quality(g)
+    else:
+        tgq.quality(tgq.paper.baseline(design, fingers), exact=True)
+
+
+def count(pkg_dir, what, design, fingers, n):
+    env = dict(os.environ, PYTHONPATH=str(pkg_dir), OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "cg.out"
+        cmd = ["valgrind", "--tool=callgrind", "--toggle-collect=tgq::quality(*", f"--callgrind-out-file={out}",
+               sys.executable, "-P", str(HERE), "--child", what, design, str(fingers), str(n)]
+        r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tmp)
+        if r.returncode != 0:
+            raise SystemExit(f"callgrind child failed ({what} {design} {fingers}):\n{r.stderr[-2000:]}")
+        m = re.search(r"I\s+refs:\s+([\d,]+)", r.stderr)
+        if not m:
+            raise SystemExit("no instruction count in callgrind's output")
+        return int(m.group(1).replace(",", ""))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--old", type=Path, required=False, help="directory holding the old tgq package")
+    ap.add_argument("--designs", type=int, default=10, help="Monte Carlo designs per case (float)")
+    ap.add_argument("--child", nargs=4)
+    a = ap.parse_args()
+    if a.child:
+        what, design, fingers, n = a.child
+        child(what, design, int(fingers), int(n))
+        return
+    new_dir = next((p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p), None)
+    if new_dir is None:
+        raise SystemExit("set PYTHONPATH to the directory holding the new tgq package")
+    contenders = [("new", Path(new_dir))] + ([("old", a.old)] if a.old else [])
+    print(f"Instructions inside tgq.quality (callgrind), millions: float per design (mean of {a.designs} "
+          "Monte Carlo designs), exact per baseline")
+    head = f"{'case':>8} {'route':>6}" + "".join(f" {name:>9}" for name, _ in contenders) + (
+        "  old/new" if a.old else "")
+    print(head)
+    print("-" * len(head))
+    for design, fingers in CASES:
+        for what, n in (("float", a.designs), ("exact", 1)):
+            counts = {name: count(d, what, design, fingers, n) / n / 1e6 for name, d in contenders}
+            row = f"{design + ' ' + str(fingers) + 'f':>8} {what:>6}" + "".join(
+                f" {counts[name]:9.2f}" for name, _ in contenders)
+            if a.old:
+                row += f"  {counts['old'] / counts['new']:7.2f}x"
+            print(row, flush=True)
+
+
+if __name__ == "__main__":
+    main()
