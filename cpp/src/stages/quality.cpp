@@ -60,10 +60,16 @@ void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter, bool collect
         queue.pop();
         const auto& F = hull.facets[top.id];
         if (!F.alive || F.gen != top.gen) continue;
-        // A pending facet's key was a lower bound: back into the queue with its own.
-        if (hull.finalize(top.id)) {
-            queue.push({key_of<NT>(F), top.id, F.gen});
-            continue;
+        // A facet queued while pending (float) holds a lower bound of its key,
+        // also when a side test has finalized it since: back into the queue
+        // with its own key, so that facets are taken in the order of their keys.
+        if constexpr (!Num<NT>::exact) {
+            hull.finalize(top.id);
+            const NT k = key_of<NT>(F);
+            if (top.key < k) {
+                queue.push({k, top.id, F.gen});
+                continue;
+            }
         }
         SupportPoint<NT> sp = support(F.u);
         // (A lost-convexity failure here is caught by certified mode, which
