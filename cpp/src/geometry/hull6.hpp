@@ -395,6 +395,12 @@ public:
         V6<NT> u;                 ///< outward normal (not unit)
         NT b;                     ///< u . x <= b on Q
         double tol = 0;           ///< float: |u.x - b| below this is "on" (see new_facet)
+        double err = 0;           ///< float: estimated error of the unit normal u
+        /// Float, lazy hulls only: u is the cheap normal from the two facets
+        /// at its horizon ridge and b is lowered so that b / |u| is a lower
+        /// bound of the facet's distance key. Side tests decide on it where it
+        /// is clear of its error band and finalize() it where not.
+        bool pending = false;
         bool alive = false;
         bool verified = false;    ///< its hyperplane supports K
         unsigned mark = 0;
@@ -411,6 +417,17 @@ public:
     std::vector<Facet> facets;
     V6<NT> interior;  ///< strictly inside Q (centroid of the first simplex)
     double scale = 1;  ///< size of K, for float tolerances
+    /// Float: defer the QR normal of each facet made by insert() until
+    /// finalize() (the expanding iteration tests only a few of them).
+    bool lazy = false;
+
+    /// Gives a pending facet its QR normal, offset and tolerance; true when
+    /// it was pending (its key may then have grown).
+    bool finalize(int f) {
+        if (!facets[f].pending) return false;
+        plane_by_qr(f);
+        return true;
+    }
 
     int add_point(SupportPoint<NT> p) {
         known_.emplace(p.parts, static_cast<int>(points.size()));
@@ -445,6 +462,11 @@ public:
             }
             return CGAL::compare(dot(F.u, q), F.b);
         } else {
+            if (F.pending) {
+                const int s = pending_side(F, q, 1);
+                if (s != 2) return s;
+                const_cast<Hull6*>(this)->finalize(f);  // fills a cache: the plane keeps its meaning
+            }
             return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol);
         }
     }
@@ -481,6 +503,11 @@ public:
     /// side() with the facet's tolerance widened by `factor`.
     int side_within(int f, const V6<NT>& q, double factor) const {
         const Facet& F = facets[f];
+        if (F.pending) {
+            const int s = pending_side(F, q, factor);
+            if (s != 2) return s;
+            const_cast<Hull6*>(this)->finalize(f);  // as in side()
+        }
         return Num<NT>::sign_within(dot(F.u, q) - F.b, F.tol * factor);
     }
 
@@ -513,13 +540,16 @@ public:
     }
 
     /// Inserts point id q, which must be strictly beyond facet `start`.
-    /// Returns the ids of the new facets.
-    std::vector<int> insert(int q, int start) {
+    /// Returns the ids of the new facets (valid until the next insert).
+    const std::vector<int>& insert(int q, int start) {
         const V6<NT>& p = points[q].p;
         Box6 pb{};
         if constexpr (Num<NT>::exact) pb = box_of(p);
         ++epoch_;
-        std::vector<int> visible{start}, stack{start};
+        std::vector<int>& visible = visible_;  // scratch kept across calls, as open_
+        std::vector<int>& stack = stack_;
+        visible.assign(1, start);
+        stack.assign(1, start);
         facets[start].mark = epoch_;
         while (!stack.empty()) {
             const int f = stack.back();
@@ -542,7 +572,8 @@ public:
                 }  // on but not (yet) next to a barely-beyond facet: may be reached again
             }
         }
-        std::vector<int> created;
+        std::vector<int>& created = created_;
+        created.clear();
         // New facets meet each other across ridges through q; each such
         // ridge is listed once per side (this is the hot loop of the float
         // path). Every such ridge contains q, so its other four ids, sorted
@@ -556,7 +587,7 @@ public:
                 int m = 0;
                 for (int j = 0; j < 6; ++j) if (j != k) v[m++] = facets[f].v[j];
                 v[5] = q;
-                const int nf = new_facet(v);
+                const int nf = new_facet(v, f, g);
                 Facet& N = facets[nf];
                 // N replaces f next to g across the ridge (f without v[k]):
                 // (ridge, q) takes the orientation of (ridge, v[k]), and
@@ -631,6 +662,7 @@ private:
         int state = kEmpty;
     };
     std::vector<Open> open_;   // scratch of insert(), kept to avoid reallocation
+    std::vector<int> visible_, stack_, created_;
     std::vector<Slot> table_;
     unsigned epoch_ = 1;
     std::vector<int> free_;
@@ -640,7 +672,9 @@ private:
     std::vector<std::pair<Box6, Iv>> fbox_;
     Box6 interior_box_{};
 
-    int new_facet(const std::array<int, 6>& v) {
+    // parent, horizon: the visible facet this one replaces and the facet
+    // beyond their common ridge (-1 for the first simplex).
+    int new_facet(const std::array<int, 6>& v, int parent = -1, int horizon = -1) {
         int id;
         if (!free_.empty()) { id = free_.back(); free_.pop_back(); }
         else { id = static_cast<int>(facets.size()); facets.emplace_back(); }
@@ -650,7 +684,12 @@ private:
         F.alive = true;
         F.verified = false;
         F.mark = 0;
+        F.pending = false;
         ++F.gen;
+        if constexpr (!Num<NT>::exact) {
+            if (!(lazy && parent >= 0 && pending_plane(id, parent, horizon))) plane_by_qr(id);
+            return id;
+        }
         double kappa = 1;
         F.u = normal_of(v, kappa);
         const V6<NT>& p0 = points[v[0]].p;
@@ -676,24 +715,90 @@ private:
             }
             F.b = dot(F.u, p0);
             fbox_[id].second = scaled_interval(F.b, top);
-        } else {
-            if (dot(F.u, sub(interior, p0)) > NT(0))
-                for (auto& x : F.u) x = -x;
-            F.b = dot(F.u, p0);
         }
+        return id;
+    }
+
+    // Float: the side of q that the QR plane would give with its tolerance
+    // times `factor`, when the pending plane already decides it, else 2.
+    // The QR normal's error is of the order of the pending one's estimate
+    // (both follow the simplex's shape), so its tolerance is taken as at
+    // most 64 times that estimate; the two planes differ by at most about
+    // 2 err |q - p_0| <= 10 err scale on K.
+    int pending_side(const Facet& F, const V6<NT>& q, double factor) const {
+        if constexpr (Num<NT>::exact) {
+            return 2;
+        } else {
+            const double v = dot(F.u, q) - dot(F.u, points[F.v[0]].p);
+            const double band = scale * (factor * std::max(tol(), 64 * F.err) + 10 * F.err);
+            return v > band ? 1 : (v < -band ? -1 : 2);
+        }
+    }
+
+    // Float: the facet's unit normal by QR of its edges, outward.
+    void plane_by_qr(int id) {
+        Facet& F = facets[id];
+        double kappa = 1;
+        F.u = normal_of(F.v, kappa);
+        const V6<NT>& p0 = points[F.v[0]].p;
+        if (dot(F.u, sub(interior, p0)) > NT(0))
+            for (auto& x : F.u) x = -x;
+        F.b = dot(F.u, p0);
+        F.pending = false;
         // The float normal of a thin simplex is only as good as eps times its
         // condition number; deciding sides finer than that error makes
         // visibility inconsistent, and a point then joins a horizon ridge
         // whose affine hull it lies in, creating a zero-volume simplex whose
         // normal is noise (and a polytope that is no longer convex). Points
         // within the error count as on the plane, which never creates one.
-        if constexpr (!Num<NT>::exact)
-            F.tol = unorm(F) * scale * std::max(tol(), kNormalErr * kappa);
-        return id;
+        F.err = kNormalErr * kappa;
+        F.tol = unorm(F) * scale * std::max(tol(), F.err);
+    }
+
+    // Float, lazy: a provisional plane for facet id = (ridge v[0..4], new
+    // point v[5]) from the two finalized unit normals u_f (parent, which
+    // sees v[5]) and u_g (horizon, which does not) at that ridge. Both are
+    // orthogonal to the ridge, so the new normal is the combination of them
+    // orthogonal to d = v[5] - v[0]: (-u_g.d) u_f + (u_f.d) u_g, which has
+    // nonnegative weights (no cancellation) when visibility was decided
+    // right. Its error: the parents' errors in the ridge's directions, which
+    // turning the normal to stay orthogonal to d amplifies by at most
+    // 1 + |d| / h for the height h >= max(|u_f.d|, |u_g.d|) of the new point
+    // over the ridge, and the rounding of the weights. The offset is then
+    // lowered by a margin well above that error so that the distance key
+    // is a lower bound of the QR one, the order the iteration relies on.
+    // A pending parent passes its own estimate on, so estimates grow along
+    // chains of pending facets until one exceeds kLazyMaxErr (the new point
+    // near the ridge's affine hull, or a long chain): then false, use the QR.
+    bool pending_plane(int id, int parent, int horizon) {
+        const Facet& P = facets[parent];
+        const Facet& G = facets[horizon];
+        const V6<NT>& p0 = points[facets[id].v[0]].p;
+        const V6<NT> d = sub(points[facets[id].v[5]].p, p0);
+        const double a = dot(P.u, d), c = dot(G.u, d);
+        V6<NT> w;
+        for (int j = 0; j < 6; ++j) w[j] = -c * P.u[j] + a * G.u[j];
+        const double wn = std::sqrt(dot(w, w)), dn = std::sqrt(dot(d, d));
+        const double h = std::max(std::fabs(a), std::fabs(c));
+        if (!(wn > 0) || !(h > 0)) return false;
+        const double err = (std::max(P.err, G.err) + kNormalErr) * (std::fabs(a) + std::fabs(c)) / wn * (1 + dn / h);
+        if (!(err <= kLazyMaxErr)) return false;
+        Facet& F = facets[id];
+        for (int j = 0; j < 6; ++j) F.u[j] = w[j] / wn;
+        if (dot(F.u, sub(interior, p0)) > 0) return false;  // inward: visibility was marginal here
+        // |x| <= sqrt(6) scale on K; 8 times the estimate covers the QR
+        // normal's own error as well (it is of the same order).
+        F.b = dot(F.u, p0) - 8 * err * 2.5 * scale;
+        F.err = err;
+        F.tol = 0;
+        F.pending = true;
+        return true;
     }
 
     /// Float: error of a unit normal per unit of condition number.
     static constexpr double kNormalErr = 16 * std::numeric_limits<double>::epsilon();
+    /// Float, lazy: largest normal error estimate accepted for a pending plane.
+    static constexpr double kLazyMaxErr = 1e-10;
 
     V6<NT> normal_of(const std::array<int, 6>& v, double& kappa) const {
         const V6<NT>& p0 = points[v[0]].p;

@@ -61,6 +61,17 @@ void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter, bool collect
         queue.pop();
         const auto& F = hull.facets[top.id];
         if (!F.alive || F.gen != top.gen) continue;
+        // A facet queued while pending (float) holds a lower bound of its key,
+        // also when a side test has finalized it since: back into the queue
+        // with its own key, so that facets are taken in the order of their keys.
+        if constexpr (!Num<NT>::exact) {
+            hull.finalize(top.id);
+            const NT k = key_of<NT>(F);
+            if (top.key < k) {
+                queue.push({k, top.id, F.gen});
+                continue;
+            }
+        }
         SupportPoint<NT> sp = support(F.u);
         // (A lost-convexity failure here is caught by certified mode, which
         // then corrects through the exact path.)
@@ -195,6 +206,7 @@ template <class NT>
 Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter,
             bool collect_ties) {
     Epa<NT> e;
+    e.hull.lazy = true;  // float: most facets made are never nearest nor tested
     if (start_hull(e.hull, support, sets) != Start::Ok) return e;
     expand(e, support, max_iter, collect_ties);
     return e;
