@@ -983,7 +983,8 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
     exact quality's own and every float tie that is exactly tied), and gives exact
     elasticities and derivatives of q^2 for the inputs that enter the exact computation
     rationally (:class:`InputSensitivity`); the other inputs get the float programs' values.
-    Measured on the N+1 two-finger baseline (4 binding facets): 0.1-0.5 s per rational input.
+    Measured on the N+1 two-finger baseline (4 binding facets): 40 s for its 69 rational inputs
+    at load 6.5, about 0.6 s each (float: 2 s for all 111 inputs).
     """
     model = _LocalModel(grasp, max_iterations, exact=bool(exact))
     chosen = list(model.inputs) if paths is None else list(paths)
