@@ -980,7 +980,7 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
     docstring), not from finite differences.
 
     ``exact=True`` solves the same programs in rationals, at tgq's exact binding facets (the
-    exact quality's own and every float tie that is exactly tied), and gives exact
+    exact quality's own and every float tie within 1e-9 of its distance), and gives exact
     elasticities and derivatives of q^2 for the inputs that enter the exact computation
     rationally (:class:`InputSensitivity`); the other inputs get the float programs' values.
     Measured on the N+1 two-finger baseline (4 binding facets): 40 s for its 69 rational inputs
