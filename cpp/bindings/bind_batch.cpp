@@ -52,7 +52,7 @@ void bind_batch(py::module_& m) {
              },
              py::arg("parameters"));
     m.def("quality_many",
-          [](const tgq::DesignTemplate& t, py::array parameters, py::handle arithmetic, bool certified,
+          [](const tgq::DesignTemplate& t, py::array parameters, tgq::Arithmetic arithmetic, bool certified,
              int simplify, bool conservative, bool certify_on_failure, int threads, int max_iterations) {
               if (parameters.ndim() != 2)
                   throw tgq::InvalidInput("parameters", "a 2-D array (rows x " + std::to_string(t.parameters()) + ")",
@@ -60,7 +60,7 @@ void bind_batch(py::module_& m) {
               auto p = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(parameters);
               if (!p) throw tgq::InvalidInput("parameters", "an array of numbers", "a non-numeric array");
               tgq::BatchOptions o;
-              o.quality.arithmetic = parse_arithmetic(arithmetic);
+              o.quality.arithmetic = arithmetic;
               o.quality.certified = certified;
               o.quality.simplify = simplify;
               o.quality.conservative = conservative;

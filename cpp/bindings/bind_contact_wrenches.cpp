@@ -15,11 +15,6 @@ void bind_contact_wrenches(py::module_& m) {
         .def_readonly("wrenches", &tgq::ContactWrenches::wrenches)
         .def_property_readonly("exact_wrenches",
                                [](const tgq::ContactWrenches& w) { return tgq_py::rationals(w.exact_wrenches); });
-    m.def("contact_wrenches",
-          [](const tgq::Grasp& g, int contact, py::handle arithmetic) {
-              const auto a = parse_arithmetic(arithmetic);
-              py::gil_scoped_release release;
-              return tgq::contact_wrenches(g, contact, a);
-          },
-          py::arg("grasp"), py::arg("contact"), py::arg("arithmetic") = "float");
+    m.def("contact_wrenches", &tgq::contact_wrenches, py::arg("grasp"), py::arg("contact"),
+          py::arg("arithmetic") = "float", tgq_py::ReleaseGil());
 }

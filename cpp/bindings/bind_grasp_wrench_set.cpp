@@ -26,11 +26,6 @@ void bind_grasp_wrench_set(py::module_& m) {
         .def_readonly("arithmetic", &W::arithmetic)
         .def_readonly("certificate", &W::certificate)
         .def_readonly("float_volume", &W::float_volume);
-    m.def("grasp_wrench_set",
-          [](const tgq::Grasp& g, py::handle arithmetic, bool certified) {
-              const auto a = parse_arithmetic(arithmetic);
-              py::gil_scoped_release release;
-              return tgq::grasp_wrench_set(g, a, certified);
-          },
-          py::arg("grasp"), py::arg("arithmetic") = "float", py::arg("certified") = false);
+    m.def("grasp_wrench_set", &tgq::grasp_wrench_set, py::arg("grasp"), py::arg("arithmetic") = "float",
+          py::arg("certified") = false, tgq_py::ReleaseGil());
 }

@@ -6,11 +6,6 @@
 namespace py = pybind11;
 
 void bind_object_force_set(py::module_& m) {
-    m.def("object_force_set",
-          [](const tgq::Grasp& g, int contact, py::handle arithmetic) {
-              const auto a = parse_arithmetic(arithmetic);
-              py::gil_scoped_release release;
-              return tgq::object_force_set(g, contact, a);
-          },
-          py::arg("grasp"), py::arg("contact"), py::arg("arithmetic") = "float");
+    m.def("object_force_set", &tgq::object_force_set, py::arg("grasp"), py::arg("contact"),
+          py::arg("arithmetic") = "float", tgq_py::ReleaseGil());
 }

@@ -2,6 +2,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "arithmetic.hpp"
 #include "rational.hpp"
 #include "tgq/polytope.hpp"
 

@@ -34,20 +34,19 @@ void bind_quality(py::module_& m) {
         .def_readonly("exact_route", &R::exact_route)
         .def_readonly("ties", &R::ties);
     m.def("quality",
-          [](const tgq::Grasp& g, py::handle arithmetic, bool certified, int max_iterations, int simplify,
+          [](const tgq::Grasp& g, tgq::Arithmetic arithmetic, bool certified, int max_iterations, int simplify,
              bool conservative, bool exact_search, bool ties) {
               tgq::QualityOptions o;
               o.simplify = simplify;
               o.conservative = conservative;
-              o.arithmetic = parse_arithmetic(arithmetic);
+              o.arithmetic = arithmetic;
               o.certified = certified;
               o.max_iterations = max_iterations;
               o.exact_search = exact_search;
               o.ties = ties;
-              py::gil_scoped_release release;
               return tgq::quality(g, o);
           },
           py::arg("grasp"), py::arg("arithmetic") = "float", py::arg("certified") = false,
           py::arg("max_iterations") = 200000, py::arg("simplify") = 0, py::arg("conservative") = false,
-          py::arg("exact_search") = false, py::arg("ties") = false);
+          py::arg("exact_search") = false, py::arg("ties") = false, tgq_py::ReleaseGil());
 }
