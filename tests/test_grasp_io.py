@@ -434,6 +434,19 @@ def test_field_tables_drive_constructor_properties_and_pickling():
     with pytest.raises(_core.InvalidInputError) as init_error:
         _core.Contact("a", [0, 0, 1], cone_edges=2.5)
     assert str(set_error.value) == str(init_error.value) == "Contact.cone_edges: expected an integer >= 3, got 2.5"
+    # Grasp too: by keyword from its own properties, and its pickled state is the fields
+    # (not JSON text), rebuilt and validated by the constructor.
+    names = ("fingers", "contacts", "torque_scale", "torque_origin")
+    again = _core.Grasp(**{n: getattr(g, n) for n in names})
+    assert grasp_fields(again) == grasp_fields(g)
+    state = g.__getstate__()
+    assert isinstance(state, tuple) and len(state) == len(names)
+    assert "Grasp(fingers, contacts, torque_scale=None, characteristic_length=None, torque_origin=None)" in _core.Grasp.__doc__
+    with pytest.raises(_core.InvalidInputError, match=r"^Grasp.__setstate__: expected a tuple of 4 fields"):
+        _core.Grasp.__new__(_core.Grasp).__setstate__(("x",))
+    bad = (state[0], state[1], -1.0, state[3])
+    with pytest.raises(_core.InvalidInputError, match=r"^grasp\.torque_scale: expected a finite number > 0"):
+        _core.Grasp.__new__(_core.Grasp).__setstate__(bad)
     # None for an optional field is its default; the documented defaults are the C++ ones.
     d = _core.Contact("a", [0, 0, 1], friction=None, cone_edges=None)
     assert (d.friction, d.cone_edges, d.cone_reference, d.torsional_friction) == (0.5, 8, None, 0.0)

@@ -111,30 +111,13 @@ std::string to_string(py::handle x, const std::string& field, const std::string&
     return x.cast<std::string>();
 }
 
-// The same rule as for grasp files: one of the two is required; given both,
-// they must agree to 1e-12 relative and torque_scale is used.
-double resolve_torque_scale(py::handle torque_scale, py::handle characteristic_length) {
-    const bool has_ts = !torque_scale.is_none(), has_cl = !characteristic_length.is_none();
-    if (!has_ts && !has_cl)
-        throw tgq::InvalidInput("Grasp.torque_scale", "a number > 0 (or Grasp.characteristic_length)", "None");
-    double ts = has_ts ? to_double(torque_scale, "Grasp.torque_scale", "a number > 0") : 0.0;
-    if (!has_cl) return ts;
-    const double r = to_double(characteristic_length, "Grasp.characteristic_length", "a number > 0");
-    if (!std::isfinite(r) || !(r > 0) || !std::isfinite(1.0 / r) || !(1.0 / r > 0))
-        throw tgq::InvalidInput("Grasp.characteristic_length",
-                                "a finite number > 0 whose inverse is finite and > 0", short_repr(characteristic_length));
-    if (!has_ts) return 1.0 / r;
-    if (std::isfinite(ts) && std::abs(ts - 1.0 / r) <= 1e-12 * std::abs(ts)) return ts;
-    throw tgq::InvalidInput("Grasp.characteristic_length",
-                            "1/torque_scale (within 1e-12 relative) when both are given",
-                            short_repr(characteristic_length));
-}
-
-// One row per field of Finger and Contact: its Python name, what it expects
-// (written once, used by the constructor, the setter and the error) and how
-// it converts. The table drives the constructor (positional in table order,
-// or by keyword; a field not given keeps the C++ default), the properties and
-// pickling (the state is the tuple of fields in table order).
+// One row per field of Finger, Contact and Grasp: its Python name, what it
+// expects (written once, used by the constructor, the setter and the error)
+// and how it converts. The table drives the constructor (positional in table
+// order, or by keyword; a field not given keeps the C++ default), the
+// properties and pickling (the state is the tuple of the fields that have a
+// getter, in table order). A row without a getter is a constructor keyword
+// only (Grasp.characteristic_length, another spelling of torque_scale).
 template <class T>
 struct Field {
     const char* name;
@@ -143,10 +126,19 @@ struct Field {
     bool required;
     py::object (*get)(const T&);
     void (*set)(T&, py::handle value, const std::string& field, const std::string& expected);
+    /// The default the signature shows, where the C++ default is not what an
+    /// absent argument means (Grasp.torque_scale: then characteristic_length).
+    const char* shown_default = nullptr;
 };
 
 template <class T>
 using Fields = std::vector<Field<T>>;
+
+// What the constructor does after the fields are set: Finger and Contact
+// nothing (their ranges are checked in a Grasp); Grasp resolves its torque
+// scale and validates. `given` holds each field's argument (null if absent).
+template <class T>
+using Finish = void (*)(T&, const std::vector<py::object>& given);
 
 py::object optional_vector(const Eigen::VectorXd& v) { return v.size() ? py::cast(v) : py::object(py::none()); }
 py::object optional_matrix(const Eigen::MatrixXd& m) {
@@ -223,6 +215,74 @@ const Fields<tgq::Contact>& contact_fields() {
     return fields;
 }
 
+// `expected` is the list's ("a list of Finger"); an item is expected to be
+// one of T ("a Finger").
+template <class T>
+std::vector<T> to_list_of(py::handle seq, const std::string& field, const std::string& expected) {
+    if (py::isinstance<py::str>(seq) || !py::isinstance<py::iterable>(seq))
+        throw tgq::InvalidInput(field, expected, short_repr(seq));
+    const std::string item_expected = "a " + py::type::of<T>().attr("__name__").template cast<std::string>();
+    std::vector<T> out;
+    std::size_t i = 0;
+    for (py::handle item : seq) {
+        if (!py::isinstance<T>(item))
+            throw tgq::InvalidInput(field + "[" + std::to_string(i) + "]", item_expected, short_repr(item));
+        out.push_back(item.cast<T>());
+        ++i;
+    }
+    return out;
+}
+
+// Grasp: the lists hold copies (a property returns copies of the fingers;
+// assign a list to change them).
+const Fields<tgq::Grasp>& grasp_fields() {
+    using G = tgq::Grasp;
+    static const Fields<G> fields = {
+        {"fingers", "a list of Finger", "list of copies of the fingers; assign a list to change them", true,
+         [](const G& g) { return py::object(py::cast(g.fingers)); },
+         [](G& g, py::handle v, const std::string& n, const std::string& e) { g.fingers = to_list_of<tgq::Finger>(v, n, e); }},
+        {"contacts", "a list of Contact", "list of copies of the contacts; assign a list to change them", true,
+         [](const G& g) { return py::object(py::cast(g.contacts)); },
+         [](G& g, py::handle v, const std::string& n, const std::string& e) { g.contacts = to_list_of<tgq::Contact>(v, n, e); }},
+        {"torque_scale", "a number > 0", "lambda, turning torque (N m) into force units", false,
+         [](const G& g) { return py::object(py::float_(g.torque_scale)); },
+         [](G& g, py::handle v, const std::string& n, const std::string& e) { g.torque_scale = to_double(v, n, e); },
+         "None"},
+        {"characteristic_length", "a finite number > 0 whose inverse is finite and > 0",
+         "r, another spelling of torque_scale = 1/r (constructor only)", false, nullptr, nullptr},
+        {"torque_origin", "3 numbers", "point about which object torques are taken", false,
+         [](const G& g) { return py::object(py::cast(Eigen::Vector3d(g.torque_origin))); },
+         [](G& g, py::handle v, const std::string& n, const std::string& e) { g.torque_origin = to_vector3(v, n, e); }},
+    };
+    return fields;
+}
+
+// The same rule as for grasp files: one of torque_scale and
+// characteristic_length is required; given both, they must agree to 1e-12
+// relative and torque_scale is used. Then the whole grasp is validated.
+void finish_grasp(tgq::Grasp& g, const std::vector<py::object>& given) {
+    const auto& fields = grasp_fields();
+    const auto& ts = fields[2];
+    const auto& cl = fields[3];
+    const bool has_ts = given[2] && !given[2].is_none(), has_cl = given[3] && !given[3].is_none();
+    if (!has_ts && !has_cl)
+        throw tgq::InvalidInput("Grasp.torque_scale", std::string(ts.expected) + " (or Grasp.characteristic_length)",
+                                "None");
+    if (has_cl) {
+        const std::string field = std::string("Grasp.") + cl.name;
+        const double r = to_double(given[3], field, cl.expected);
+        if (!std::isfinite(r) || !(r > 0) || !std::isfinite(1.0 / r) || !(1.0 / r > 0))
+            throw tgq::InvalidInput(field, cl.expected, short_repr(given[3]));
+        if (!has_ts) {
+            g.torque_scale = 1.0 / r;
+        } else if (!(std::isfinite(g.torque_scale) && std::abs(g.torque_scale - 1.0 / r) <= 1e-12 * std::abs(g.torque_scale))) {
+            throw tgq::InvalidInput(field, "1/torque_scale (within 1e-12 relative) when both are given",
+                                    short_repr(given[3]));
+        }
+    }
+    tgq::validate(g);
+}
+
 // "Finger(name, dh, ..., base=None, ...)": an optional field shows its C++
 // default when that is a number, else None (which also means the default).
 template <class T>
@@ -231,6 +291,10 @@ std::string signature(const char* cls, const Fields<T>& fields) {
     for (std::size_t i = 0; i < fields.size(); ++i) {
         s += (i ? ", " : "") + std::string(fields[i].name);
         if (fields[i].required) continue;
+        if (fields[i].shown_default || !fields[i].get) {
+            s += std::string("=") + (fields[i].shown_default ? fields[i].shown_default : "None");
+            continue;
+        }
         const py::object d = fields[i].get(T{});
         const bool number = py::isinstance<py::float_>(d) || py::isinstance<py::int_>(d);
         s += "=" + (number ? py::repr(d).cast<std::string>() : std::string("None"));
@@ -241,7 +305,8 @@ std::string signature(const char* cls, const Fields<T>& fields) {
 // Fields from positional and keyword arguments: positional ones in table
 // order, then keywords; None for an optional field keeps the C++ default.
 template <class T>
-T build(const char* cls, const Fields<T>& fields, const py::tuple& args, const py::dict& kwargs) {
+T build(const char* cls, const Fields<T>& fields, const py::tuple& args, const py::dict& kwargs,
+        Finish<T> finish = nullptr) {
     const std::string prefix = std::string(cls) + ".";
     if (args.size() > fields.size())
         throw tgq::InvalidInput(cls, "at most " + std::to_string(fields.size()) + " arguments: " + signature(cls, fields),
@@ -263,48 +328,46 @@ T build(const char* cls, const Fields<T>& fields, const py::tuple& args, const p
             if (f.required) throw tgq::InvalidInput(prefix + f.name, f.expected, "nothing");
             continue;
         }
-        f.set(out, given[i], prefix + f.name, f.expected);
+        if (f.set) f.set(out, given[i], prefix + f.name, f.expected);
     }
+    if (finish) finish(out, given);
     return out;
 }
 
 template <class T>
-void def_fields(py::class_<T>& c, const char* cls, const Fields<T>& fields) {
-    c.def(py::init([cls, &fields](py::args args, py::kwargs kwargs) { return build(cls, fields, args, kwargs); }));
+void def_fields(py::class_<T>& c, const char* cls, const Fields<T>& fields, Finish<T> finish = nullptr,
+                const char* init_doc = nullptr) {
+    c.def(py::init([cls, &fields, finish](py::args args, py::kwargs kwargs) {
+              return build(cls, fields, args, kwargs, finish);
+          }),
+          init_doc ? init_doc : "");
+    std::vector<const Field<T>*> state;
     for (const auto& f : fields) {
+        if (!f.get) continue;
         const auto* field = &f;
+        state.push_back(field);
         c.def_property(
             f.name, [field](const T& x) { return field->get(x); },
             [cls, field](T& x, py::handle v) { field->set(x, v, std::string(cls) + "." + field->name, field->expected); },
             f.doc);
     }
+    // The state is the fields themselves (exact doubles, not text), rebuilt by
+    // keyword through the constructor, so an unpickled object is checked as a
+    // constructed one is.
     c.def(py::pickle(
-        [&fields](const T& x) {
-            py::tuple t(fields.size());
-            for (std::size_t i = 0; i < fields.size(); ++i) t[i] = fields[i].get(x);
+        [state](const T& x) {
+            py::tuple t(state.size());
+            for (std::size_t i = 0; i < state.size(); ++i) t[i] = state[i]->get(x);
             return t;
         },
-        [cls, &fields](const py::tuple& t) {
-            if (t.size() != fields.size())
+        [cls, &fields, finish, state](const py::tuple& t) {
+            if (t.size() != state.size())
                 throw tgq::InvalidInput(std::string(cls) + ".__setstate__",
-                                        "a tuple of " + std::to_string(fields.size()) + " fields", short_repr(t));
-            return build(cls, fields, t, py::dict());
+                                        "a tuple of " + std::to_string(state.size()) + " fields", short_repr(t));
+            py::dict kwargs;
+            for (std::size_t i = 0; i < state.size(); ++i) kwargs[state[i]->name] = t[i];
+            return build(cls, fields, py::tuple(), kwargs, finish);
         }));
-}
-
-template <class T>
-std::vector<T> to_list_of(py::handle seq, const std::string& field, const std::string& expected) {
-    if (py::isinstance<py::str>(seq) || !py::isinstance<py::iterable>(seq))
-        throw tgq::InvalidInput(field, "a list of " + expected, short_repr(seq));
-    std::vector<T> out;
-    std::size_t i = 0;
-    for (py::handle item : seq) {
-        if (!py::isinstance<T>(item))
-            throw tgq::InvalidInput(field + "[" + std::to_string(i) + "]", "a " + expected, short_repr(item));
-        out.push_back(item.cast<T>());
-        ++i;
-    }
-    return out;
 }
 
 std::string num_repr(double x) { return py::repr(py::float_(x)).cast<std::string>(); }
@@ -344,59 +407,26 @@ void bind_grasp(py::module_& m) {
         return s + ")";
     });
 
-    py::class_<tgq::Grasp>(m, "Grasp",
-                           "A complete grasp: fingers, contacts and torque scaling (w = [f; lambda d x f]). "
-                           "The constructor validates everything; after changing properties call validate().")
-        .def(py::init([](py::handle fingers, py::handle contacts, py::handle torque_scale,
-                         py::handle characteristic_length, py::handle torque_origin) {
-                 tgq::Grasp g;
-                 g.fingers = to_list_of<tgq::Finger>(fingers, "Grasp.fingers", "Finger");
-                 g.contacts = to_list_of<tgq::Contact>(contacts, "Grasp.contacts", "Contact");
-                 g.torque_scale = resolve_torque_scale(torque_scale, characteristic_length);
-                 g.torque_origin = to_vector3(torque_origin, "Grasp.torque_origin");
-                 tgq::validate(g);
-                 return g;
-             }),
-             "fingers"_a, "contacts"_a, "torque_scale"_a = py::none(), "characteristic_length"_a = py::none(),
-             "torque_origin"_a = py::make_tuple(0.0, 0.0, 0.0),
-             "Builds and validates a grasp. Give torque_scale (lambda) or characteristic_length (r, "
-             "lambda = 1/r); if both, they must agree to 1e-12 relative. Raises InvalidInputError naming "
-             "the first offending field, e.g. 'contacts[1].normal'.")
-        .def_property(
-            "fingers", [](const tgq::Grasp& g) { return py::cast(g.fingers); },
-            [](tgq::Grasp& g, py::handle v) { g.fingers = to_list_of<tgq::Finger>(v, "Grasp.fingers", "Finger"); },
-            "list of copies of the fingers; assign a list to change them")
-        .def_property(
-            "contacts", [](const tgq::Grasp& g) { return py::cast(g.contacts); },
-            [](tgq::Grasp& g, py::handle v) {
-                g.contacts = to_list_of<tgq::Contact>(v, "Grasp.contacts", "Contact");
-            },
-            "list of copies of the contacts; assign a list to change them")
-        .def_property(
-            "torque_scale", [](const tgq::Grasp& g) { return g.torque_scale; },
-            [](tgq::Grasp& g, py::handle v) { g.torque_scale = to_double(v, "Grasp.torque_scale", "a number > 0"); },
-            "lambda, turning torque (N m) into force units")
-        .def_property(
-            "torque_origin", [](const tgq::Grasp& g) { return Eigen::Vector3d(g.torque_origin); },
-            [](tgq::Grasp& g, py::handle v) { g.torque_origin = to_vector3(v, "Grasp.torque_origin"); },
-            "point about which object torques are taken")
-        .def("finger_index", &tgq::Grasp::finger_index, "name"_a, "Index of the finger called name, or -1.")
+    py::class_<tgq::Grasp> grasp(m, "Grasp",
+                                 ("A complete grasp: fingers, contacts and torque scaling (w = [f; lambda d x f]). " +
+                                  signature("Grasp", grasp_fields()) +
+                                  ". The constructor validates everything; after changing properties call validate().")
+                                     .c_str());
+    def_fields(grasp, "Grasp", grasp_fields(), finish_grasp,
+               "Builds and validates a grasp. Give torque_scale (lambda) or characteristic_length (r, "
+               "lambda = 1/r); if both, they must agree to 1e-12 relative. Raises InvalidInputError naming "
+               "the first offending field, e.g. 'contacts[1].normal'.");
+    grasp.def("finger_index", &tgq::Grasp::finger_index, "name"_a, "Index of the finger called name, or -1.")
         .def("validate", [](const tgq::Grasp& g) { tgq::validate(g); },
              "Checks every field; raises InvalidInputError naming the first offending one.")
         .def("to_json", [](const tgq::Grasp& g) { return tgq::to_json(g); },
              "The grasp as tgq-grasp/1 JSON text; parse_grasp reads it back bit for bit.")
-        .def("__repr__",
-             [](const tgq::Grasp& g) {
-                 std::string names;
-                 for (const auto& f : g.fingers)
-                     names += (names.empty() ? "" : ", ") + py::repr(py::str(f.name)).cast<std::string>();
-                 return "Grasp(fingers=[" + names + "], contacts=" + std::to_string(g.contacts.size()) +
-                        ", torque_scale=" + num_repr(g.torque_scale) + ")";
-             })
-        // JSON text is the state: it is exact (17 digits) and is validated
-        // again on arrival in the worker process.
-        .def(py::pickle([](const tgq::Grasp& g) { return tgq::to_json(g); },
-                        [](const std::string& text) { return tgq::parse_grasp(text, "json"); }));
+        .def("__repr__", [](const tgq::Grasp& g) {
+            std::string names;
+            for (const auto& f : g.fingers) names += (names.empty() ? "" : ", ") + py::repr(py::str(f.name)).cast<std::string>();
+            return "Grasp(fingers=[" + names + "], contacts=" + std::to_string(g.contacts.size()) +
+                   ", torque_scale=" + num_repr(g.torque_scale) + ")";
+        });
 
     m.def(
         "read_grasp",
