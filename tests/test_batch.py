@@ -16,7 +16,8 @@ from tgq import batch, paper
 from tgq.paper import baselines
 from tgq.paper import montecarlo as mc
 from tgq.paper.family import PaperFamily
-from tgq.optimize import GraspInputs, _evaluate
+from tgq.evaluate import evaluate_rows
+from tgq.optimize import GraspInputs
 
 
 def _per_design(design, fingers, names, rows, **kw):
@@ -59,7 +60,7 @@ def test_grasp_inputs_evaluator_same_bits_as_with_inputs():
     ev = space.evaluator()
     rng = np.random.default_rng(3)
     xs = [space.lower + rng.uniform(size=len(space.names)) * (space.upper - space.lower) for _ in range(6)]
-    many = _evaluate(ev, space.names, list(enumerate(xs)), 2)
+    many = evaluate_rows(ev, space.names, list(enumerate(xs)), 2)
     one = [ev(dict(zip(space.names, x))) for x in xs]
     assert [(q, fc) for _, q, fc, _, _ in many] == one
 
@@ -69,17 +70,33 @@ def test_invalid_rows_are_reported_like_the_per_design_path():
     P = mc.sample_designs("N+1", 2, range(3))
     P[1, names.index("tension2")] = -5.0
     P[2, names.index("link1")] = math.nan
-    rows = mc._evaluate_chunk(mc.TgqEvaluator("N+1", 2), names, list(enumerate(P.tolist())))
+    rows = evaluate_rows(mc.TgqEvaluator("N+1", 2), names, list(enumerate(P.tolist())))
 
     class PerDesign:  # no evaluate_many: the old loop
         def __call__(self, params):
             return mc.TgqEvaluator("N+1", 2)(params)
 
-    old = mc._evaluate_chunk(PerDesign(), names, list(enumerate(P.tolist())))
+    old = evaluate_rows(PerDesign(), names, list(enumerate(P.tolist())))
     assert rows[0][1] == old[0][1] and rows[0][4] is None
     for new, ref in zip(rows[1:], old[1:]):
         assert math.isnan(new[1]) and new[2] is None
         assert new[4] == ref[4] and new[4].startswith("ValueError: params[")
+
+
+def test_an_evaluator_that_changes_one_design_is_not_batched():
+    # The batch gives the answers of the base class's __call__; a subclass that evaluates a
+    # design otherwise must be asked design by design, or the study would store other numbers.
+    class Doubled(mc.TgqEvaluator):
+        def __call__(self, params):
+            q, fc = super().__call__(params)
+            return 2 * q, fc
+
+    names = paper.parameter_names("N+1")
+    P = mc.sample_designs("N+1", 2, range(2)).tolist()
+    assert mc.TgqEvaluator("N+1", 2).evaluate_many(names, P) is not None
+    assert Doubled("N+1", 2).evaluate_many(names, P) is None
+    rows = evaluate_rows(Doubled("N+1", 2), names, list(enumerate(P)))
+    assert [r[1] for r in rows] == [2 * mc.TgqEvaluator("N+1", 2)(dict(zip(names, p)))[0] for p in P]
 
 
 def test_core_rows_with_invalid_grasps_carry_the_typed_error():
@@ -161,5 +178,5 @@ def test_inputs_no_slot_can_write_fall_back_to_the_per_design_route():
     space = GraspInputs(g, ["contacts[0].normal[1]"])
     ev = space.evaluator()
     assert ev.evaluate_many(space.names, [[-1.0]]) is None
-    rows = _evaluate(ev, space.names, [(0, [-1.0])])
+    rows = evaluate_rows(ev, space.names, [(0, [-1.0])])
     assert rows[0][1] == ev({"contacts[0].normal[1]": -1.0})[0] and rows[0][4] is None

@@ -8,9 +8,9 @@ Python dict per design; a row whose grasp is invalid (or degenerate, or numerica
 is reported with its typed error, never as a silent 0.
 
 The paper's design family as a template is ``tgq.paper.family.PaperFamily`` (the study's side).
-The evaluators of ``tgq.paper.montecarlo`` and ``tgq.optimize`` offer ``evaluate_many(names,
-rows, threads)``, which the study and optimiser runners call instead of evaluating design by
-design.
+The evaluators of the Monte Carlo study and of ``tgq.optimize`` reach this module through
+``tgq.evaluate`` (one route for both: a chunk in one call, design by design only where a
+chunk cannot be batched).
 """
 from __future__ import annotations
 

@@ -29,6 +29,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from .evaluate import Evaluator, evaluate_rows
 from .paths import expand_pattern, get_path, with_inputs
 
 __all__ = ["LinearConstraint", "DesignSpace", "GraspInputs", "OptimizationResult", "optimize", "write_result"]
@@ -91,25 +92,22 @@ class DesignSpace:
                     f"above the bound {c.bound:g}")
 
 
-class _GraspInputEvaluator:
-    """Picklable: the quality of a grasp file with some inputs replaced."""
+class _GraspInputEvaluator(Evaluator):
+    """Picklable: the float quality of a grasp file with some inputs replaced; certified
+    when the float path gives up."""
+
+    certify_on_failure = True
 
     def __init__(self, text: str):
         self.text = text
 
-    def __call__(self, params: Dict[str, float]) -> Tuple[float, bool]:
-        g = with_inputs(_core.parse_grasp(self.text, "json"), params)
-        try:
-            r = _core.quality(g, "float")
-        except _core.NumericalError:
-            r = _core.quality(g, "float", True)   # certified: the float path gave up
-        return float(r.value), bool(r.force_closure)
+    def grasp(self, params: Dict[str, float]):
+        return with_inputs(_core.parse_grasp(self.text, "json"), params)
 
-    def evaluate_many(self, names, rows, threads=None):
-        """Many points in one call (``tgq.batch``), the answers of ``__call__``."""
+    def batch_rows(self, names, rows, threads, options):
         from .batch import grasp_input_rows
 
-        return grasp_input_rows(self.text, names, rows, threads, certify_on_failure=True)
+        return grasp_input_rows(self.text, names, rows, threads, **options)
 
 
 class GraspInputs(DesignSpace):
@@ -164,26 +162,6 @@ class GraspInputs(DesignSpace):
 
 
 # ----------------------------------------------------------------------------- evaluation
-
-def _evaluate(evaluate, names, batch, threads=1):
-    """[(index, x)] -> [(index, quality, force_closure, seconds, error)]; a design's own
-    typed failure (invalid or degenerate input, numerical failure) is recorded with it.
-    An evaluator with ``evaluate_many`` gets the whole batch at once (on ``threads``)."""
-    many = getattr(evaluate, "evaluate_many", None)
-    rows = many(names, [x for _, x in batch], threads) if many is not None and batch else None
-    if rows is not None:
-        return [(index,) + tuple(r) for (index, _), r in zip(batch, rows)]
-    out = []
-    for index, x in batch:
-        start = time.perf_counter()
-        try:
-            q, fc = evaluate(dict(zip(names, x)))
-            err = None
-        except (ValueError, ArithmeticError) as exc:
-            q, fc, err = math.nan, None, f"{type(exc).__name__}: {exc}"
-        out.append((index, float(q), fc, time.perf_counter() - start, err))
-    return out
-
 
 class _Runner:
     """Numbers evaluations, replays stored ones, runs new ones here, in a pool or on Dask,
@@ -241,13 +219,14 @@ class _Runner:
             chunks = [batch[k::self.nworkers] for k in range(self.nworkers)] if (self.pool or self.client) else [batch]
             chunks = [c for c in chunks if c]
             if self.client is not None:
-                rows = [r for f in self.client.map(_evaluate, [self.evaluate] * len(chunks), [self.space.names] * len(chunks),
-                                                   chunks, pure=False) for r in f.result()]
+                rows = [r for f in self.client.map(evaluate_rows, [self.evaluate] * len(chunks),
+                                                   [self.space.names] * len(chunks), chunks, pure=False)
+                        for r in f.result()]
             elif self.pool is not None:
-                futures = [self.pool.submit(_evaluate, self.evaluate, self.space.names, c) for c in chunks]
+                futures = [self.pool.submit(evaluate_rows, self.evaluate, self.space.names, c) for c in chunks]
                 rows = [r for f in futures for r in f.result()]
             else:
-                rows = _evaluate(self.evaluate, self.space.names, batch, None)  # every core
+                rows = evaluate_rows(self.evaluate, self.space.names, batch, None)  # every core
             params = dict(batch)
             for index, q, fc, secs, err in sorted(rows):
                 self.db.add_result(self.study, index, params[index], q, fc, secs, err)

@@ -50,6 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..evaluate import Evaluator
 from ..grasp_io import to_toml
 from .published import PAPER_MC_RANGE
 
@@ -389,14 +390,16 @@ def sensitivity(design, fingers, params=None, *, names=None, exact=False, **kwar
 POSTURE_NAMES = ("q1", "q2", "q3", "q4")
 
 
-class _PaperEvaluator:
+class _PaperEvaluator(Evaluator):
     """Picklable: the float quality of one of the paper's grasps with some parameters (and
     joint angles q1..q4) replaced; certified when the float path gives up."""
+
+    certify_on_failure = True
 
     def __init__(self, design, fingers, gamma):
         self.design, self.fingers, self.gamma = design, int(fingers), float(gamma)
 
-    def __call__(self, params):
+    def grasp(self, params):
         from tgq import _core
 
         posture = list(BASELINE_POSTURE)
@@ -406,19 +409,13 @@ class _PaperEvaluator:
                 posture[POSTURE_NAMES.index(k)] = v
             else:
                 design_params[k] = v
-        g = _core.parse_grasp(json.dumps(grasp_dict(self.design, self.fingers, design_params, gamma=self.gamma,
-                                                    posture=posture)), "json")
-        try:
-            r = _core.quality(g, "float")
-        except _core.NumericalError:
-            r = _core.quality(g, "float", True)
-        return float(r.value), bool(r.force_closure)
+        return _core.parse_grasp(json.dumps(grasp_dict(self.design, self.fingers, design_params, gamma=self.gamma,
+                                                       posture=posture)), "json")
 
-    def evaluate_many(self, names, rows, threads=None):
-        """Many points in one call (``tgq.batch``), the answers of ``__call__``."""
+    def batch_rows(self, names, rows, threads, options):
         from .family import paper_rows
 
-        return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads, certify_on_failure=True)
+        return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads, **options)
 
 
 def _design_space_base():

@@ -19,13 +19,13 @@ import math
 import os
 import sys
 import tempfile
-import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..evaluate import Evaluator, evaluate_rows
 from ..store import StudyStore, code_version
 
 __all__ = [
@@ -90,12 +90,12 @@ def sample_designs(design: str, fingers: int, indices: Sequence[int], seed: int 
 
 # --- evaluation --------------------------------------------------------------------------
 
-class TgqEvaluator:
-    """The default evaluator: builds the paper's grasp for a design and asks tgq for its quality.
+class TgqEvaluator(Evaluator):
+    """The default evaluator: builds the paper's grasp for a design and asks tgq for its quality
+    (``tgq.evaluate.Evaluator``; a chunk goes through ``tgq.batch`` in one call).
 
-    Picklable (plain attributes only) so it can be shipped to pool or Dask workers; tgq is
-    imported inside the call, so it is only needed where evaluations run. Calling it with a
-    dict name -> value returns ``(quality, force_closure)``.
+    Picklable (plain attributes only) so it can be shipped to pool or Dask workers. Calling
+    it with a dict name -> value returns ``(quality, force_closure)``.
     """
 
     def __init__(self, design: str, fingers: int, *, exact: bool = False,
@@ -117,30 +117,10 @@ class TgqEvaluator:
         data = paper.grasp_dict(self.design, self.fingers, params, gamma=self.gamma)
         return tgq.parse_grasp(json.dumps(data), "json")
 
-    def quality(self, grasp):
-        """tgq.quality of a grasp with this evaluator's options (the full result object)."""
-        import tgq
-
-        kwargs = {}
-        if self.exact:
-            kwargs["exact"] = True
-        if self.simplify is not None:
-            kwargs["simplify"] = int(self.simplify)
-        return tgq.quality(grasp, **kwargs)
-
-    def __call__(self, params: Dict[str, float]) -> Tuple[float, bool]:
-        result = self.quality(self.grasp(params))
-        return float(result.value), bool(result.force_closure)
-
-    def evaluate_many(self, names, rows, threads=None):
-        """Many designs in one call (``tgq.batch``): ``(quality, force_closure, seconds,
-        error)`` per row, the answers of ``__call__``; None if these cannot be batched."""
-        if type(self).__call__ is not TgqEvaluator.__call__ or type(self).quality is not TgqEvaluator.quality:
-            return None  # a subclass changed how one design is evaluated
+    def batch_rows(self, names, rows, threads, options):
         from .family import paper_rows
 
-        return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads,
-                          exact=self.exact, simplify=self.simplify)
+        return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads, **options)
 
     def __repr__(self):
         return (f"TgqEvaluator({self.design!r}, {self.fingers}, exact={self.exact}, "
@@ -155,42 +135,6 @@ def _settings_of(evaluate) -> dict:
     # of the computation, not of incidental options such as a test's artificial delay.
     target = evaluate if hasattr(evaluate, "__qualname__") else type(evaluate)
     return {"evaluator": f"{target.__module__}.{target.__qualname__}"}
-
-
-def _outcome(value) -> Tuple[float, Optional[bool]]:
-    """Accept a float, a (quality, force_closure) pair or a tgq result object."""
-    if hasattr(value, "value"):
-        return float(value.value), bool(getattr(value, "force_closure", value.value > 0))
-    if isinstance(value, tuple):
-        q, fc = value
-        return float(q), None if fc is None else bool(fc)
-    q = float(value)
-    return q, q > 0
-
-
-def _evaluate_chunk(evaluate, names: List[str], chunk: List[Tuple[int, List[float]]], threads: int = 1):
-    """Run one task: evaluate designs, return (index, quality, force_closure, seconds, error).
-    An evaluator with ``evaluate_many`` gets the whole chunk at once (on ``threads`` threads).
-
-    ValueError and ArithmeticError (the families of tgq's typed errors: invalid or
-    degenerate input, numerical failure) belong to a design and are recorded with it;
-    anything else means the environment or the code is broken and aborts the run instead
-    of filling the store with a thousand copies of one error.
-    """
-    many = getattr(evaluate, "evaluate_many", None)
-    rows = many(names, [p for _, p in chunk], threads) if many is not None and chunk else None
-    if rows is not None:
-        return [(index,) + tuple(r) for (index, _), r in zip(chunk, rows)]
-    out = []
-    for index, params in chunk:
-        start = time.perf_counter()
-        try:
-            q, fc = _outcome(evaluate(dict(zip(names, params))))
-            err = None
-        except (ValueError, ArithmeticError) as exc:
-            q, fc, err = math.nan, None, f"{type(exc).__name__}: {exc}"
-        out.append((index, q, fc, time.perf_counter() - start, err))
-    return out
 
 
 # --- results -----------------------------------------------------------------------------
@@ -323,7 +267,7 @@ def _run(db, study, design, fingers, seed, base, names, todo, evaluate, workers,
 
         client = dask if isinstance(dask, Client) else Client(dask)
         try:
-            futures = [client.submit(_evaluate_chunk, evaluate, names, t, pure=False)
+            futures = [client.submit(evaluate_rows, evaluate, names, t, pure=False)
                        for t in tasks]
             bar = make_bar()
             try:
@@ -340,7 +284,7 @@ def _run(db, study, design, fingers, seed, base, names, todo, evaluate, workers,
         bar = make_bar()
         try:
             for t in tasks:
-                persist(_evaluate_chunk(evaluate, names, t, nworkers), bar)
+                persist(evaluate_rows(evaluate, names, t, nworkers), bar)
         finally:
             if bar is not None:
                 bar.close()
@@ -349,7 +293,7 @@ def _run(db, study, design, fingers, seed, base, names, todo, evaluate, workers,
         try:
             # Submit before the bar exists: the pool forks its workers on the first
             # submission, and forking while tqdm's monitor thread runs can deadlock a child.
-            futures = [pool.submit(_evaluate_chunk, evaluate, names, t) for t in tasks]
+            futures = [pool.submit(evaluate_rows, evaluate, names, t) for t in tasks]
             bar = make_bar()
             try:
                 for fut in as_completed(futures):

@@ -29,13 +29,14 @@ def one_at_a_time(design: str, fingers: int, parameters: Sequence[str],
     ``sign`` (+1/-1), ``coefficient``, ``quality``, ``expected`` and ``actual`` (relative
     increases as fractions).
     """
-    from .montecarlo import TgqEvaluator, _outcome, _resolve_baseline
+    from ..evaluate import outcome
+    from .montecarlo import TgqEvaluator, _resolve_baseline
 
     names, vec = _resolve_baseline(design, baseline)
     base = dict(zip(names, vec.tolist()))
     if evaluate is None:
         evaluate = TgqEvaluator(design, fingers)
-    q0 = _outcome(evaluate(dict(base)))[0]
+    q0 = outcome(evaluate(dict(base)))[0]
     if not q0 > 0:
         raise ValueError(f"baseline quality of {design}/{fingers} is {q0}; relative changes "
                          "need a positive baseline")
@@ -52,7 +53,7 @@ def one_at_a_time(design: str, fingers: int, parameters: Sequence[str],
             raise ValueError(f"{name}: not in the regression model and no fallback sign given")
         params = dict(base)
         params[name] = base[name] * (1 + sign * step)
-        q = _outcome(evaluate(params))[0]
+        q = outcome(evaluate(params))[0]
         rows.append({
             "parameter": name,
             "sign": sign,

@@ -30,8 +30,9 @@ from typing import Callable, Dict, List, Optional
 
 import numpy as np
 
+from ..evaluate import outcome
 from . import montecarlo as mc
-from .montecarlo import TgqEvaluator, _outcome, case_name
+from .montecarlo import TgqEvaluator, case_name
 from .oat import one_at_a_time
 from .regression import normalized_stepwise
 
@@ -72,7 +73,7 @@ def _timed(evaluate, params, repeat: int = 1):
     times, q = [], math.nan
     for _ in range(max(1, repeat)):
         start = time.perf_counter()
-        q = _outcome(evaluate(dict(params)))[0]
+        q = outcome(evaluate(dict(params)))[0]
         times.append(time.perf_counter() - start)
     return q, float(np.median(times))
 
@@ -90,7 +91,7 @@ def _table1(make, paper) -> dict:
     for design, fingers in CASES:
         base = paper.baseline_parameters(design)
         row = {"paper": paper.PAPER_TABLE1[(design, fingers)],
-               "float": _outcome(make(design, fingers)(base))[0]}
+               "float": outcome(make(design, fingers)(base))[0]}
         # The secondary columns must not sink the whole reproduction: a failure of that
         # one evaluation is reported in place of the number.
         columns = [("exact", {"exact": True})]
@@ -98,7 +99,7 @@ def _table1(make, paper) -> dict:
             columns.append(("float_literal_gamma", {"gamma": paper.LITERAL_GAMMA}))
         for col, kw in columns:
             try:
-                row[col] = _outcome(make(design, fingers, **kw)(base))[0]
+                row[col] = outcome(make(design, fingers, **kw)(base))[0]
             except (ValueError, ArithmeticError) as exc:
                 row[col], row[col + "_error"] = None, f"{type(exc).__name__}: {exc}"
         out[case_name(design, fingers)] = row
