@@ -7,10 +7,14 @@ after later entries; with entry below removal threshold the procedure cannot cyc
 
 Predictors are divided by their baseline values (baseline = 1) and the response by its
 mean (mean = 1), so each coefficient is an elasticity: the percentage change of quality
-per 1 % change of the parameter. Fits and p-values come from statsmodels OLS.
+per 1 % change of the parameter. Fits and p-values are ordinary least squares with an
+intercept, t-based, as statsmodels' OLS gives them (tests/test_regression.py compares the two);
+every fit of the search is solved from one centred cross-product matrix of the data, so the
+hundreds of candidate fits a search makes cost a small solve each, not a pass over the data.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -45,11 +49,70 @@ class RegressionResult:
         return self.coefficients.get(name)
 
 
-def _fit(y, X, cols):
-    import statsmodels.api as sm
+class _CrossProducts:
+    """The centred cross-products of the predictors and the response. With an intercept in
+    the model, the slopes of the least-squares fit on any subset S of the columns solve
+    G_SS b = g_S (the intercept is then mean(y) - mean(X_S) . b), and the residual sum of
+    squares is yy - g_S . b. Centring keeps G well conditioned for predictors that vary
+    around a common level (the normalised parameters vary around 1)."""
 
-    design = sm.add_constant(X[:, cols], has_constant="add") if cols else np.ones((len(y), 1))
-    return sm.OLS(y, design).fit()
+    def __init__(self, X: np.ndarray, y: np.ndarray):
+        self.X, self.y = X, y
+        self.n = len(y)
+        self.x_mean, self.y_mean = X.mean(axis=0), y.mean()
+        Z = np.column_stack([X - self.x_mean, y - self.y_mean])
+        G = Z.T @ Z
+        self.G, self.g, self.yy = G[:-1, :-1], G[:-1, -1], float(G[-1, -1])
+
+    def fit(self, cols: Sequence[int], alpha: float = 0.05, residuals: bool = False) -> "_Fit":
+        """The fit on ``cols``; ``residuals``: its residual sum of squares from the residuals
+        themselves (a pass over the data, for the reported fit) rather than yy - g . b."""
+        from scipy import special
+
+        cols = list(cols)
+        k = len(cols)
+        df = self.n - k - 1
+        if k:
+            G = self.G[np.ix_(cols, cols)]
+            try:
+                inv = np.linalg.inv(G)
+            except np.linalg.LinAlgError:
+                return _Fit.singular(k)
+            b = inv @ self.g[cols]
+            mean = self.x_mean[cols]
+            intercept = self.y_mean - mean @ b
+        else:
+            inv, b, mean, intercept = np.zeros((0, 0)), np.zeros(0), np.zeros(0), self.y_mean
+        if residuals:
+            r = self.y - intercept - self.X[:, cols] @ b
+            rss = float(r @ r)
+        else:
+            rss = max(self.yy - float(self.g[cols] @ b), 0.0)
+        s2 = rss / df if df > 0 else math.nan
+        var = np.concatenate([[s2 * (1.0 / self.n + mean @ inv @ mean)], s2 * np.diag(inv)])
+        params = np.concatenate([[intercept], b])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            se = np.sqrt(var)
+            t = params / se
+        # Student's t with df degrees of freedom: P(T < -|t|) and the (1 - alpha/2) quantile.
+        pvalues = 2 * special.stdtr(df, -np.abs(t))
+        half = special.stdtrit(df, 1 - alpha / 2) * se
+        r2 = 1.0 - rss / self.yy if self.yy > 0 else math.nan
+        return _Fit(params, pvalues, np.column_stack([params - half, params + half]), r2, self.n)
+
+
+@dataclass
+class _Fit:
+    params: np.ndarray      # intercept, then the slopes in the order of the columns given
+    pvalues: np.ndarray
+    conf_int: np.ndarray    # rows (lower, upper)
+    rsquared: float
+    nobs: int
+
+    @staticmethod
+    def singular(k: int) -> "_Fit":
+        nan = np.full(k + 1, math.nan)
+        return _Fit(nan, nan, np.column_stack([nan, nan]), math.nan, 0)
 
 
 def stepwise(X, y, names: Sequence[str], *, p_enter: float = 0.05,
@@ -67,6 +130,7 @@ def stepwise(X, y, names: Sequence[str], *, p_enter: float = 0.05,
     if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
         raise ValueError("X, y: expected finite values (drop failed designs first)")
 
+    data = _CrossProducts(X, y)
     selected: List[int] = []
     steps: List[Tuple[str, str, float]] = []
     # Each predictor can enter and leave only finitely often in practice; the cap guards
@@ -77,7 +141,7 @@ def stepwise(X, y, names: Sequence[str], *, p_enter: float = 0.05,
         for j in range(len(names)):
             if j in selected:
                 continue
-            p = _fit(y, X, selected + [j]).pvalues[-1]
+            p = data.fit(selected + [j]).pvalues[-1]
             if np.isfinite(p) and (best_p is None or p < best_p):
                 best_p, best_j = p, j
         if best_j is not None and best_p < p_enter:
@@ -85,7 +149,7 @@ def stepwise(X, y, names: Sequence[str], *, p_enter: float = 0.05,
             steps.append(("enter", names[best_j], float(best_p)))
             changed = True
         if selected:
-            pv = _fit(y, X, selected).pvalues[1:]
+            pv = data.fit(selected).pvalues[1:]
             worst = int(np.argmax(pv))
             if pv[worst] > p_remove:
                 steps.append(("remove", names[selected[worst]], float(pv[worst])))
@@ -94,8 +158,8 @@ def stepwise(X, y, names: Sequence[str], *, p_enter: float = 0.05,
         if not changed:
             break
 
-    fit = _fit(y, X, selected)
-    ci = fit.conf_int(alpha=alpha)
+    fit = data.fit(selected, alpha, residuals=True)
+    ci = fit.conf_int
     sel_names = [names[j] for j in selected]
     return RegressionResult(
         names=names,
