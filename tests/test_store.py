@@ -56,6 +56,19 @@ def test_insert_is_idempotent(tmp_path):
         assert len(rows) == 1 and rows[0].quality == 1.5 and rows[0].params == [1, 2, 3]
 
 
+def test_a_chunk_is_committed_whole_or_not_at_all(tmp_path):
+    with StudyStore(tmp_path / "s.sqlite") as db:
+        study = open_default(db)
+        db.add_result(study, 1, [1, 2, 3], 1.0, True, 0.1)
+        rows = [(0, [1, 2, 3], 2.0, True, 0.1, None), (1, [4, 5, 6], 9.0, False, 0.1, None),
+                (4, [7, 8, 9], math.nan, None, 0.2, "ValueError: x")]
+        assert db.add_results(study, rows) == 2          # index 1 was stored already
+        with pytest.raises(ValueError, match="index"):
+            db.add_results(study, [(2, [1, 2, 3], 1.0, True, 0.1, None), (5, [1, 2, 3], 1.0, True, 0.1, None)])
+        assert [(r.index, r.quality) for r in db.results(study)][:2] == [(0, 2.0), (1, 1.0)]
+        assert db.missing(study) == [2, 3]
+
+
 @pytest.mark.parametrize("field,value", [
     ("n", 6), ("seed", 8), ("parameter_names", ["link1", "tension1"]),
     ("settings", {"k": 2}), ("code_version", "2.0"),

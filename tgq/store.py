@@ -184,23 +184,32 @@ class StudyStore:
         Idempotent: a second insert of the same (study, index) is ignored, so a result
         that arrives twice (e.g. a retried task) can never create a duplicate.
         """
-        index = int(index)
-        if not 0 <= index < study.n:
-            raise ValueError(f"index: expected 0 <= index < {study.n}, got {index}")
-        if len(params) != len(study.parameter_names):
-            raise ValueError(f"params: expected {len(study.parameter_names)} numbers, "
-                             f"got {len(params)}")
-        q = None if quality is None or math.isnan(quality) else float(quality)
-        fc = None if force_closure is None else int(bool(force_closure))
+        return self.add_results(study, [(index, params, quality, force_closure, seconds, error)]) == 1
+
+    def add_results(self, study: StudyInfo, rows) -> int:
+        """Commit the results of a chunk of designs in one transaction, each row
+        ``(index, params, quality, force_closure, seconds, error)`` as for
+        :meth:`add_result` (all checked before any is written). Returns how many were new."""
+        values = []
+        for index, params, quality, force_closure, seconds, error in rows:
+            index = int(index)
+            if not 0 <= index < study.n:
+                raise ValueError(f"index: expected 0 <= index < {study.n}, got {index}")
+            if len(params) != len(study.parameter_names):
+                raise ValueError(f"params: expected {len(study.parameter_names)} numbers, "
+                                 f"got {len(params)}")
+            q = None if quality is None or math.isnan(quality) else float(quality)
+            fc = None if force_closure is None else int(bool(force_closure))
+            values.append((study.id, index, json.dumps([float(x) for x in params]), q, fc, float(seconds), error))
+        added = 0
         with self._db:
             self._db.execute("BEGIN")
-            cur = self._db.execute(
-                'INSERT OR IGNORE INTO results (study, "index", params, quality, force_closure, '
-                "seconds, error) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                (study.id, index, json.dumps([float(x) for x in params]), q, fc,
-                 float(seconds), error),
-            )
-        return cur.rowcount == 1
+            for v in values:
+                cur = self._db.execute(
+                    'INSERT OR IGNORE INTO results (study, "index", params, quality, force_closure, '
+                    "seconds, error) VALUES (?, ?, ?, ?, ?, ?, ?)", v)
+                added += cur.rowcount
+        return added
 
     def count(self, study: StudyInfo) -> int:
         """Number of designs stored for ``study``."""

@@ -248,8 +248,7 @@ def _run(db, study, design, fingers, seed, base, names, todo, evaluate, workers,
     tasks = _chunks([(i, params[i]) for i in todo], int(chunk))
 
     def persist(rows, bar):
-        for index, q, fc, secs, err in rows:
-            db.add_result(study, index, params[index], q, fc, secs, err)
+        db.add_results(study, [(index, params[index], q, fc, secs, err) for index, q, fc, secs, err in rows])
         if bar is not None:
             bar.update(len(rows))
 

@@ -48,8 +48,13 @@ OPTIMIZE_QUICK = 150
 FIG4B_K = 10
 
 
+_started = time.perf_counter()
+
+
 def _say(msg: str) -> None:
-    print(f"[tgq paper] {msg}", file=sys.stderr, flush=True)
+    """A progress line on stderr, stamped with the seconds since the run started (so a slow
+    stage shows, and how long each took)."""
+    print(f"[tgq paper {time.perf_counter() - _started:6.1f} s] {msg}", file=sys.stderr, flush=True)
 
 
 def _jsonable(x):
@@ -271,6 +276,8 @@ def _optimization(paper, studies, table1, store: str, *, evaluations: int, worke
         key = case_name(design, fingers)
         _say(f"optimising {key} ({evaluations} evaluations at most)")
         row = run(paper.PaperDesign(design, fingers))
+        _say(f"optimised {key}: {row['quality']:.5g} N after {row['evaluations']} evaluations "
+             f"and {row['gradients']} derivative points")
         res = studies[(design, fingers)]
         mc_best = mc.best_design(res)
         row["montecarlo_best"] = {"quality": mc_best["quality"], "index": mc_best["index"], "n": int(res.ok.sum())}
@@ -280,6 +287,7 @@ def _optimization(paper, studies, table1, store: str, *, evaluations: int, worke
         key = case_name("N+1", fingers)
         _say(f"optimising {key} under the 2N tension budget (1000 N)")
         row = run(paper.PaperDesign("N+1", fingers, budget=paper.BASELINE_TENSION_SUM))
+        _say(f"optimised {key} under the budget: {row['quality']:.5g} N after {row['evaluations']} evaluations")
         row["baseline_2N"] = table1[case_name("2N", fingers)]["float"]
         out["budget"][key] = row
     return out
@@ -659,6 +667,8 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
         raise ValueError(f"simplify: expected at least 4 vertices, got {simplify}")
     from .. import paper
 
+    global _started
+    _started = time.perf_counter()
     make = evaluator or TgqEvaluator
     if quick:
         n = min(int(n), QUICK_N)
