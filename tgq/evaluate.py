@@ -98,8 +98,9 @@ class Evaluator:
 
     def quality(self, grasp):
         """tgq.quality of a grasp with this evaluator's options (the full result object)."""
-        from .pipeline import quality
+        import tgq
 
+        quality = tgq.quality   # looked up at call time: the package's, whatever it is bound to
         kwargs = {"exact": bool(self.exact)}
         if self.simplify is not None:
             kwargs["simplify"] = int(self.simplify)
