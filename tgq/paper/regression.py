@@ -66,7 +66,7 @@ class _CrossProducts:
 
     def fit(self, cols: Sequence[int], alpha: float = 0.05, residuals: bool = False) -> "_Fit":
         """The fit on ``cols``; ``residuals``: its residual sum of squares from the residuals
-        themselves (a pass over the data, for the reported fit) rather than yy - g . b."""
+        themselves (a pass over the data, as for the reported fit) rather than yy - g . b."""
         from scipy import special
 
         cols = list(cols)
@@ -83,11 +83,13 @@ class _CrossProducts:
             intercept = self.y_mean - mean @ b
         else:
             inv, b, mean, intercept = np.zeros((0, 0)), np.zeros(0), np.zeros(0), self.y_mean
-        if residuals:
+        # yy - g . b loses about eps yy / rss of its relative accuracy to cancellation: at
+        # most 1e-12 while the fit leaves 1e-4 of yy unexplained (the study's fits leave
+        # 2 % or more); a closer fit gets its sum from the residuals.
+        rss = self.yy - float(self.g[cols] @ b)
+        if residuals or rss < 1e-4 * self.yy:
             r = self.y - intercept - self.X[:, cols] @ b
             rss = float(r @ r)
-        else:
-            rss = max(self.yy - float(self.g[cols] @ b), 0.0)
         s2 = rss / df if df > 0 else math.nan
         var = np.concatenate([[s2 * (1.0 / self.n + mean @ inv @ mean)], s2 * np.diag(inv)])
         params = np.concatenate([[intercept], b])
