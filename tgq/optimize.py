@@ -228,8 +228,10 @@ class _Runner:
             else:
                 rows = evaluate_rows(self.evaluate, self.space.names, batch, None)  # every core
             params = dict(batch)
-            for index, q, fc, secs, err in sorted(rows):
-                self.db.add_result(self.study, index, params[index], q, fc, secs, err)
+            rows = sorted(rows)
+            self.db.add_results(self.study, [(index, params[index], q, fc, secs, err)
+                                             for index, q, fc, secs, err in rows])
+            for index, q, fc, _, _ in rows:
                 results[index] = (q, fc)
         first = self.count - len(xs)
         out = []
@@ -352,7 +354,8 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
 
     CMA-ES (``sigma``: initial step in box widths) from the space's start and from the
     corner its derivatives point to, then SLSQP from the best point with the one-sided
-    derivatives as gradient (gradient calls are counted apart, in ``gradients``).
+    derivatives as gradient (``gradients`` counts the points whose derivatives were computed,
+    apart from the quality evaluations; each point once).
     ``store``: SQLite file of the evaluations (a temporary one if None); with ``resume`` a
     stored run is replayed and continued. ``workers`` processes, or ``dask`` (a
     ``distributed.Client`` or scheduler address), evaluate CMA-ES's populations.
@@ -387,13 +390,24 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                 db.delete_study(case)
             study = db.open_study(case, evaluations, seed, space.names, settings=settings, code_version=code_version())
             run = _Runner(space, db, study, workers, dask, progress, evaluations)
+            # The derivatives of a point are computed once: SLSQP's last gradient point is
+            # where the kink search and the final check start. ``gradients`` counts points.
+            derivatives: Dict[bytes, Tuple[object, np.ndarray, np.ndarray]] = {}
+
+            def one_sided(x):
+                nonlocal gradients
+                key = np.asarray(x, dtype=float).tobytes()
+                if key not in derivatives:
+                    derivatives[key] = _one_sided(space, x)
+                    gradients += 1
+                return derivatives[key]
+
+            gradients = 0
             try:
-                gradients = 0
                 q_start = run([space.x0])[0]
                 # The corner the start's derivatives point to: every parameter at the bound
                 # its one-sided derivative favours (kept only if it meets the constraints).
-                result0, dp0, dm0 = _one_sided(space, space.x0)
-                gradients += 1
+                result0, dp0, dm0 = one_sided(space.x0)
                 corner = np.where(dp0 > -dm0, space.upper, space.lower)
                 starts = [to_z(space.x0)]
                 if _feasible(space, corner):
@@ -431,7 +445,6 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
 
                 q_best, x_best = best_feasible()
                 if polish and math.isfinite(q_best):
-                    cache: Dict[bytes, Tuple[float, np.ndarray]] = {}
                     left = evaluations - run.count
 
                     def value(z):
@@ -443,15 +456,9 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                         return -(q if math.isfinite(q) else 0.0)
 
                     def gradient(z):
-                        nonlocal gradients
-                        key = np.asarray(z).tobytes()
-                        if key not in cache:
-                            gradients += 1
-                            _, dp, dm = _one_sided(space, to_x(z))
-                            # A subgradient for ascent: the one-sided slope that raises q.
-                            g = np.where(dp > 0, dp, np.where(dm < 0, dm, 0.0))
-                            cache[key] = g
-                        return -cache[key] * span
+                        _, dp, dm = one_sided(to_x(z))
+                        # A subgradient for ascent: the one-sided slope that raises q.
+                        return -np.where(dp > 0, dp, np.where(dm < 0, dm, 0.0)) * span
 
                     cons = [{"type": "ineq",
                              "fun": (lambda z, a=np.asarray(c.coefficients), b=c.bound: (b - a @ to_x(z)) / max(abs(b), 1e-300)),
@@ -470,10 +477,9 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                         if run.count >= evaluations:
                             break
                         try:
-                            res, dp, dm = _one_sided(space, x_best)
+                            res, dp, dm = one_sided(x_best)
                         except _core.TgqError:
                             break
-                        gradients += 1
                         moved = False
                         for i in np.argsort(-np.maximum(dp, -dm) * span):
                             if run.count >= evaluations:
@@ -510,8 +516,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
         certificate = _core.quality(g, "float", True).certificate
     local, improving, bounds, active = True, [], {}, []
     try:
-        res, dp, dm = _one_sided(space, x_best)
-        gradients += 1
+        res, dp, dm = one_sided(x_best)
         local, improving, bounds, active = _locality(space, x_best, res, dp, dm, q_best)
     except _core.TgqError as exc:  # no binding facet to differentiate at the best point
         local, improving = False, [f"not checked: {exc}"]
