@@ -87,12 +87,15 @@ class FloatLP:
 
         inf = highspy.kHighsInf
         A = np.asarray(A, dtype=float)
-        self.A, self.c = A.copy(), np.asarray(c, dtype=float).copy()
         self.m, self.n = A.shape
-        self.lower = [None if v is None else float(v) for v in lower]
-        self.upper = [None if v is None else float(v) for v in upper]
-        lo = [-inf if v is None else float(v) for v in lower]
-        hi = [inf if v is None else float(v) for v in upper]
+        # A with the artificial rows x_j = 0 below (the rows a basis can hold tight); A is
+        # a view of its top, kept current by set_coeff.
+        self._rows = np.vstack([A, np.eye(self.n)])
+        self.A, self.c = self._rows[:self.m], np.asarray(c, dtype=float).copy()
+        # The bounds as HiGHS holds them (+-inf: none), kept current by the setters.
+        self.lo = np.array([-inf if v is None else float(v) for v in lower], dtype=float)
+        self.hi = np.array([inf if v is None else float(v) for v in upper], dtype=float)
+        lo, hi = self.lo, self.hi
         self.h = highs(self.n, np.asarray(c, dtype=float), np.full(self.n, -inf), np.full(self.n, inf),
                        A, lo, hi, maximize)
 
@@ -104,9 +107,18 @@ class FloatLP:
         import highspy
 
         inf = highspy.kHighsInf
-        self.lower[i] = None if lower is None else float(lower)
-        self.upper[i] = None if upper is None else float(upper)
-        self.h.changeRowBounds(i, -inf if lower is None else float(lower), inf if upper is None else float(upper))
+        self.lo[i] = -inf if lower is None else float(lower)
+        self.hi[i] = inf if upper is None else float(upper)
+        self.h.changeRowBounds(i, self.lo[i], self.hi[i])
+
+    def set_upper_bounds(self, rows, upper) -> None:
+        """Rows ``rows`` become ``-inf <= A_i x <= upper_i`` (one call to HiGHS)."""
+        import highspy
+
+        rows = np.asarray(rows, dtype=np.int32)
+        self.lo[rows] = -highspy.kHighsInf
+        self.hi[rows] = np.asarray(upper, dtype=float)
+        self.h.changeRowsBounds(len(rows), rows, self.lo[rows], self.hi[rows])
 
     def set_coeff(self, i: int, j: int, value) -> None:
         self.A[i, j] = float(value)
@@ -119,14 +131,18 @@ class FloatLP:
         value = solve(self.h, what)
         solution = self.h.getSolution()
         x = np.asarray(solution.col_value, dtype=float)
-        start = _vertex_basis(self.h, self.lower, self.upper, self.m, self.n)
+        has_lo, has_hi = np.isfinite(self.lo), np.isfinite(self.hi)
+        start = _vertex_sides(self.h, has_lo, has_hi, has_lo & (self.lo == self.hi), self.m, self.n)
         if start is not None:
             tight, side = start
-            rows = np.vstack([self.A, np.eye(self.n)])
-            rhs = [0.0 if i >= self.m else (self.upper[i] if side[i] >= 0 and self.upper[i] is not None
-                                              else self.lower[i]) for i in tight]
+            rows = self._rows
+            # A tight row sits at its upper bound (sides 0 and +1, where it has one), else
+            # at its lower one; an artificial row at 0.
+            real = tight < self.m
+            t = np.where(real, tight, 0)
+            rhs = np.where(real, np.where((side >= 0) & has_hi[t], self.hi[t], self.lo[t]), 0.0)
             try:
-                xb = np.linalg.solve(rows[tight], np.asarray(rhs, dtype=float))
+                xb = np.linalg.solve(rows[tight], rhs)
             except np.linalg.LinAlgError:
                 xb = None
             if xb is not None and np.all(np.isfinite(xb)):
@@ -137,37 +153,45 @@ class FloatLP:
         return value, x, np.asarray(solution.row_dual, dtype=float)
 
 
-def _vertex_basis(h, lower, upper, m: int, n: int):
-    """HiGHS's optimal basis as a vertex: the n rows held at a bound (row index -> side: 0
-    equality, -1 lower, +1 upper), a free column left nonbasic (at zero) held by an
-    artificial row x_j = 0 (index m + j, side 2). None if the basis is not of that form."""
-    import highspy
+# HighsBasisStatus codes (kLower, kBasic, kUpper; kZero and kNonbasic are neither bound).
+_AT_LOWER, _BASIC, _AT_UPPER = 0, 1, 2
 
-    S = highspy.HighsBasisStatus
+
+def _vertex_sides(h, has_lo: np.ndarray, has_hi: np.ndarray, equal: np.ndarray, m: int, n: int):
+    """HiGHS's optimal basis as a vertex, as arrays: the n rows held at a bound, in index
+    order, and their sides (0 equality, -1 lower, +1 upper), a free column left nonbasic (at
+    zero) held by an artificial row x_j = 0 (index m + j, side 2). None if the basis is not
+    of that form. Per row: whether it has a lower and an upper bound, and whether they are
+    equal."""
     basis = h.getBasis()
-    tight, side = [], {}
-    for i, st in enumerate(basis.row_status):
-        if st == S.kBasic:
-            continue
-        lo, hi = lower[i], upper[i]
-        if lo is not None and hi is not None and lo == hi:
-            side[i] = 0
-        elif st == S.kLower and lo is not None:
-            side[i] = -1
-        elif st == S.kUpper and hi is not None:
-            side[i] = 1
-        else:
-            return None
-        tight.append(i)
+    rows = np.fromiter(map(int, basis.row_status), dtype=np.int8, count=m)
+    cols = np.fromiter(map(int, basis.col_status), dtype=np.int8, count=n)
+    tight = np.flatnonzero(rows != _BASIC)
+    st = rows[tight]
+    side = np.where(equal[tight], 0, np.where((st == _AT_LOWER) & has_lo[tight], -1,
+                                              np.where((st == _AT_UPPER) & has_hi[tight], 1, 9)))
+    if np.any(side == 9):
+        return None
     # Not a constraint, so its dual must be 0 at the optimum and it is released as soon
     # as it is not (ExactLP._from_basis).
-    for j, st in enumerate(basis.col_status):
-        if st != S.kBasic:
-            tight.append(m + j)
-            side[m + j] = 2
-    if len(tight) != n:
+    free = m + np.flatnonzero(cols != _BASIC)
+    tight = np.concatenate([tight, free])
+    if tight.size != n:
         return None
-    return tight, side
+    return tight, np.concatenate([side, np.full(free.size, 2)])
+
+
+def _vertex_basis(h, lower, upper, m: int, n: int):
+    """``_vertex_sides`` from bounds given as lists (None: unbounded side), as a list of rows
+    and a dict row -> side, for the exact pivots."""
+    has_lo = np.array([v is not None for v in lower], dtype=bool)
+    has_hi = np.array([v is not None for v in upper], dtype=bool)
+    equal = np.array([lo is not None and lo == hi for lo, hi in zip(lower, upper)], dtype=bool)
+    got = _vertex_sides(h, has_lo, has_hi, equal, m, n)
+    if got is None:
+        return None
+    tight, side = got
+    return tight.tolist(), dict(zip(tight.tolist(), side.tolist()))
 
 
 # ----------------------------------------------------------------------------- exact

@@ -521,8 +521,11 @@ class _FacetProgram:
         T, lp = self.T, self.lp
         for c, (contact, dl, (x, dx_a, dx_eq, active)) in enumerate(zip(self.lps, deltas, self.slots)):
             lp.set_costs(x, dl.W.T @ self.a)
-            for r, i in zip(dx_a, active):
-                lp.set_row_bounds(int(r), None, dl.b[i])
+            if T.exact:
+                for r, i in zip(dx_a, active):
+                    lp.set_row_bounds(int(r), None, dl.b[i])
+            elif len(active):
+                lp.set_upper_bounds(dx_a, dl.b[active])
             # Of A only the torsion rows move (with gamma and the pyramid); of Eq, the
             # beta and t columns (with J, the pyramid and R). Only the coefficients that
             # differ from the last direction's are sent.
@@ -824,6 +827,7 @@ class _LocalModel:
                                      for t in r.ties)
         self._facet_programs: Optional[List[_FacetProgram]] = None
         self._sizes: Dict[str, float] = {}
+        self._peers: Optional[Dict[Tuple[str, int], float]] = None
 
     def _deltas(self, direction: Mapping[str, float]) -> List[_Delta]:
         T = self.T
@@ -904,17 +908,25 @@ class _LocalModel:
         if x.kind == "posture" or (x.kind == "dh" and x.local[1] in (1, 3)):
             size = max(v, 1.0)
         else:
-            # Lengths (DH a and d, the base's translation) share one scale per finger: a
-            # zero or denormal offset d next to centimetre links is sized by the links.
-            def kind(y):
-                return "length" if y.kind == "base" or (y.kind == "dh" and y.local[1] in (0, 2)) else y.kind
-            peers = [abs(_input_value(self.grasp, y)) for y in self.inputs.values()
-                     if kind(y) == kind(x) and y.owner == x.owner]
-            size = max(v, 1e-3 * max(peers + [0.0])) or 1.0
+            size = max(v, 1e-3 * self._largest(x)) or 1.0
         if self.T.exact:
             size = math.ldexp(1.0, math.frexp(size)[1])
         self._sizes[path] = size
         return size
+
+    def _largest(self, x: _Input) -> float:
+        """The largest magnitude of the inputs of x's kind in x's owner. Lengths (DH a and d,
+        the base's translation) share one scale per finger: a zero or denormal offset d next
+        to centimetre links is sized by the links."""
+        def kind(y):
+            return "length" if y.kind == "base" or (y.kind == "dh" and y.local[1] in (0, 2)) else y.kind
+
+        if self._peers is None:
+            self._peers = {}
+            for y in self.inputs.values():
+                key = (kind(y), y.owner)
+                self._peers[key] = max(self._peers.get(key, 0.0), abs(_input_value(self.grasp, y)))
+        return self._peers[(kind(x), x.owner)]
 
     def _one_sided(self, direction: Mapping[str, float]):
         """(up, down) from the programs: float offset derivatives, or exact relative ones."""
