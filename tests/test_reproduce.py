@@ -174,10 +174,11 @@ def test_cli_options_reach_run_paper(monkeypatch, tmp_path):
                            "--simplify", "12"]) == 0
     assert seen == {"out": str(tmp_path), "n": 7, "seed": 3, "workers": 2,
                     "dask": "tcp://h:8786", "resume": False, "progress": True, "quick": True,
-                    "simplify": 12}
+                    "simplify": 12, "optimize_processes": 2}
     seen.clear()
     assert reproduce.main(["--out", str(tmp_path)]) == 0
     assert seen["simplify"] is None
+    assert seen["optimize_processes"] == (os.cpu_count() or 1)  # the CLI's default: every core
     with pytest.raises(SystemExit):
         reproduce.main(["--n", "0"])
     with pytest.raises(SystemExit):

@@ -255,29 +255,68 @@ def _simplified_protocol(make, paper, studies, table1, k: int, store: str, *, n,
             "error_vs_unsimplified": errors}
 
 
-def _optimization(paper, studies, table1, store: str, *, evaluations: int, workers, dask, progress) -> dict:
-    """``tgq optimize`` on every case in the Monte Carlo box, beside the study's best design,
-    and N+1 under the 2N tension budget beside the 2N baseline (the paper's question)."""
+def _optimize_case(space, evaluations: int, store: str, workers, dask, progress) -> dict:
+    """``tgq optimize`` on one design space, as the report keeps it (module level: a worker
+    process runs it)."""
     from ..optimize import optimize
 
-    def run(space):
-        r = optimize(space, evaluations=evaluations, workers=workers, dask=dask, store=store,
-                     progress=progress)
-        return {"quality": r.quality, "quality_squared_exact": r.to_dict()["quality_squared_exact"],
-                "certificate": r.certificate, "evaluations": r.evaluations, "gradients": r.gradients,
-                "seconds": r.seconds, "active_bounds": r.active_bounds,
-                "active_constraints": r.active_constraints, "locally_optimal": r.locally_optimal,
-                "improving_directions": r.improving_directions,
-                "relative": {n: v / b for n, v, b in zip(r.names, r.x.tolist(), space.x0.tolist())},
-                "history": r.history}
+    r = optimize(space, evaluations=evaluations, workers=workers, dask=dask, store=store, progress=progress)
+    return {"quality": r.quality, "quality_squared_exact": r.to_dict()["quality_squared_exact"],
+            "certificate": r.certificate, "evaluations": r.evaluations, "gradients": r.gradients,
+            "seconds": r.seconds, "active_bounds": r.active_bounds,
+            "active_constraints": r.active_constraints, "locally_optimal": r.locally_optimal,
+            "improving_directions": r.improving_directions,
+            "relative": {n: v / b for n, v, b in zip(r.names, r.x.tolist(), space.x0.tolist())},
+            "history": r.history}
+
+
+def _optimization(paper, studies, table1, store: str, *, evaluations: int, workers, dask, progress,
+                  processes: int = 1) -> dict:
+    """``tgq optimize`` on every case in the Monte Carlo box, beside the study's best design,
+    and N+1 under the 2N tension budget beside the 2N baseline (the paper's question).
+
+    The six runs are independent (each its own study in ``store``, each seeded), so with
+    ``processes`` > 1 they run side by side in that many worker processes, with the same
+    results: an optimisation is mostly Python (CMA-ES, SLSQP, the derivative programs), which
+    one process runs on one core."""
+    jobs = [(case_name(d, f), "cases", paper.PaperDesign(d, f)) for d, f in CASES]
+    jobs += [(case_name("N+1", f), "budget", paper.PaperDesign("N+1", f, budget=paper.BASELINE_TENSION_SUM))
+             for f in (2, 3)]
+
+    def started(key, part):
+        _say(f"optimising {key}" + (" under the 2N tension budget (1000 N)" if part == "budget" else "")
+             + f" ({evaluations} evaluations at most)")
+
+    def finished(key, part, row):
+        _say(f"optimised {key}{' under the budget' if part == 'budget' else ''}: {row['quality']:.5g} N after "
+             f"{row['evaluations']} evaluations and {row['gradients']} derivative points")
+
+    rows = {}
+    processes = max(1, min(int(processes), len(jobs)))
+    if processes > 1 and dask is None:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        # Spawned, not forked: the parent has run HiGHS and the core's threads, whose state a
+        # fork would copy half-made.
+        with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = {}
+            for key, part, space in jobs:
+                started(key, part)
+                futures[(key, part)] = pool.submit(_optimize_case, space, evaluations, store, None, None, False)
+            for (key, part), fut in futures.items():
+                rows[(key, part)] = fut.result()
+                finished(key, part, rows[(key, part)])
+    else:
+        for key, part, space in jobs:
+            started(key, part)
+            rows[(key, part)] = _optimize_case(space, evaluations, store, workers, dask, progress)
+            finished(key, part, rows[(key, part)])
 
     out = {"evaluations": evaluations, "cases": {}, "budget": {}}
     for design, fingers in CASES:
         key = case_name(design, fingers)
-        _say(f"optimising {key} ({evaluations} evaluations at most)")
-        row = run(paper.PaperDesign(design, fingers))
-        _say(f"optimised {key}: {row['quality']:.5g} N after {row['evaluations']} evaluations "
-             f"and {row['gradients']} derivative points")
+        row = rows[(key, "cases")]
         res = studies[(design, fingers)]
         mc_best = mc.best_design(res)
         row["montecarlo_best"] = {"quality": mc_best["quality"], "index": mc_best["index"], "n": int(res.ok.sum())}
@@ -285,9 +324,7 @@ def _optimization(paper, studies, table1, store: str, *, evaluations: int, worke
         out["cases"][key] = row
     for fingers in (2, 3):
         key = case_name("N+1", fingers)
-        _say(f"optimising {key} under the 2N tension budget (1000 N)")
-        row = run(paper.PaperDesign("N+1", fingers, budget=paper.BASELINE_TENSION_SUM))
-        _say(f"optimised {key} under the budget: {row['quality']:.5g} N after {row['evaluations']} evaluations")
+        row = rows[(key, "budget")]
         row["baseline_2N"] = table1[case_name("2N", fingers)]["float"]
         out["budget"][key] = row
     return out
@@ -649,11 +686,15 @@ def _report_optimization(add, opt, figs) -> None:
 
 def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int] = None,
               dask=None, resume: bool = True, progress: bool = True, quick: bool = False,
-              evaluator: Optional[Callable] = None, simplify: Optional[int] = None) -> dict:
+              evaluator: Optional[Callable] = None, simplify: Optional[int] = None,
+            optimize_processes: int = 1) -> dict:
     """Reproduce every table and figure of the paper into ``out_dir``.
 
     ``n`` designs per case (``quick`` caps it at 40 and shortens the timing samples);
-    ``workers``/``dask`` as in :func:`tgq.paper.montecarlo.run_study`; ``resume=False`` discards
+    ``workers``/``dask`` as in :func:`tgq.paper.montecarlo.run_study`; ``optimize_processes``
+    runs the six optimisations side by side in that many spawned processes (``tgq paper``
+    uses every core; a script that asks for more than 1 needs the ``if __name__ ==
+    "__main__":`` guard that spawned processes require); ``resume=False`` discards
     the stored designs of ``out_dir/study.sqlite``. ``evaluator`` is a factory with
     :class:`tgq.paper.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
     simplify=None, gamma=0.0025) -> picklable callable params -> quality`` (default
@@ -726,7 +767,9 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
         results["optimization"] = _optimization(
             paper, studies, table1, os.path.join(out_dir, "optimize.sqlite"),
             evaluations=OPTIMIZE_QUICK if quick else OPTIMIZE_EVALUATIONS, workers=workers, dask=dask,
-            progress=progress)
+            progress=progress,
+            # A quick run's optimisations are shorter than a worker process takes to start.
+            processes=1 if quick else optimize_processes)
     results = _jsonable(results)
     _say("figures")
     figs = _figures(out_dir, paper, studies, table1)
@@ -757,7 +800,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--n", type=int, default=1000, help="Monte Carlo designs per case (default 1000)")
     p.add_argument("--seed", type=int, default=2012, help="study seed (default 2012)")
     p.add_argument("--workers", type=int, default=None,
-                   help="local worker processes (default: all cores)")
+                   help="local worker processes (default: all cores), for the Monte Carlo designs "
+                        "and the six optimisations")
     p.add_argument("--dask", default=None, metavar="ADDRESS",
                    help="run the Monte Carlo designs on this Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--no-resume", action="store_true",
@@ -783,7 +827,7 @@ def main(argv=None) -> int:
         _parser().error(f"--simplify: expected at least 4 vertices, got {args.simplify}")
     run_paper(args.out, n=args.n, seed=args.seed, workers=args.workers, dask=args.dask,
               resume=not args.no_resume, progress=not args.no_progress, quick=args.quick,
-              simplify=args.simplify)
+              simplify=args.simplify, optimize_processes=args.workers or os.cpu_count() or 1)
     return 0
 
 
