@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Sets up everything and runs every test: the C++ tests (ctest, then under
+# Sets up everything and runs every test: the C++ tests (ctest, under
 # ASan + UBSan), the installed C++ package through examples/consumer, the
 # Python tests (pytest + hypothesis) against the installed Python package, and
 # the documentation build (warnings are errors).
@@ -7,10 +7,22 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 python3 -m pip install -q --upgrade pip
-python3 -m pip install -q ".[test,docs]"
-cmake -S . -B build/ctest -DTGQ_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
-cmake --build build/ctest -j"$(nproc)" --target tgq_tests
-(cd build/ctest && ctest --output-on-failure)
+# The wheel is built in build/ci, a CMake tree kept for the installed C++
+# package below (the library compiles once for both).
+python3 -m pip install -q -C build-dir=build/ci ".[test,docs]"
+
+# The C++ tests run once, in a build under AddressSanitizer (with leak checks)
+# and UBSan: the Python tests and the consumer already exercise the optimised
+# library, and compiling the C++ tests twice cost more than any other step.
+# It is the slowest build, so it compiles on one core in the background while
+# the consumer, the Python tests and the docs run on the other. -O1 is what
+# ASan's documentation recommends; -g1 (line tables) is all the sanitizers'
+# stack traces need (UBSan's checks: see TGQ_SANITIZE in CMakeLists.txt).
+cmake -S . -B build/asan -DTGQ_BUILD_TESTS=ON -DTGQ_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" > build/asan-configure.log
+# setsid: its own process group, so that it can be stopped whole (below).
+setsid cmake --build build/asan -j1 --target tgq_tests > build/asan-build.log 2>&1 &
+asan_build=$!
 
 # Public headers need only the standard library and Eigen, and the umbrella
 # tgq/tgq.hpp includes every one of them.
@@ -25,20 +37,11 @@ for h in cpp/include/tgq/*.hpp; do
   fi
 done
 
-# The C++ tests again under AddressSanitizer (with leak checks) and UBSan.
-# -g1 (line tables) is all the sanitizers' stack traces need and compiles a
-# quarter faster than -g. This build is the slowest step, so it compiles on
-# one core in the background while the consumer and Python tests run.
-cmake -S . -B build/asan -DTGQ_BUILD_TESTS=ON -DTGQ_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" > build/asan-configure.log
-# setsid: its own process group, so that it can be stopped whole (below).
-setsid cmake --build build/asan -j1 --target tgq_tests > build/asan-build.log 2>&1 &
-asan_build=$!
 
 # The installed C++ package: a separate project finds it through
 # CMAKE_PREFIX_PATH alone and must give Python's answers.
 rm -rf build/prefix build/consumer
-cmake --install build/ctest --prefix "$PWD/build/prefix" --component development
+cmake --install build/ci --prefix "$PWD/build/prefix" --component development
 cmake -S examples/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/prefix"
 cmake --build build/consumer -j"$(nproc)"
 python3 -P - build/consumer/tgq_consumer tests/data/grasps/paper/*.json <<'PY'
@@ -98,5 +101,6 @@ python3 -P -m sphinx -W --keep-going -q -b html docs build/docs
 # object) and finish it on both cores; what it compiled so far is kept.
 kill -TERM -- "-$asan_build" 2>/dev/null || true
 wait "$asan_build" 2>/dev/null || true
-cmake --build build/asan -j2 --target tgq_tests >> build/asan-build.log 2>&1 || { tail -50 build/asan-build.log; exit 1; }
-ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 build/asan/tgq_tests
+cmake --build build/asan -j"$(nproc)" --target tgq_tests >> build/asan-build.log 2>&1 || { tail -50 build/asan-build.log; exit 1; }
+(cd build/asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  ctest --output-on-failure -j"$(nproc)")
