@@ -19,6 +19,7 @@ import math
 import os
 import random
 import re
+import resource
 import select
 import subprocess
 import sys
@@ -33,17 +34,28 @@ import tgq
 DATA = Path(__file__).parent / "data" / "grasps"
 SEEDS = sorted(DATA.glob("*.json")) + sorted((DATA / "paper").glob("*2finger.json"))
 VALID = DATA / "paper" / "N+1_2finger.json"
-TIME_LIMIT = 10.0  # seconds per file: the issue's bound for an answer or an error
+TIME_LIMIT = 10.0  # CPU seconds per file: the issue's bound for an answer or an error
 ONE_LINE = re.compile(r"^tgq: error: (?P<path>.+?): (?P<msg>.+)\n$")
 # An InvalidInput message: field path, what was expected, what arrived.
 INVALID = re.compile(r"^.+?: expected .+, got .+$")
 
 
-def run_cli(*args, timeout=60):
-    t = time.monotonic()
+def _children_cpu_seconds():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def run_cli(*args, timeout=120):
+    """Runs `tgq quality ARGS`; the last value is the CPU seconds it used.
+
+    CPU time, not wall time: on a loaded CI machine the wall time of the same
+    run varies threefold (the interpreter's start alone took 7 s at load 14),
+    so a wall-clock bound would test the machine; the CPU time is the work
+    tgq did. The timeout only stops a hang."""
+    before = _children_cpu_seconds()
     p = subprocess.run([sys.executable, "-P", "-m", "tgq.cli", "quality", *map(os.fsdecode, args)],
                        capture_output=True, text=True, timeout=timeout, errors="backslashreplace")
-    return p.returncode, p.stdout, p.stderr, time.monotonic() - t
+    return p.returncode, p.stdout, p.stderr, _children_cpu_seconds() - before
 
 
 def assert_one_line_error(path, rc, err, *, field=None, contains=()):
@@ -487,7 +499,7 @@ WORKER = textwrap.dedent(r"""
     for line in open(sys.argv[1]):
         i, path = line.rstrip("\n").split("\t", 1)
         print("B", i, flush=True, file=out)
-        t = time.monotonic()
+        t = time.process_time()
         kind = "ok"
         try:
             tgq.read_grasp(path)
@@ -504,7 +516,7 @@ WORKER = textwrap.dedent(r"""
         except BaseException:
             rc = "traceback: " + traceback.format_exc(limit=3)
         sys.stdout, sys.stderr = sys.__stdout__, sys.__stderr__
-        print("E", i, json.dumps([rc, kind, so.getvalue(), se.getvalue(), time.monotonic() - t]),
+        print("E", i, json.dumps([rc, kind, so.getvalue(), se.getvalue(), time.process_time() - t]),
               flush=True, file=out)
 """)
 
@@ -531,7 +543,13 @@ def _line_reader(fd):
     return next_line
 
 
-def run_fuzz(cases, limit=TIME_LIMIT):
+# A case with no answer after this much wall time is a hang. The contract's 10 s is
+# checked on the CPU time each case reports (check_result); wall time on a loaded
+# machine runs several times longer, so the hang guard allows for that.
+HANG_WALL_SECONDS = 6 * TIME_LIMIT
+
+
+def run_fuzz(cases, limit=HANG_WALL_SECONDS):
     """Runs every case; returns (results by index, problems)."""
     results, problems = {}, []
     todo = list(range(len(cases)))
@@ -553,7 +571,7 @@ def run_fuzz(cases, limit=TIME_LIMIT):
                 proc.wait()
                 if current is None:
                     raise RuntimeError("the fuzz worker did not start")
-                problems.append((current, f"no answer within {limit:g} s"))
+                problems.append((current, f"no answer within {limit:g} s of wall time"))
                 break
             if line == "":  # the worker died
                 rc = proc.wait()
@@ -582,7 +600,7 @@ def check_result(path, result):
     if kind == "escape":
         return "tgq.read_grasp raised something other than a TgqError"
     if seconds > TIME_LIMIT:
-        return f"took {seconds:.1f} s"
+        return f"took {seconds:.1f} s of CPU time"
     if rc == 0:
         if err or kind != "ok":
             return f"status 0 with stderr {err!r} (read_grasp: {kind})"
@@ -630,8 +648,8 @@ def test_fuzz_structure_aware_mutations(tmp_path):
 def test_fuzz_harness_catches_a_crash_and_a_hang(tmp_path):
     """The harness itself: a segfault and a hang in the worker are reported, and the run
     goes on with the next case (tgq has neither, so they are simulated). The hang is told by
-    the same 10 s limit as in the fuzz test: with a shorter one, a loaded machine made a valid
-    case look like a hang."""
+    a 10 s wall-time limit, a sixth of the fuzz test's (a hang is waited out in full here), and
+    still far above a valid case's time on a loaded machine."""
     good = tmp_path / "good.json"
     good.write_text(VALID.read_text())
     cases = [(good, "valid"), (tmp_path / "SEGV.json", "crash"), (good, "valid"), (tmp_path / "HANG.json", "hang"),
@@ -649,10 +667,10 @@ def test_fuzz_harness_catches_a_crash_and_a_hang(tmp_path):
                             "    return real(argv)\n"
                             "tgq.cli.main = main")
     try:
-        results, problems = run_fuzz(cases)
+        results, problems = run_fuzz(cases, limit=TIME_LIMIT)
     finally:
         WORKER = saved
     assert real is cli.main
     assert sorted(results) == [0, 2, 4] and all(r[0] == 0 for r in results.values())
     assert problems[0][0] == 1 and problems[0][1].startswith("crash: exit status -11")
-    assert problems[1] == (3, f"no answer within {TIME_LIMIT:g} s")
+    assert problems[1] == (3, f"no answer within {TIME_LIMIT:g} s of wall time")
