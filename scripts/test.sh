@@ -5,10 +5,14 @@
 # the documentation build (warnings are errors).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each step prints when it starts, so a slow CI run shows where its time went.
+step() { echo "== $* (at ${SECONDS} s)"; }
+step "system packages"
 bash scripts/install-deps.sh
 python3 -m pip install -q --upgrade pip
 # The wheel is built in build/ci, a CMake tree kept for the installed C++
 # package below (the library compiles once for both).
+step "pip install (builds the wheel in build/ci)"
 python3 -m pip install -q -C build-dir=build/ci ".[test,docs]"
 
 # The C++ tests run once, in a build under AddressSanitizer (with leak checks)
@@ -21,6 +25,7 @@ python3 -m pip install -q -C build-dir=build/ci ".[test,docs]"
 cmake -S . -B build/asan -DTGQ_BUILD_TESTS=ON -DTGQ_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" > build/asan-configure.log
 # setsid: its own process group, so that it can be stopped whole (below).
+step "sanitizer build started in the background"
 setsid cmake --build build/asan -j1 --target tgq_tests > build/asan-build.log 2>&1 &
 asan_build=$!
 
@@ -40,6 +45,7 @@ done
 
 # The installed C++ package: a separate project finds it through
 # CMAKE_PREFIX_PATH alone and must give Python's answers.
+step "installed C++ package through examples/consumer"
 rm -rf build/prefix build/consumer
 cmake --install build/ci --prefix "$PWD/build/prefix" --component development
 cmake -S examples/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/prefix"
@@ -90,17 +96,22 @@ echo "hypothesis profile: $TGQ_HYPOTHESIS_PROFILE (derandomized); fuzz seed: $TG
 
 # -P: do not put the source tree first on sys.path, so the tests import the
 # installed package (with its compiled core), not ./tgq.
-python3 -P -m pytest -q tests
+step "pytest"
+python3 -P -m pytest -q --durations=15 tests
 
 # The documentation (docs/, Sphinx + MyST): the Python API from the installed package's
 # docstrings, the C++ API from the public headers, the CLI from its parsers; any warning
 # (a broken docstring, an undocumented public C++ function) fails the build.
+step "docs"
 python3 -P -m sphinx -W --keep-going -q -b html docs build/docs
 
 # pytest and the docs are done: stop the one-core sanitizer build (make deletes a half-built
 # object) and finish it on both cores; what it compiled so far is kept.
+step "sanitizer build finished on every core"
 kill -TERM -- "-$asan_build" 2>/dev/null || true
 wait "$asan_build" 2>/dev/null || true
 cmake --build build/asan -j"$(nproc)" --target tgq_tests >> build/asan-build.log 2>&1 || { tail -50 build/asan-build.log; exit 1; }
+step "C++ tests (ctest) under ASan + UBSan"
 (cd build/asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   ctest --output-on-failure -j"$(nproc)")
+step "all passed"
