@@ -32,6 +32,7 @@ import numpy as np
 
 import cdd
 import cdd.gmp as gmp
+import flint
 
 F0 = Fraction(0)
 
@@ -405,28 +406,17 @@ def ratio(x: Fraction) -> str:
 
 
 def _det(rows):
-    """Exact determinant of a square matrix of Fractions (rows), by elimination."""
-    m = [list(r) for r in rows]
-    n = len(m)
-    det = Fraction(1)
-    for c in range(n):
-        p = next((i for i in range(c, n) if m[i][c] != 0), None)
-        if p is None:
-            return F0
-        if p != c:
-            m[c], m[p] = m[p], m[c]
-            det = -det
-        det *= m[c][c]
-        for i in range(c + 1, n):
-            f = m[i][c] / m[c][c]
-            if f:
-                for j in range(c, n):
-                    m[i][j] -= f * m[c][j]
-    return det
+    """Exact determinant of a square matrix of Fractions (rows), in FLINT's rationals (a
+    library of its own, sharing no code with tgq): the volume sums thousands of these, and
+    Python Fractions made them 10 s of a 117-point volume."""
+    d = flint.fmpq_mat([[flint.fmpq(x.numerator, x.denominator) for x in r] for r in rows]).det()
+    return Fraction(int(d.p), int(d.q))
 
 
-def volume(points):
-    """Exact 6-volume (a Fraction) of conv(points), points exact 6-tuples, full-dimensional.
+def volume(points, facets=None):
+    """Exact 6-volume (a Fraction) of conv(points), points exact 6-tuples, full-dimensional;
+    `facets` is _facets(sorted points) when the caller has it already (cdd's conversion is
+    the other half of the cost).
 
     cdd gives the exact facets; the face lattice follows from the vertex-facet incidences alone
     (the facets of a face V are the inclusion-maximal sets V n G over facets G not containing V),
@@ -434,7 +424,7 @@ def volume(points):
     miss it) gives simplices whose determinants sum, exactly, to 720 times the volume. No
     geometry is shared with tgq's enumeration or its certificate."""
     pts = sorted(set(tuple(Fraction(x) for x in p) for p in points))
-    facets, equations = _facets(pts)
+    facets, equations = _facets(pts) if facets is None else (facets, [])
     if equations:
         return F0
     inc = []

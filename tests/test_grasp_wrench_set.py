@@ -152,5 +152,5 @@ def test_certified_enumeration_equals_cdd(case):
     assert w.certificate in ("verified", "corrected")
     facets, equations = cdd_exact._facets(sorted(points))
     assert not equations and len(w.offsets) == len(facets)
-    assert Fraction(w.volume_exact) == cdd_exact.volume(points)
+    assert Fraction(w.volume_exact) == cdd_exact.volume(points, facets)
     assert Fraction(w.quality_squared_exact) == Fraction(case["quality_squared_exact"])
