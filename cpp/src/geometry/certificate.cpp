@@ -1,7 +1,7 @@
 #include "geometry/certificate.hpp"
 
-#include <CGAL/FPU.h>
-#include <CGAL/Interval_nt.h>
+#include "geometry/exact_plane.hpp"
+#include "geometry/facet_distance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,82 +10,6 @@
 #include <utility>
 
 namespace tgq::detail {
-namespace {
-
-// Interval arithmetic that relies on the FPU rounding upwards: every use
-// sits inside a CGAL::Protect_FPU_rounding scope, and conversions from
-// rationals happen outside such scopes.
-using I = CGAL::Interval_nt_advanced;
-using IV6 = std::array<I, 6>;
-using Guard = CGAL::Protect_FPU_rounding<true>;
-
-I to_interval(const Exact& x) { return I(CGAL::to_interval(x)); }
-
-IV6 to_interval(const V6<Exact>& v) {
-    IV6 r;
-    for (int j = 0; j < 6; ++j) r[j] = to_interval(v[j]);
-    return r;
-}
-
-/// An exact hyperplane u.x = b kept as a proven lower bound: every simplex
-/// in the closed halfspace u.x >= b (b > 0) misses the open ball B(0, q*).
-/// Exact normals are integers of thousands of bits, beyond double range, so
-/// the interval copies are of u / 2^s and b / 2^s.
-struct Plane {
-    V6<Exact> u;
-    Exact b;
-    IV6 ui;
-    I bi;
-    std::array<double, 6> dir{};  ///< unit direction, to match facets to planes
-    std::vector<signed char> holds;  ///< per point id: 1 on the far side, -1 not, 0 untested
-
-    Plane(V6<Exact> u_, Exact b_, std::size_t points) : u(std::move(u_)), b(std::move(b_)), holds(points, 0) {
-        long bits = 0;
-        for (const auto& x : u) bits = std::max<long>(bits, static_cast<long>(x.numerator().bit_size()));
-        Exact scale(1);
-        if (bits > 64) {
-            CGAL::Gmpz p(1);
-            p <<= static_cast<unsigned long>(bits - 64);
-            scale = Exact(p);
-        }
-        double norm = 0;
-        for (int j = 0; j < 6; ++j) {
-            const Exact s = u[j] / scale;
-            ui[j] = to_interval(s);
-            dir[j] = CGAL::to_double(s);
-            norm += dir[j] * dir[j];
-        }
-        norm = std::sqrt(norm);
-        for (double& x : dir) x /= norm;
-        bi = to_interval(b / scale);
-    }
-};
-
-/// Sign of det(a) by interval Gaussian elimination, 0 when undecided.
-/// Pivots are chosen among intervals that exclude zero, so the exact
-/// elimination with the same pivots has pivots of the signs seen here.
-int det_sign(std::array<IV6, 6> a) {
-    int sgn = 1;
-    for (int k = 0; k < 6; ++k) {
-        int p = -1;
-        double best = 0;
-        for (int r = k; r < 6; ++r) {
-            const I& x = a[r][k];
-            const double m = x.inf() > 0 ? x.inf() : (x.sup() < 0 ? -x.sup() : 0.0);
-            if (m > best) { best = m; p = r; }
-        }
-        if (p < 0) return 0;
-        if (p != k) { std::swap(a[p], a[k]); sgn = -sgn; }
-        if (a[k][k].sup() < 0) sgn = -sgn;
-        for (int i = k + 1; i < 6; ++i) {
-            const I f = a[i][k] / a[k][k];
-            for (int j = k + 1; j < 6; ++j) a[i][j] -= f * a[k][j];
-        }
-    }
-    return sgn;
-}
-
-}  // namespace
 
 std::vector<std::vector<int>> match_wrenches(const std::vector<std::vector<V6<double>>>& float_sets,
                                              const std::vector<std::vector<V6<Exact>>>& exact_sets, double tol) {
@@ -185,14 +109,15 @@ public:
     Certificate run(int& nearer) {
         nearer = -1;
         if (!exact_indices() || !binding_plane() || !binding_plane_supports_k()) return cert_;
-        if (CGAL::sign(top_->b) <= 0) {
+        const FacetDistance<Exact> top = facet_distance(top_->u, top_->b, 0.0);
+        if (!top.inside) {
             // K lies in u.x <= b <= 0: the origin is not interior, the quality is 0.
             cert_.ok = true;
             cert_.force_closure = false;
             cert_.quality_squared = 0;
             return cert_;
         }
-        q2_ = top_->b * top_->b / dot(top_->u, top_->u);
+        q2_ = top.key;  // b > 0: the squared distance
         facets_by_intervals();
         if (!facets_exactly(nearer) || !facets_form_a_cycle()) return cert_;
         cert_.ok = true;
@@ -231,9 +156,8 @@ private:
         if (binding_ < 0 || binding_ >= static_cast<int>(hull_.facets.size()) || !hull_.facets[binding_].alive)
             return fail("no binding facet");
         if (const char* why = exact_support_indices(hull_, sets_, to_exact_, alive_, idx_)) return fail(why);
-        wi_.assign(nc_, {});
-        for (std::size_t c = 0; c < nc_; ++c)
-            for (const auto& w : sets_[c]) wi_[c].push_back(to_interval(w));
+        wi_ = boxes_of(sets_);
+        pi_ = point_boxes(idx_, wi_);
         exact_points_.assign(np_, std::nullopt);
         return true;
     }
@@ -249,113 +173,70 @@ private:
             return fail("the binding facet is degenerate in exact arithmetic");
         }
         Exact b = dot(u, point(F.v[0]));
-        {
-            Plane probe(u, b, 0);
-            double along = 0;
-            for (int j = 0; j < 6; ++j) along += probe.dir[j] * F.u[j];
-            if (along == 0) return fail("the binding facet's exact normal is orthogonal to its float normal");
-            if (along < 0) {
-                for (auto& x : u) x = -x;
-                b = -b;
-            }
-        }
-        top_.emplace(u, b, np_);
+        ExactPlane top(std::move(u), std::move(b), np_);
+        double along = 0;
+        for (int j = 0; j < 6; ++j) along += top.dir[j] * F.u[j];
+        if (along == 0) return fail("the binding facet's exact normal is orthogonal to its float normal");
+        if (along < 0) top.flip();
+        top_.emplace(std::move(top));
         return true;
     }
 
     // Upper bound, 2: it supports K exactly (per contact, the wrench the
     // first vertex uses maximises the normal), so no wider ball fits.
     bool binding_plane_supports_k() {
-        const auto& F = hull_.facets[binding_];
-        const Plane& top = *top_;
-        std::vector<std::pair<std::size_t, int>> ties;
-        {
-            Guard guard;
-            for (std::size_t c = 0; c < nc_; ++c) {
-                const int j0 = idx_[F.v[0]][c];
-                for (int k = 0; k < static_cast<int>(wi_[c].size()); ++k) {
-                    if (k == j0) continue;
-                    I d(0);
-                    for (int j = 0; j < 6; ++j) d += top.ui[j] * (wi_[c][k][j] - wi_[c][j0][j]);
-                    if (d.sup() < 0) continue;
-                    if (d.inf() > 0) return fail("the binding hyperplane does not support the grasp wrench set");
-                    ties.emplace_back(c, k);
-                }
-            }
-        }
-        for (const auto& [c, k] : ties) {
-            ++cert_.exact_tests;
-            if (dot(top.u, sub(sets_[c][k], sets_[c][idx_[F.v[0]][c]])) > 0)
-                return fail("the binding hyperplane does not support the grasp wrench set");
-        }
-        return true;
+        return supports_k(*top_, idx_[hull_.facets[binding_].v[0]], sets_, wi_, cert_.exact_tests) ||
+               fail("the binding hyperplane does not support the grasp wrench set");
     }
 
     // Lower bound, interval pass: orientation and distance of every facet.
     void facets_by_intervals() {
         st_.assign(alive_.size(), Status{});
-        const I q2i = to_interval(q2_);
-        Guard guard;
-        std::vector<IV6> pi(np_);
-        for (std::size_t v = 0; v < np_; ++v) {
-            if (idx_[v].empty()) continue;
-            pi[v] = wi_[0][idx_[v][0]];
-            for (std::size_t c = 1; c < nc_; ++c)
-                for (int j = 0; j < 6; ++j) pi[v][j] += wi_[c][idx_[v][c]][j];
-        }
+        const Iv q2i = to_iv(q2_);
+        const auto& pi = pi_;
+        // One rounding-mode switch for the pass (filtered.hpp's contract):
+        // what it leaves undecided, facets_exactly decides.
+        CGAL::Protect_FPU_rounding<true> guard;
         for (std::size_t a = 0; a < alive_.size(); ++a) {
             const auto& G = hull_.facets[alive_[a]];
             // Rows p_0 and p_k - p_0, the differences taken contact by
             // contact so that shared wrenches cancel exactly.
-            std::array<IV6, 6> m;
+            std::array<Box6, 6> m;
             m[0] = pi[G.v[0]];
             for (int k = 1; k < 6; ++k) {
-                m[k].fill(I(0));
+                m[k].fill(Iv(0));
                 for (std::size_t c = 0; c < nc_; ++c) {
                     const int ik = idx_[G.v[k]][c], i0 = idx_[G.v[0]][c];
                     if (ik == i0) continue;
                     for (int j = 0; j < 6; ++j) m[k][j] += wi_[c][ik][j] - wi_[c][i0][j];
                 }
             }
-            st_[a].sign = det_sign(m);
+            const int s = proven_sign(det6(m));
+            st_[a].sign = s == 1 || s == -1 ? s : 0;  // a proven 0 is left to the exact pass too
             // The simplex lies in the slab min_k u.p_k <= u.x: its points
             // are at least that far from the origin, over |u|.
             double tmin = std::numeric_limits<double>::infinity();
-            I uu(0);
-            for (int j = 0; j < 6; ++j) uu += I(G.u[j]) * I(G.u[j]);
+            Iv uu(0);
+            for (int j = 0; j < 6; ++j) uu += Iv(G.u[j]) * Iv(G.u[j]);
             for (int k = 0; k < 6; ++k) {
-                I t(0);
-                for (int j = 0; j < 6; ++j) t += I(G.u[j]) * pi[G.v[k]][j];
+                Iv t(0);
+                for (int j = 0; j < 6; ++j) t += Iv(G.u[j]) * pi[G.v[k]][j];
                 tmin = std::min(tmin, t.inf());
             }
-            if (tmin > 0) st_[a].far = (I(tmin) * I(tmin)).inf() > (q2i * uu).sup();
+            if (tmin > 0) st_[a].far = (Iv(tmin) * Iv(tmin)).inf() > (q2i * uu).sup();
         }
     }
 
-    bool on_far_side(Plane& P, int v) {
-        if (P.holds[v] == 0) {
-            int verdict = 0;
-            {
-                Guard guard;
-                I d = -P.bi;
-                for (std::size_t c = 0; c < nc_; ++c)
-                    for (int j = 0; j < 6; ++j) d += P.ui[j] * wi_[c][idx_[v][c]][j];
-                verdict = d.inf() >= 0 ? 1 : (d.sup() < 0 ? -1 : 0);
-            }
-            if (verdict == 0) {
-                ++cert_.exact_tests;
-                verdict = dot(P.u, point(v)) >= P.b ? 1 : -1;
-            }
-            P.holds[v] = static_cast<signed char>(verdict);
-        }
-        return P.holds[v] > 0;
+    // u.p >= b for the point v: on the plane's far side (or on it).
+    bool on_far_side(ExactPlane& P, int v) {
+        return P.side(v, pi_[v], [&]() -> const V6<Exact>& { return point(v); }, cert_.exact_tests) >= 0;
     }
 
     // Lower bound, exact pass for what the intervals left open: each
     // facet's orientation, and that it misses the open ball (on the far
     // side of a proven plane, or of its own).
     bool facets_exactly(int& nearer) {
-        std::vector<Plane> planes;
+        std::vector<ExactPlane> planes;
         planes.push_back(std::move(*top_));
         top_.reset();
         for (std::size_t a = 0; a < alive_.size(); ++a) {
@@ -383,6 +264,13 @@ private:
             for (double x : G.u) gn += x * x;
             gn = std::sqrt(gn);
             bool far = false;
+            // Which proven planes to try: those nearly parallel to G, the
+            // planes of G's own facet. The threshold only saves work: every
+            // side test below is exact, so no value of it can prove a wrong
+            // bound. 1 - 1e-9 admits 4.5e-5 rad: a float normal's error up
+            // to that (kNormalErr times a condition number up to 1e10; a
+            // thinner simplex costs its own exact normal), and still small
+            // against the angles between distinct facets of the paper's sets.
             for (auto& P : planes) {
                 double cosine = 0;
                 for (int j = 0; j < 6; ++j) cosine += P.dir[j] * G.u[j] / gn;
@@ -427,9 +315,10 @@ private:
     Certificate cert_;
     std::vector<int> alive_;
     std::vector<std::vector<int>> idx_;
-    std::vector<std::vector<IV6>> wi_;
+    std::vector<std::vector<Box6>> wi_;  // the exact sets as intervals
+    std::vector<Box6> pi_;               // per point used, as intervals
     std::vector<std::optional<V6<Exact>>> exact_points_;
-    std::optional<Plane> top_;
+    std::optional<ExactPlane> top_;
     Exact q2_;
     std::vector<Status> st_;
 };

@@ -1,56 +1,24 @@
 #include "geometry/enumeration_certificate.hpp"
 
-#include <CGAL/FPU.h>
-#include <CGAL/Interval_nt.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 
 #include "geometry/certificate.hpp"
+#include "geometry/exact_plane.hpp"
+#include "geometry/facet_distance.hpp"
 #include "geometry/linalg.hpp"
 
 namespace tgq::detail {
 namespace {
 
-using I = CGAL::Interval_nt_advanced;
-using IV6 = std::array<I, 6>;
-using Guard = CGAL::Protect_FPU_rounding<true>;
-
-IV6 to_interval6(const V6<Exact>& v) {
-    IV6 r;
-    for (int j = 0; j < 6; ++j) r[j] = I(CGAL::to_interval(v[j]));
-    return r;
-}
-
-/// An exact hyperplane u.x = b with interval copies of u / 2^s and b / 2^s
-/// (exact normals are integers beyond double range) and a per-point cache
-/// of sides: -1 beneath, 0 on, 1 beyond, 2 untested.
-struct Plane {
-    V6<Exact> u;
-    Exact b;
-    IV6 ui;
-    I bi;
-    std::array<double, 6> dir{};
-    std::vector<signed char> side;
-    int seed = -1;  ///< the simplex whose points define it
+// A facet plane of the proof: the simplex whose points define it, and the
+// boundary simplices assigned to it.
+struct FacetPlane {
+    ExactPlane plane;
+    int seed = -1;
     std::vector<int> simplices;
-
-    Plane(V6<Exact> u_, Exact b_, std::size_t points, int seed_) : u(std::move(u_)), b(std::move(b_)), side(points, 2), seed(seed_) {
-        long bits = 0;
-        for (const auto& x : u) bits = std::max<long>(bits, static_cast<long>(x.numerator().bit_size()));
-        const long shift = std::max<long>(bits - 64, 0);
-        double norm = 0;
-        for (int j = 0; j < 6; ++j) {
-            ui[j] = scaled_interval(u[j], shift);
-            dir[j] = ui[j].inf() / 2 + ui[j].sup() / 2;
-            norm += dir[j] * dir[j];
-        }
-        norm = std::sqrt(norm);
-        for (double& x : dir) x /= norm;
-        bi = scaled_interval(b, shift);
-    }
 };
 
 class Prover {
@@ -69,8 +37,7 @@ private:
     }
     bool map_points();
     bool assign_planes(const std::vector<std::vector<int>>& groups);
-    bool supports(Plane& P);
-    int side(Plane& P, int v);
+    int side(ExactPlane& P, int v);
     bool cycle();
     bool winding();
     void volume();
@@ -85,20 +52,18 @@ private:
     std::vector<int> alive_;
     std::vector<std::vector<int>> idx_;  // per point: exact wrench index per contact
     std::vector<V6<Exact>> exact_;       // per point (used ones only)
-    std::vector<IV6> pi_;                // per point, as intervals
-    std::vector<std::vector<IV6>> wi_;   // exact sets as intervals
-    std::vector<Plane> planes_;
+    std::vector<Box6> pi_;               // per point, as intervals
+    std::vector<std::vector<Box6>> wi_;  // exact sets as intervals
+    std::vector<FacetPlane> planes_;
     std::vector<int> plane_of_;          // per simplex id
 };
 
 bool Prover::map_points() {
     if (const char* why = exact_support_indices(hull_, sets_, to_exact_, alive_, idx_)) return fail(why);
     if (alive_.empty()) return fail("no boundary simplices");
-    wi_.resize(nc_);
-    for (std::size_t c = 0; c < nc_; ++c)
-        for (const auto& w : sets_[c]) wi_[c].push_back(to_interval6(w));
+    wi_ = boxes_of(sets_);
+    pi_ = point_boxes(idx_, wi_);
     exact_.resize(np_);
-    pi_.resize(np_);
     for (std::size_t v = 0; v < np_; ++v) {
         if (idx_[v].empty()) continue;
         cert_.points.push_back(static_cast<int>(v));
@@ -106,54 +71,11 @@ bool Prover::map_points() {
         for (std::size_t c = 1; c < nc_; ++c) s = add(s, sets_[c][idx_[v][c]]);
         exact_[v] = std::move(s);
     }
-    Guard guard;
-    for (int v : cert_.points) {
-        pi_[v] = wi_[0][idx_[v][0]];
-        for (std::size_t c = 1; c < nc_; ++c)
-            for (int j = 0; j < 6; ++j) pi_[v][j] += wi_[c][idx_[v][c]][j];
-    }
     return true;
 }
 
-int Prover::side(Plane& P, int v) {
-    if (P.side[v] != 2) return P.side[v];
-    int s;
-    {
-        Guard guard;
-        I d = -P.bi;
-        for (int j = 0; j < 6; ++j) d += P.ui[j] * pi_[v][j];
-        s = interval_sign(d);
-    }
-    if (s == 0) {
-        ++cert_.exact_tests;
-        s = CGAL::compare(dot(P.u, point(v)), P.b);
-    }
-    P.side[v] = static_cast<signed char>(s);
-    return s;
-}
-
-bool Prover::supports(Plane& P) {
-    const auto& v0 = idx_[hull_.facets[P.seed].v[0]];
-    std::vector<std::pair<std::size_t, int>> ties;
-    {
-        Guard guard;
-        for (std::size_t c = 0; c < nc_; ++c) {
-            const int j0 = v0[c];
-            for (int k = 0; k < static_cast<int>(wi_[c].size()); ++k) {
-                if (k == j0) continue;
-                I d(0);
-                for (int j = 0; j < 6; ++j) d += P.ui[j] * (wi_[c][k][j] - wi_[c][j0][j]);
-                if (d.sup() < 0) continue;
-                if (d.inf() > 0) return false;
-                ties.emplace_back(c, k);
-            }
-        }
-    }
-    for (const auto& [c, k] : ties) {
-        ++cert_.exact_tests;
-        if (dot(P.u, sub(sets_[c][k], sets_[c][v0[c]])) > 0) return false;
-    }
-    return true;
+int Prover::side(ExactPlane& P, int v) {
+    return P.side(v, pi_[v], [&]() -> const V6<Exact>& { return point(v); }, cert_.exact_tests);
 }
 
 bool Prover::assign_planes(const std::vector<std::vector<int>>& groups) {
@@ -170,28 +92,23 @@ bool Prover::assign_planes(const std::vector<std::vector<int>>& groups) {
             return -1;
         }
         Exact b = dot(u, point(F.v[0]));
-        Plane P(u, b, np_, f);
+        ExactPlane P(std::move(u), std::move(b), np_);
         double along = 0;
         for (int j = 0; j < 6; ++j) along += P.dir[j] * F.u[j];
-        if (along < 0) {
-            for (auto& x : P.u) x = -x;
-            P.b = -P.b;
-            for (auto& x : P.ui) x = -x;
-            P.bi = -P.bi;
-            for (auto& x : P.dir) x = -x;
-        }
+        if (along < 0) P.flip();
         for (std::size_t k = 0; k < planes_.size(); ++k) {
-            const Plane& Q = planes_[k];
+            const ExactPlane& Q = planes_[k].plane;
             double c = 0;
             for (int j = 0; j < 6; ++j) c += Q.dir[j] * P.dir[j];
+            // (the cosine only skips most exact comparisons; equality is exact)
             if (c > 1 - 1e-6 && Q.u == P.u && Q.b == P.b) return static_cast<int>(k);
         }
-        planes_.push_back(std::move(P));
+        planes_.push_back({std::move(P), f, {}});
         return static_cast<int>(planes_.size()) - 1;
     };
     auto on = [&](int p, int f) {
         for (int v : hull_.facets[f].v)
-            if (side(planes_[p], v) != 0) return false;
+            if (side(planes_[p].plane, v) != 0) return false;
         return true;
     };
     std::vector<int> loose;
@@ -219,8 +136,9 @@ bool Prover::assign_planes(const std::vector<std::vector<int>>& groups) {
         if (plane_of_[f] < 0) return fail("a boundary simplex belongs to no candidate facet");
         planes_[plane_of_[f]].simplices.push_back(f);
     }
-    for (auto& P : planes_)
-        if (!supports(P)) return fail("a facet plane does not support the grasp wrench set");
+    for (const auto& P : planes_)
+        if (!supports_k(P.plane, idx_[hull_.facets[P.seed].v[0]], sets_, wi_, cert_.exact_tests))
+            return fail("a facet plane does not support the grasp wrench set");
     return true;
 }
 
@@ -239,11 +157,11 @@ bool Prover::winding() {
     int best = -1;
     for (std::size_t k = 0; k < planes_.size(); ++k)
         if (best < 0 || planes_[k].simplices.size() < planes_[best].simplices.size()) best = static_cast<int>(k);
-    Plane& P = planes_[best];
+    FacetPlane& P = planes_[best];
     const auto& S = hull_.facets[P.seed].v;
     int q = -1;
     for (int v : cert_.points)
-        if (side(P, v) < 0) { q = v; break; }
+        if (side(P.plane, v) < 0) { q = v; break; }
     if (q < 0) return fail("every point lies on one facet plane");
     V6<Exact> y = point(S[0]);
     for (int k = 1; k < 6; ++k) y = add(y, point(S[k]));
@@ -253,7 +171,9 @@ bool Prover::winding() {
     const auto yd = to_double(y);
     double scale = 0;
     for (int v : cert_.points) scale = std::max(scale, magnitude(to_double(point(v))));
-    const double margin = 1e-12 * scale;  // far above the rounding of to_double
+    // to_double rounds each coordinate to within 2^-53 of itself, so the box
+    // test errs by at most 2^-52 scale: 1e-12 is 4500 times that.
+    const double margin = 1e-12 * scale;
     int w = 0;
     for (int f : P.simplices) {
         const auto& v = hull_.facets[f].v;
@@ -317,12 +237,13 @@ EnumerationCertificate Prover::run(const std::vector<std::vector<int>>& groups) 
     bool closure = true, first = true;
     Exact q2(0);
     for (std::size_t k = 0; k < planes_.size(); ++k) {
-        const Plane& P = planes_[k];
-        if (CGAL::sign(P.b) <= 0) closure = false;
-        const Exact key = P.b * P.b / dot(P.u, P.u);
+        const ExactPlane& P = planes_[k].plane;
+        const FacetDistance<Exact> fd = facet_distance(P.u, P.b, 0.0);
+        if (!fd.inside) closure = false;
+        const Exact& key = fd.key;  // its sign is b's: negative keys occur only without closure
         if (first || key < q2) { q2 = key; first = false; }
         EnumerationCertificate::Facet F{P.u, P.b, {}};
-        for (int f : P.simplices)
+        for (int f : planes_[k].simplices)
             for (int v : hull_.facets[f].v) F.points.push_back(v);
         std::sort(F.points.begin(), F.points.end());
         F.points.erase(std::unique(F.points.begin(), F.points.end()), F.points.end());

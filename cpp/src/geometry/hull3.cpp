@@ -1,5 +1,7 @@
 #include "geometry/hull3.hpp"
 
+#include "geometry/filtered.hpp"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/FPU.h>
 #include <CGAL/Interval_nt.h>
@@ -23,20 +25,7 @@ int sign_affine(const V3<double>& a, const V3<double>& p, double b, double tol) 
 int sign_affine(const V3<Exact>& a, const V3<Exact>& p, const Exact& b, double /*tol*/) {
     // Most tests here are far from zero; a rational dot product of these
     // multi-hundred-digit coordinates costs ~50x the interval one.
-    using I = CGAL::Interval_nt_advanced;
-    std::pair<double, double> ai[3], pi[3];
-    for (int k = 0; k < 3; ++k) {
-        ai[k] = CGAL::to_interval(a[k]);
-        pi[k] = CGAL::to_interval(p[k]);
-    }
-    const std::pair<double, double> bi = CGAL::to_interval(b);
-    int s = 0;
-    {
-        CGAL::Protect_FPU_rounding<true> guard;
-        const I v = I(ai[0]) * I(pi[0]) + I(ai[1]) * I(pi[1]) + I(ai[2]) * I(pi[2]) - I(bi);
-        s = interval_sign(v);
-    }
-    return s != 0 ? s : CGAL::sign(dot(a, p) - b);
+    return filtered_sign_of(AffineValue{}, a, p, b);
 }
 
 namespace {
@@ -233,10 +222,9 @@ bool faces_complete(const std::vector<std::bitset<B>>& faces_of, std::size_t nfa
 
 // The plane decisions of the triple test, one policy per number type with
 // one interface: pair(i, k) then triple(j) set a candidate plane through
-// points i, j, k; quick_side(q) is a cheap side (kUnknown when it cannot
+// points i, j, k; quick_side(q) is a cheap side (kUndecided when it cannot
 // tell); confirm() makes the plane final (false: the triple is collinear);
 // side(q) is then the decided side; halfspace(flip) the plane as a.x <= b.
-constexpr int kUnknown = 2;
 
 template <class NT>
 class TripleTest;
@@ -311,8 +299,7 @@ public:
         return true;  // collinearity is decided exactly, in confirm()
     }
     int quick_side(std::size_t q) const {
-        CGAL::Protect_FPU_rounding<true> guard;
-        return sign_of(dot_i(c_, diff(q, i_)));
+        return interval_sign_of([&] { return dot(c_, diff(q, i_)); });
     }
     bool confirm() {
         for (int c = 0; c < 3; ++c) {
@@ -336,17 +323,17 @@ public:
         for (int c = 0; c < 3; ++c) c_[c] = scaled_interval(nrm_[c].get(), top);
         return true;
     }
+    // The sign of n . (p_q - p_i): on the scaled normal's intervals, else on
+    // the integers (n . x_q against n . x_i, the points times den_ > 0).
     int side(std::size_t q) {
-        int s;
-        {
-            CGAL::Protect_FPU_rounding<true> guard;
-            s = sign_of(dot_i(c_, diff(q, i_)));
-        }
-        if (s != kUnknown) return s;
-        mpz_mul(t_.get(), nrm_[0].get(), x_[q][0].get());
-        mpz_addmul(t_.get(), nrm_[1].get(), x_[q][1].get());
-        mpz_addmul(t_.get(), nrm_[2].get(), x_[q][2].get());
-        return mpz_cmp(t_.get(), off_.get()) > 0 ? 1 : (mpz_cmp(t_.get(), off_.get()) < 0 ? -1 : 0);
+        return filtered_sign([&] { return dot(c_, diff(q, i_)); },
+                             [&] {
+                                 mpz_mul(t_.get(), nrm_[0].get(), x_[q][0].get());
+                                 mpz_addmul(t_.get(), nrm_[1].get(), x_[q][1].get());
+                                 mpz_addmul(t_.get(), nrm_[2].get(), x_[q][2].get());
+                                 const int c = mpz_cmp(t_.get(), off_.get());
+                                 return c > 0 ? 1 : (c < 0 ? -1 : 0);
+                             });
     }
     // nrm . p <= off / den, with the normal's content removed and a
     // power-of-two scale that keeps it within double range for the
@@ -383,11 +370,6 @@ public:
 private:
     I3 diff(std::size_t a, std::size_t b) const {
         return {I(box_[a][0]) - I(box_[b][0]), I(box_[a][1]) - I(box_[b][1]), I(box_[a][2]) - I(box_[b][2])};
-    }
-    static I dot_i(const I3& a, const I3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-    static int sign_of(const I& v) {
-        const int s = interval_sign(v);
-        return s != 0 ? s : kUnknown;
     }
 
     std::size_t n_;
@@ -514,6 +496,14 @@ std::vector<V3<NT>> extreme_points(const std::vector<V3<NT>>& pts) {
     return r;
 }
 
+// n . ((a - o) x (b - o)): the orientation of (o, a, b) about n.
+struct Orientation {
+    template <class T>
+    T operator()(const V3<T>& n, const V3<T>& o, const V3<T>& a, const V3<T>& b) const {
+        return dot(n, cross(sub(a, o), sub(b, o)));
+    }
+};
+
 // Orders the vertices of a convex face loop counter-clockwise about n, in
 // exact arithmetic. Seen from its first vertex, the others of a strictly
 // convex polygon lie within a half-turn, so the orientation of (v0, a, b)
@@ -522,30 +512,14 @@ std::vector<V3<NT>> extreme_points(const std::vector<V3<NT>>& pts) {
 // rationals was 40 % of the exact stages: the centroid's denominator is the
 // product of all the vertices'.)
 void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vertices, const V3<Exact>& n) {
-    using I = CGAL::Interval_nt_advanced;
     if (loop.size() < 3) return;
     const V3<Exact>& r0 = vertices[loop[0]];
-    std::array<I, 3> ni;
-    for (int k = 0; k < 3; ++k) ni[k] = I(CGAL::to_interval(n[k]));
-    const std::array<I, 3> ri = {I(CGAL::to_interval(r0[0])), I(CGAL::to_interval(r0[1])), I(CGAL::to_interval(r0[2]))};
-    std::vector<std::array<std::pair<double, double>, 3>> raw(vertices.size());
-    for (int v : loop)
-        for (int k = 0; k < 3; ++k) raw[v][k] = CGAL::to_interval(vertices[v][k]);
+    const std::array<Iv, 3> ni = to_iv(n), ri = to_iv(r0);
+    std::vector<std::array<Iv, 3>> box(vertices.size());
+    for (int v : loop) box[v] = to_iv(vertices[v]);
     auto orient = [&](int a, int b) {
-        int s = 0;
-        {
-            CGAL::Protect_FPU_rounding<true> guard;
-            std::array<I, 3> da, db;
-            for (int k = 0; k < 3; ++k) {
-                da[k] = I(raw[a][k]) - ri[k];
-                db[k] = I(raw[b][k]) - ri[k];
-            }
-            const I v = ni[0] * (da[1] * db[2] - da[2] * db[1]) + ni[1] * (da[2] * db[0] - da[0] * db[2]) +
-                        ni[2] * (da[0] * db[1] - da[1] * db[0]);
-            s = interval_sign(v);
-        }
-        if (s == 0) s = CGAL::sign(dot(n, cross(sub(vertices[a], r0), sub(vertices[b], r0))));
-        return s;
+        return filtered_sign([&] { return Orientation{}(ni, ri, box[a], box[b]); },
+                             [&] { return CGAL::sign(Orientation{}(n, r0, vertices[a], vertices[b])); });
     };
     std::sort(loop.begin() + 1, loop.end(), [&](int a, int b) { return a != b && orient(a, b) > 0; });
 }

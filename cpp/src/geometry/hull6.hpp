@@ -17,8 +17,10 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "geometry/filtered.hpp"
 #include "geometry/linalg.hpp"
 #include "geometry/number.hpp"
 
@@ -30,22 +32,8 @@
 namespace tgq::detail {
 
 /// Exact path: interval enclosures of 6-vectors, so that most sign
-/// decisions skip the reduced rational products.
-using Box6 = std::array<Iv, 6>;
-
-inline Box6 box_of(const V6<Exact>& v) {
-    Box6 b;
-    for (int i = 0; i < 6; ++i) b[i] = Iv(CGAL::to_interval(v[i]));
-    return b;
-}
-
-/// u . x as an interval (rounding mode upward).
-inline Iv dot_box(const Box6& u, const Box6& x) {
-    Iv s = u[0] * x[0];
-    for (int i = 1; i < 6; ++i) s += u[i] * x[i];
-    return s;
-}
-
+/// decisions skip the reduced rational products (filtered.hpp).
+inline Box6 box_of(const V6<Exact>& v) { return to_iv(v); }
 
 /// Determinant of an integer matrix by Bareiss' fraction-free elimination.
 template <std::size_t N>
@@ -86,14 +74,28 @@ inline std::array<CGAL::Gmpz, 6> integral_row(const V6<Exact>& d, CGAL::Gmpz& l)
     return r;
 }
 
-/// det[r_0; ...; r_5], the one 6x6 determinant of the float and exact
-/// paths. Exact: fraction-free (each row made integral by its own
+// The pivot rule of det6's elimination: the entry of largest magnitude
+// among those known to be nonzero (float: != 0; intervals: excluding zero,
+// by their least magnitude); rows whose entry is known to be 0 are skipped.
+inline bool known_nonzero(double x) { return x != 0; }
+inline bool known_nonzero(const Iv& x) { return x.inf() > 0 || x.sup() < 0; }
+inline double pivot_magnitude(double x) { return std::fabs(x); }
+inline double pivot_magnitude(const Iv& x) { return x.inf() > 0 ? x.inf() : -x.sup(); }
+inline bool is_zero(double x) { return x == 0; }
+inline bool is_zero(const Iv& x) { return x.inf() == 0 && x.sup() == 0; }
+
+/// det[r_0; ...; r_5], the one 6x6 determinant of the float, interval and
+/// exact paths. Exact: fraction-free (each row made integral by its own
 /// denominator, then Bareiss): rational elimination was the largest cost of
-/// the exact enumeration, one determinant per boundary simplex. Float:
-/// Gaussian elimination with the solvers' pivoting rule.
+/// the exact enumeration, one determinant per boundary simplex. Float and
+/// intervals: Gaussian elimination with the solvers' pivoting rule (largest
+/// magnitude). Intervals (under the rounding of filtered.hpp): an enclosure
+/// of the determinant, since elimination with pivots that exclude zero is
+/// an exact method whose every step the intervals enclose; where a column
+/// has no such pivot it is the whole line (undecided), not 0.
 template <class NT>
 NT det6(const std::array<V6<NT>, 6>& rows) {
-    if constexpr (Num<NT>::exact) {
+    if constexpr (std::is_same_v<NT, Exact>) {
         std::array<std::array<CGAL::Gmpz, 6>, 6> m;
         CGAL::Gmpz scale(1), l;
         for (int i = 0; i < 6; ++i) {
@@ -102,22 +104,26 @@ NT det6(const std::array<V6<NT>, 6>& rows) {
         }
         return Exact(bareiss_det(m)) / Exact(scale);
     } else {
-        Matrix<NT> m(6, 6);
-        for (int i = 0; i < 6; ++i)
-            for (int j = 0; j < 6; ++j) m(i, j) = rows[i][j];
+        std::array<V6<NT>, 6> m = rows;
         NT det(1);
         for (int c = 0; c < 6; ++c) {
             int best = -1;
             double mag = 0;
             for (int i = c; i < 6; ++i)
-                if (m(i, c) != NT(0) && (best < 0 || Num<NT>::magnitude(m(i, c)) > mag)) { best = i; mag = Num<NT>::magnitude(m(i, c)); }
-            if (best < 0) return NT(0);
-            if (best != c) { for (int j = 0; j < 6; ++j) std::swap(m(c, j), m(best, j)); det = -det; }
-            det *= m(c, c);
+                if (known_nonzero(m[i][c]) && (best < 0 || pivot_magnitude(m[i][c]) > mag)) {
+                    best = i;
+                    mag = pivot_magnitude(m[i][c]);
+                }
+            if (best < 0) {
+                if constexpr (std::is_same_v<NT, Iv>) return Iv::largest();
+                else return NT(0);
+            }
+            if (best != c) { std::swap(m[c], m[best]); det = -det; }
+            det *= m[c][c];
             for (int i = c + 1; i < 6; ++i) {
-                if (m(i, c) == NT(0)) continue;
-                const NT f = m(i, c) / m(c, c);
-                for (int j = c; j < 6; ++j) m(i, j) -= f * m(c, j);
+                if (is_zero(m[i][c])) continue;
+                const NT f = m[i][c] / m[c][c];
+                for (int j = c; j < 6; ++j) m[i][j] -= f * m[c][j];
             }
         }
         return det;
@@ -299,7 +305,9 @@ private:
     // Exact: only the wrenches whose interval reaches the largest lower
     // bound can be the maximum; the others are never multiplied out. The
     // normal is scaled by a power of two into double range first (the
-    // sign of every comparison is unchanged).
+    // sign of every comparison is unchanged). (Not filtered_sign: this
+    // filter prunes the candidates of an argmax, one interval pass for the
+    // whole set, rather than deciding one sign.)
     void exact_support(const V6<NT>& u, SupportPoint<NT>& out) {
         long top = std::numeric_limits<long>::min();
         for (const auto& x : u)
@@ -320,7 +328,7 @@ private:
                 dots_.resize(s.size());
                 double lower = -std::numeric_limits<double>::infinity();
                 for (std::size_t j = 0; j < s.size(); ++j) {
-                    dots_[j] = dot_box(ub, boxes_[i][j]);
+                    dots_[j] = dot(ub, boxes_[i][j]);
                     lower = std::max(lower, dots_[j].inf());
                 }
                 for (std::size_t j = 0; j < s.size(); ++j)
@@ -451,16 +459,9 @@ public:
     int side(int f, const V6<NT>& q, const Box6* qb = nullptr) const {
         const Facet& F = facets[f];
         if constexpr (Num<NT>::exact) {
-            if (qb) {
-                int s;
-                {
-                    CGAL::Protect_FPU_rounding<true> guard;
-                    const Iv v = dot_box(fbox_[f].first, *qb) - fbox_[f].second;
-                    s = interval_sign(v);
-                }
-                if (s != 0) return s;
-            }
-            return CGAL::compare(dot(F.u, q), F.b);
+            auto exactly = [&] { return static_cast<int>(CGAL::compare(dot(F.u, q), F.b)); };
+            if (!qb) return exactly();
+            return filtered_sign([&] { return AffineValue{}(fbox_[f].first, *qb, fbox_[f].second); }, exactly);
         } else {
             if (F.pending) {
                 const int s = pending_side(F, q, 1);
@@ -701,14 +702,11 @@ private:
             if (fbox_.size() < facets.size()) fbox_.resize(facets.size());
             Box6& ub = fbox_[id].first;
             for (int k = 0; k < 6; ++k) ub[k] = scaled_interval(F.u[k], top);
-            int inward;
+            // u . (interior - p0) > 0: u points inwards (never 0: the
+            // interior point is strictly inside).
             const Box6 p0b = box_of(p0);
-            {
-                CGAL::Protect_FPU_rounding<true> guard;
-                const Iv d = dot_box(ub, interior_box_) - dot_box(ub, p0b);
-                inward = interval_sign(d);
-            }
-            if (inward == 0) inward = dot(F.u, sub(interior, p0)) > NT(0) ? 1 : -1;
+            const int inward = filtered_sign([&] { return dot(ub, interior_box_) - dot(ub, p0b); },
+                                             [&] { return CGAL::sign(dot(F.u, sub(interior, p0))); });
             if (inward > 0) {
                 for (auto& x : F.u) x = -x;
                 for (auto& x : ub) x = -x;

@@ -81,11 +81,8 @@ inline void to_multiple(Z& out, const Exact& v, const Z& den) {
 }
 
 /// The exact stages' filter type: interval arithmetic, valid while the
-/// caller holds CGAL::Protect_FPU_rounding<true>.
+/// caller holds CGAL::Protect_FPU_rounding<true> (filtered.hpp).
 using Iv = CGAL::Interval_nt_advanced;
-
-/// +1 or -1 when the interval excludes zero, 0 when it cannot tell.
-inline int interval_sign(const Iv& v) { return v.inf() > 0 ? 1 : (v.sup() < 0 ? -1 : 0); }
 
 /// An interval holding x / 2^shift (shift may be negative): exact normals
 /// are multi-thousand-bit integers, outside double range until scaled.

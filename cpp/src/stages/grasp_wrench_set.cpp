@@ -10,6 +10,7 @@
 
 #include "geometry/certificate.hpp"
 #include "geometry/enumeration_certificate.hpp"
+#include "geometry/facet_distance.hpp"
 #include "geometry/hull6.hpp"
 #include "stages/stages.hpp"
 #include "stages/unit_scale.hpp"
@@ -139,16 +140,15 @@ GraspWrenchSet report(const Enumerated<NT>& e) {
         for (double x : u) un += x * x;
         un = std::sqrt(un);
         for (int j = 0; j < 6; ++j) out.normals(row, j) = u[j] / un;
-        NT key;
+        const FacetDistance<NT> fd = facet_distance(F.u, F.b, hull.scale);
+        const NT& key = fd.key;
         if constexpr (Num<NT>::exact) {
-            key = (F.b < 0 ? NT(-1) : NT(1)) * F.b * F.b / dot(F.u, F.u);
             const double q = sqrt_correctly_rounded(F.b < 0 ? NT(-key) : key);
             out.offsets(row) = F.b < 0 ? -q : q;
         } else {
-            key = F.b / un;
             out.offsets(row) = key;
         }
-        if (Num<NT>::sign_within(F.b, un * hull.scale * Hull6<NT>::tol()) <= 0) closure = false;
+        if (!fd.inside) closure = false;
         if (first || key < min_key) { min_key = key; first = false; }
         std::vector<int> vs;
         for (int f : members)

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 
+#include "geometry/filtered.hpp"
 #include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 
@@ -17,53 +18,56 @@ namespace {
 // a vertex of the cut only if it lies in the fingertip set, and most hits
 // lie clearly outside. Deciding that in interval arithmetic first skips the
 // rational construction of those points (it was most of the exact cut).
+// surely_misses and crossing_surely_out are one-sided prunes (undecided:
+// the exact construction runs and decides), not filtered signs; contains
+// and the vertex sides are filtered signs (filtered.hpp).
 template <class NT>
 class RayFilter {  // float: nothing to save
 public:
     explicit RayFilter(const Hull3<NT>&) {}
     bool surely_misses(const V3<double>&, std::size_t) const { return false; }
     void set_planes(const std::vector<V3<NT>>&) {}
-    int vertex_sign(std::size_t, int) const { return 0; }
+    int vertex_sign(std::size_t, int) const { return kUndecided; }
     bool crossing_surely_out(std::size_t, std::size_t, int) const { return false; }
     int contains(const V3<NT>&) const { return -1; }
 };
 
 template <>
 class RayFilter<Exact> {
-    using I = CGAL::Interval_nt_advanced;
-
 public:
     explicit RayFilter(const Hull3<Exact>& set) : set_(&set) {
-        for (const auto& v : set.vertices) v_.push_back(iv3(v));
+        for (const auto& v : set.vertices) v_.push_back(to_iv(v));
         for (const auto& h : set.halfspaces) {
-            a_.push_back({I(CGAL::to_interval(h.a[0])), I(CGAL::to_interval(h.a[1])), I(CGAL::to_interval(h.a[2]))});
-            b_.push_back(I(CGAL::to_interval(h.b)));
+            a_.push_back(to_iv(h.a));
+            b_.push_back(to_iv(h.b));
         }
     }
     /// True when the ray t e (t >= 0) surely meets the plane of halfspace h
     /// behind the origin or outside the set.
     bool surely_misses(const V3<double>& e, std::size_t h) const {
         CGAL::Protect_FPU_rounding<true> guard;
-        const I ae = a_[h][0] * e[0] + a_[h][1] * e[1] + a_[h][2] * e[2];
+        const Iv ae = a_[h][0] * e[0] + a_[h][1] * e[1] + a_[h][2] * e[2];
         if (ae.inf() <= 0 && ae.sup() >= 0) return false;
-        const I t = b_[h] / ae;
+        const Iv t = b_[h] / ae;
         if (t.sup() < 0) return true;
-        const std::array<I, 3> p{t * e[0], t * e[1], t * e[2]};
+        const std::array<Iv, 3> p{t * e[0], t * e[1], t * e[2]};
         for (std::size_t k = 0; k < a_.size(); ++k) {
-            const I v = a_[k][0] * p[0] + a_[k][1] * p[1] + a_[k][2] * p[2] - b_[k];
+            const Iv v = a_[k][0] * p[0] + a_[k][1] * p[1] + a_[k][2] * p[2] - b_[k];
             if (v.inf() > 0) return true;
         }
         return false;
     }
 
     /// The cone's planes; caches the sign of each against every vertex
-    /// where intervals decide it (0 where they do not).
+    /// where intervals decide it (kUndecided where they do not). (One
+    /// rounding-mode switch for the whole table: the undecided entries are
+    /// filled in by sign_affine, the same predicate filtered.)
     void set_planes(const std::vector<V3<Exact>>& planes) {
         k_ = static_cast<int>(planes.size());
-        for (const auto& q : planes) c_.push_back(iv3(q));
+        for (const auto& q : planes) c_.push_back(to_iv(q));
         CGAL::Protect_FPU_rounding<true> guard;
         for (const auto& v : v_)
-            for (const auto& c : c_) vsign_.push_back(interval_sign(c[0] * v[0] + c[1] * v[1] + c[2] * v[2]));
+            for (const auto& c : c_) vsign_.push_back(proven_sign(dot(c, v)));
     }
     int vertex_sign(std::size_t v, int j) const { return vsign_[v * k_ + j]; }
     /// True when the point where edge (a, b) crosses cone plane j surely
@@ -71,12 +75,12 @@ public:
     bool crossing_surely_out(std::size_t a, std::size_t b, int j) const {
         CGAL::Protect_FPU_rounding<true> guard;
         const auto& c = c_[j];
-        const I da = c[0] * v_[a][0] + c[1] * v_[a][1] + c[2] * v_[a][2];
-        const I db = c[0] * v_[b][0] + c[1] * v_[b][1] + c[2] * v_[b][2];
-        const I den = da - db;
+        const Iv da = c[0] * v_[a][0] + c[1] * v_[a][1] + c[2] * v_[a][2];
+        const Iv db = c[0] * v_[b][0] + c[1] * v_[b][1] + c[2] * v_[b][2];
+        const Iv den = da - db;
         if (den.inf() <= 0 && den.sup() >= 0) return false;
-        const I t = da / den;
-        std::array<I, 3> p;
+        const Iv t = da / den;
+        std::array<Iv, 3> p;
         for (int i = 0; i < 3; ++i) p[i] = v_[a][i] + (v_[b][i] - v_[a][i]) * t;
         for (int l = 0; l < k_; ++l)
             if (l != j && (c_[l][0] * p[0] + c_[l][1] * p[1] + c_[l][2] * p[2]).sup() < 0) return true;
@@ -85,27 +89,21 @@ public:
     /// contains(set, p) with the halfspaces' intervals computed once and
     /// p's once: 1 or 0 (exact only where the intervals do not decide).
     int contains(const V3<Exact>& p) const {
-        const std::array<I, 3> pi = iv3(p);
+        const std::array<Iv, 3> pi = to_iv(p);
         for (std::size_t h = 0; h < a_.size(); ++h) {
-            int s;
-            {
-                CGAL::Protect_FPU_rounding<true> guard;
-                s = interval_sign(a_[h][0] * pi[0] + a_[h][1] * pi[1] + a_[h][2] * pi[2] - b_[h]);
-            }
-            if (s == 0) s = CGAL::sign(dot((*set_).halfspaces[h].a, p) - (*set_).halfspaces[h].b);
-            if (s > 0) return 0;
+            const auto& hs = (*set_).halfspaces[h];
+            if (filtered_sign([&] { return AffineValue{}(a_[h], pi, b_[h]); },
+                              [&] { return CGAL::sign(AffineValue{}(hs.a, p, hs.b)); }) > 0)
+                return 0;
         }
         return 1;
     }
 
 private:
-    static std::array<I, 3> iv3(const V3<Exact>& x) {
-        return {I(CGAL::to_interval(x[0])), I(CGAL::to_interval(x[1])), I(CGAL::to_interval(x[2]))};
-    }
     const Hull3<Exact>* set_;
-    std::vector<std::array<I, 3>> a_;
-    std::vector<I> b_;
-    std::vector<std::array<I, 3>> v_, c_;  // the set's vertices, the cone's planes
+    std::vector<std::array<Iv, 3>> a_;
+    std::vector<Iv> b_;
+    std::vector<std::array<Iv, 3>> v_, c_;  // the set's vertices, the cone's planes
     std::vector<int> vsign_;
     int k_ = 0;
 };
@@ -149,7 +147,7 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
     for (std::size_t v = 0; v < nv; ++v)
         for (int j = 0; j < k; ++j) {
             const int s = filter.vertex_sign(v, j);
-            vside[v * k + j] = s != 0 ? s : sign_affine(planes[j], fingertip.vertices[v], NT(0), Num<double>::eps * plane_norm[j] * scale);
+            vside[v * k + j] = s != kUndecided ? s : sign_affine(planes[j], fingertip.vertices[v], NT(0), Num<double>::eps * plane_norm[j] * scale);
         }
     std::vector<V3<NT>> cand;
     for (std::size_t v = 0; v < nv; ++v)  // in_cone() of the vertex, from its sides

@@ -10,6 +10,7 @@
 
 #include "geometry/certificate.hpp"
 #include "geometry/expanding_polytope.hpp"
+#include "geometry/facet_distance.hpp"
 #include "geometry/facet_plane.hpp"
 #include "geometry/hull6.hpp"
 #include "stages/stages.hpp"
@@ -79,7 +80,7 @@ void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter, bool collect
             if (!e.has_binding) {
                 e.has_binding = true;
                 e.binding = top.id;
-                e.force_closure = Num<NT>::sign_within(F.b, std::sqrt(Num<NT>::magnitude(dot(F.u, F.u))) * hull.scale * Hull6<NT>::tol()) > 0;
+                e.force_closure = facet_distance(F.u, F.b, hull.scale).inside;
                 if (!collect_ties) return;
                 e.ties.push_back(top.id);
                 if constexpr (Num<NT>::exact)
@@ -148,7 +149,7 @@ void refine_thin_binding(QualityResult& r, Epa<double>& e, SupportFunction<doubl
         if (std::max(own, fitted) < p.b - tight)
             throw NumericalFailure("grasp quality: a simplex within float error of the thin binding facet may be nearer on these near-degenerate sets; use certified=True or exact arithmetic");
     }
-    e.force_closure = Num<double>::sign_within(p.b, hull.scale * Hull6<double>::tol()) > 0;
+    e.force_closure = facet_distance(p.u, p.b, hull.scale).inside;
     r.force_closure = e.force_closure;
     for (int j = 0; j < 6; ++j) r.binding.normal(j) = p.u[j];
     r.binding.offset = p.b;
