@@ -41,7 +41,11 @@ constexpr Eigen::Index kMaxJoints = 64;
 constexpr std::size_t kMaxFingers = 10000;
 
 // A cone reference within this angle (as sin) of the normal would make the
-// tangent direction t-hat the quotient of two rounding errors.
+// tangent direction t-hat the quotient of two rounding errors: n x r is
+// computed to within about 2^-53 |r|, so at sin 1e-9 t-hat is still good to
+// 1e-7 relative, and it only fixes where the cone's first edge lies (the
+// cone's shape does not depend on it). Pinned by test_grasp's cone
+// reference case (3e-9 accepted, 3e-10 refused).
 constexpr double kParallelTol = 1e-9;
 
 std::string num(double x) {

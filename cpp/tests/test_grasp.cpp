@@ -237,3 +237,19 @@ TEST_CASE("the first offending field is reported", "[grasp]") {
               g.contacts[0].friction = 0;
           }).rfind("contacts[0].friction:", 0) == 0);
 }
+
+// Pins kParallelTol = 1e-9 (grasp.cpp): a cone reference at sin 3e-9 from
+// the contact normal is accepted, one at sin 3e-10 refused, so moving the
+// tolerance 10x either way breaks one of the two.
+TEST_CASE("a cone reference is parallel to the normal within sin 1e-9", "[grasp][tolerance]") {
+    for (const auto& [s, ok] : {std::pair{3e-9, true}, std::pair{3e-10, false}}) {
+        tgq::Grasp g = make_grasp();
+        g.contacts[0].has_cone_reference = true;
+        g.contacts[0].cone_reference = Eigen::Vector3d(std::sqrt(1 - s * s), s, 0);  // normal (1, 0, 0)
+        if (ok) {
+            CHECK_NOTHROW(tgq::validate(g));
+        } else {
+            CHECK_THROWS_AS(tgq::validate(g), tgq::InvalidInput);
+        }
+    }
+}

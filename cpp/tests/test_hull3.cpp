@@ -131,3 +131,25 @@ TEST_CASE("exact hull: over 150 points (CGAL's hull) and its vertices (the tripl
     CHECK(again.edges.size() == big.edges.size());
     check_exact_hull(pts);
 }
+
+// Pins Num<double>::eps = 1e-10, the float 3-D stages' relative tolerance:
+// a point within eps of the set's size off a face is on it. The apex over
+// the unit cube's top face is a vertex at 3e-10 and on the face at 3e-11,
+// so moving eps 10x either way breaks one of the two (exact: always a vertex).
+TEST_CASE("float hull: a point within eps of the size off a face lies on it", "[hull3][float][tolerance]") {
+    auto with_apex = [](double h) {
+        std::vector<V3<double>> pts;
+        for (int i = 0; i < 8; ++i) pts.push_back({double(i & 1), double((i >> 1) & 1), double((i >> 2) & 1)});
+        pts.push_back({0.5, 0.5, 1 + h});
+        return hull3(pts);
+    };
+    const Hull3<double> out = with_apex(3e-10), on = with_apex(3e-11);
+    CHECK(out.vertices.size() == 9);
+    CHECK(out.faces.size() == 9);  // five cube faces and four triangles
+    CHECK(on.vertices.size() == 8);
+    CHECK(on.faces.size() == 6);
+    std::vector<V3<Exact>> pts;
+    for (int i = 0; i < 8; ++i) pts.push_back({Exact(i & 1), Exact((i >> 1) & 1), Exact((i >> 2) & 1)});
+    pts.push_back({ratio(1, 2), ratio(1, 2), Exact(1) + ratio(3, 100000000000)});
+    CHECK(hull3(pts).vertices.size() == 9);
+}

@@ -86,3 +86,39 @@ TEST_CASE("pending facet planes bound the QR keys and stay within their error es
     }
     CHECK(pending > 100);
 }
+
+// Pins Hull6<double>::tol() (1e-13): the float force-closure rule
+// (facet_distance.hpp) counts the origin within tol() of K's size from a
+// facet plane as on it. K is a 6-simplex of size 1 whose facet x_0 = -d is
+// d from the origin: force closure at d = 3e-13, none at d = 3e-14, so a
+// tolerance 10x larger or smaller fails one of them. Exact: closure for both.
+TEST_CASE("float force closure: the origin within tol() of the size from a facet is on it", "[hull6][float][tolerance]") {
+    using tgq::detail::Exact;
+    using tgq::detail::V6;
+    auto simplex = [](auto d) {
+        using T = decltype(d);
+        std::vector<V6<T>> w;
+        for (int j = 1; j < 6; ++j) {
+            V6<T> p;
+            p.fill(T(0));
+            p[0] = -d;
+            p[j] = T(1);
+            w.push_back(p);
+        }
+        w.push_back({-d, T(-1), T(-1), T(-1), T(-1), T(-1)});
+        w.push_back({T(1), T(0), T(0), T(0), T(0), T(0)});
+        return std::vector<std::vector<V6<T>>>{w};
+    };
+    for (const auto& [d, closure] : {std::pair{3e-13, true}, std::pair{3e-14, false}}) {
+        const auto sets = simplex(d);
+        tgq::detail::SupportFunction<double> support(sets);
+        const auto e = tgq::detail::run(sets, support, 100);
+        REQUIRE(e.has_binding);
+        const auto& F = e.hull.facets[e.binding];
+        CHECK(F.b / std::sqrt(tgq::detail::dot(F.u, F.u)) == Approx(d).epsilon(1e-6));
+        CHECK(e.force_closure == closure);
+        const auto exact_sets = simplex(Exact(d));
+        tgq::detail::SupportFunction<Exact> exact_support(exact_sets);
+        CHECK(tgq::detail::run(exact_sets, exact_support, 100).force_closure);
+    }
+}

@@ -122,3 +122,22 @@ TEST_CASE("a singular posture is a DegenerateInput naming the posture", "[kinema
     c.coupling << 1, 0, 0, 1, 0, 1, 0, 1;
     CHECK_THROWS_AS(tgq::finger_kinematics(c), tgq::DegenerateInput);
 }
+
+// Pins the rank cut (singular values above 1e-9 of the largest count,
+// kinematics.cpp): a coupling that makes the Jacobian diag(1, 1, d) exactly
+// (to rounding) is rank 3 at d = 3e-9 and singular at d = 3e-10, so moving
+// the cut 10x either way breaks one of the two.
+TEST_CASE("the Jacobian's rank counts singular values above 1e-9 of the largest", "[kinematics][tolerance]") {
+    tgq::Finger f = paper_finger();
+    const Eigen::MatrixXd j0 = tgq::finger_kinematics(f).joint_jacobian;  // 3 x 4, rank 3
+    const Eigen::MatrixXd right_inverse = j0.transpose() * (j0 * j0.transpose()).inverse();
+    for (const auto& [d, ok] : {std::pair{3e-9, true}, std::pair{3e-10, false}}) {
+        f.coupling = right_inverse * Eigen::Vector3d(1, 1, d).asDiagonal();
+        if (ok) {
+            const auto k = tgq::finger_kinematics(f);
+            CHECK((k.jacobian - Eigen::Matrix3d(Eigen::Vector3d(1, 1, d).asDiagonal())).norm() < 1e-14);
+        } else {
+            CHECK_THROWS_AS(tgq::finger_kinematics(f), tgq::DegenerateInput);
+        }
+    }
+}

@@ -62,6 +62,16 @@ const char* exact_support_indices(const Hull6<double>& hull, const std::vector<s
                                   const std::vector<std::vector<int>>& to_exact, std::vector<int>& alive,
                                   std::vector<std::vector<int>>& idx);
 
+/// match_wrenches' tolerance, relative to the sets' size. A float wrench
+/// and the exact wrench it stands for differ by the float stages' error:
+/// each decides to Num<double>::eps (1e-10) of the size (points that close
+/// are merged, and an exact cluster 1e-31 wide shows as one float vertex),
+/// a few stages deep; 1e-7 is 1000 eps. It need not be tight: with a float
+/// wrench matched to a wrong exact one, or to none, a certificate fails (it
+/// proves its claims on the exact sets, whatever indices it is given) and
+/// the caller falls back to the exact path, so this trades speed only.
+constexpr double kMatchRelTol = 1e-7;
+
 /// For each float wrench of every contact, the index of the exact wrench
 /// nearest to it, or -1 when none is within `tol` (max-norm, absolute).
 std::vector<std::vector<int>> match_wrenches(const std::vector<std::vector<V6<double>>>& float_sets,

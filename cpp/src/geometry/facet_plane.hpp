@@ -14,6 +14,13 @@
 // fitted normal. The fit is accepted only when those points are coplanar to
 // within the float rounding and spread over five dimensions; else the
 // caller raises NumericalFailure.
+//
+// The constants below (the tilt's clamp, the spread 1e-6) decide only
+// whether a fit is found, not how right its distance is: b = h(u) is the
+// support value along a unit u, an upper bound of the quality for any u,
+// and the caller (refine_thin_binding) proves the lower bound to within
+// `tight` over every simplex of Q. A poor choice costs a NumericalFailure,
+// never a wrong number.
 #pragma once
 
 #include <Eigen/Dense>
@@ -53,6 +60,9 @@ inline FittedPlane fit_facet_plane(const Hull6<double>& hull, int f, SupportFunc
     // Tilts: larger than the normal's own error (t0 over the set's size),
     // so that each exposes a vertex of the true facet extreme in that
     // direction, and small against the angles to the neighbouring facets.
+    // At least 1e-9 = 10 Num<double>::eps: the support query counts values
+    // within eps |u| scale as ties, so a smaller tilt could not change its
+    // choice; at most 1e-3, below the dihedral angles of the paper's sets.
     Eigen::Matrix<double, 6, 6> basis = Eigen::Matrix<double, 6, 6>::Identity();
     Eigen::Matrix<double, 6, 1> n0;
     for (int j = 0; j < 6; ++j) n0(j) = u0[j];
@@ -83,7 +93,8 @@ inline FittedPlane fit_facet_plane(const Hull6<double>& hull, int f, SupportFunc
         m.rowwise() -= mean;
         Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 6>> svd(m, Eigen::ComputeFullV);
         const auto s = svd.singularValues();
-        // Spread over five dimensions: else the fit is as thin as the simplex.
+        // Spread over five dimensions: else the fit is as thin as the simplex
+        // (1e-6 only refuses fits: see the note at the top).
         if (!(s(4) > 1e-6 * s(0))) return out;
         const Eigen::Matrix<double, 6, 1> v = svd.matrixV().col(5);
         double along = 0;

@@ -242,7 +242,13 @@ public:
     bool triple(std::size_t j) {
         const V3<double> d1 = sub(p_[j], p_[i_]);
         const V3<double> c = cross(d1, d2_);
-        // (nearly) collinear: |c| <= 1e-8 scale max(|d1|, |d2|), in squares
+        // (nearly) collinear: |c| <= 1e-8 scale max(|d1|, |d2|), in squares.
+        // Neither derived nor pinned, and looser than eps: a third point
+        // between eps and 1e-8 of the size off the line of the other two is
+        // "collinear" here but off the line for side(). Measured: five
+        // points whose thin face has its apex 5e-9 (or 5e-10) off the base
+        // edge give a float hull of 4 vertices and 3 faces (exact: 5
+        // vertices). Left as it is: a change would move float answers.
         const double c2 = dot(c, c);
         if (c2 <= 1e-16 * scale_ * scale_ * std::max(n2_, dot(d1, d1))) return false;
         h_ = through(c, p_[i_]);

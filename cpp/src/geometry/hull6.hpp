@@ -643,12 +643,26 @@ public:
         return created;
     }
 
-    /// Relative tolerance of the float path's 6-D sign decisions.
-    static constexpr double kRelTol = 1e-13;
-    static constexpr double tol() { return kRelTol; }
     /// Float: "barely beyond" a facet is within this many of its tolerances
     /// (see insert); a held point farther beyond means Q lost convexity.
+    /// The band it spans, from tol() to kBarely * tol() = Num<double>::eps,
+    /// reaches the resolution of the 3-D stages that built K: a point that
+    /// far beyond a facet is off by more than any tolerance the float path
+    /// uses anywhere, not by a 6-D side test's rounding.
     static constexpr double kBarely = 1e3;
+    /// Relative tolerance of the float path's 6-D sign decisions, derived
+    /// from the 3-D one (Num<double>::eps = 1e-10, so this is 1e-13 to the
+    /// bit). It must lie between two bounds. Below: the rounding of a side
+    /// test u.q - b, with b = u.p_0 itself rounded and |p| <= sqrt(6) scale
+    /// on K, is at most 2 gamma_6 |u| |p| <= 2 * 6 * 2^-53 * 2.45 |u| scale
+    /// = 3.3e-15 |u| scale (Higham, ch. 3): tol() is 30 times that. Above:
+    /// distinct vertices of the contact sets are at least eps * scale apart
+    /// (unique_points merges closer ones), so 6-D decisions at that level
+    /// would merge distinct support points: tol() is kBarely times finer.
+    /// Pinned by test_hull6's force-closure case (the origin 3e-13 and
+    /// 3e-14 of the size from a facet).
+    static constexpr double kRelTol = Num<double>::eps / kBarely;
+    static constexpr double tol() { return kRelTol; }
 
 private:
     // A ridge of a new facet through the new point: its other four ids,
@@ -793,7 +807,13 @@ private:
         return true;
     }
 
-    /// Float: error of a unit normal per unit of condition number.
+    /// Float: error of a unit normal per unit of condition number. Householder
+    /// QR of the 6x5 edge matrix is backward stable with a perturbation of
+    /// at most gamma~_{mn} = c m n u relative (Higham, Thm 19.4; m n = 30,
+    /// u = 2^-53); the null vector then turns by at most that times the
+    /// condition number (first order). With c = 1 that is 30 u = 15 * 2^-52:
+    /// 16 * 2^-52. It is an estimate (c is a small constant), which is why every
+    /// use of it carries a further margin (kBarely, pending_side's 64).
     static constexpr double kNormalErr = 16 * std::numeric_limits<double>::epsilon();
     /// Float, lazy: largest normal error estimate accepted for a pending plane.
     static constexpr double kLazyMaxErr = 1e-10;

@@ -275,7 +275,7 @@ GraspWrenchSet certified(const Grasp& grasp) {
     double scale = 0;
     for (const auto& s : float_sets)
         for (const auto& w : s) scale = std::max(scale, magnitude(w));
-    if (attempt(float_sets, match_wrenches(float_sets, exact_sets, 1e-7 * (scale > 0 ? scale : 1.0)), true, out)) {
+    if (attempt(float_sets, match_wrenches(float_sets, exact_sets, kMatchRelTol * (scale > 0 ? scale : 1.0)), true, out)) {
         out.certificate = "verified";
     } else {
         std::vector<std::vector<V6<double>>> rounded(exact_sets.size());

@@ -38,6 +38,12 @@ FingerKinematics finger_kinematics(const Finger& finger, const std::string& fiel
     }
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(k.jacobian);
     const auto& s = svd.singularValues();
+    // Rank: singular values above 1e-9 of the largest. JacobiSVD finds them
+    // to within a few 2^-53 s(0), so a Jacobian singular in exact arithmetic
+    // shows s(2) near 1e-16 s(0): the cut is far above that noise, and it
+    // refuses only postures of condition above 1e9, whose force sets would
+    // be solved to no better than 1e9 * 2^-53 = 1e-7 relative. Pinned by
+    // test_kinematics' rank-cut case (3e-9 rank 3, 3e-10 singular).
     const int rank = static_cast<int>((s.array() > 1e-9 * std::max(s(0), 1e-300)).count());
     if (s.size() < 3 || rank < 3 || s(0) == 0.0) {
         std::ostringstream msg;

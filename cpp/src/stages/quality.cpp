@@ -320,7 +320,7 @@ QualityResult quality_at_unit_scale(const Grasp& grasp, const QualityOptions& op
             }
         }
         if (!float_run->has_binding) return false;
-        const auto to_exact = match_wrenches(float_sets, exact_sets, 1e-7 * wrench_scale(float_sets));
+        const auto to_exact = match_wrenches(float_sets, exact_sets, kMatchRelTol * wrench_scale(float_sets));
         const Certificate c = certify(float_run->hull, float_run->binding, exact_sets, to_exact);
         if (!c.ok) return false;
         const double float_value = r.float_value;  // the only field r has that float_result lacks
