@@ -13,6 +13,7 @@
 #include <random>
 
 #include "stages/stages.hpp"
+#include "tgq/grasp_io.hpp"
 #include "tgq/errors.hpp"
 #include "tgq/kinematics.hpp"
 
@@ -102,7 +103,7 @@ double hausdorff(const std::vector<V3<double>>& a, const std::vector<V3<double>>
 
 TEST_CASE("support hull equals the enumeration on random fingers, exact and float", "[fingertip_force_set][support]") {
     std::mt19937 rng(20261217);
-    int compared = 0, degenerate = 0, ties = 0;
+    int compared = 0, degenerate = 0, ties = 0, proved = 0, solid = 0;
     for (int index = 0; index < 120; ++index) {
         const Case c = random_finger(rng, index);
         tgq::FingerKinematics kin;
@@ -124,6 +125,18 @@ TEST_CASE("support hull equals the enumeration on random fingers, exact and floa
         REQUIRE(es.vertices.size() == ee.vertices.size());
         CHECK(sorted_vertices(es) == sorted_vertices(ee));
         CHECK(es.faces.size() == ee.faces.size());
+        // The exact set proved from the float enumeration (the exact
+        // pipeline's route above 256 bases): the same vertices, or no
+        // answer at all. Half the cases (both kinds alternate) keep the
+        // test's time down.
+        const bool prove = index < 60;
+        solid += prove && ee.dimension == 3;
+        if (const auto ep = prove ? tgq::detail::fingertip_set_proved(c.finger, kin, "f") : std::nullopt) {
+            CHECK(ep->dimension == 3);
+            CHECK(sorted_vertices(*ep) == sorted_vertices(ee));
+            CHECK(ep->faces.size() == ee.faces.size());
+            ++proved;
+        }
 
         const Hull3<double> fe = tgq::detail::fingertip_set_enumerated<double>(c.finger, kin, "f");
         const Hull3<double> fs = tgq::detail::fingertip_set_support<double>(c.finger, kin, "f");
@@ -141,6 +154,10 @@ TEST_CASE("support hull equals the enumeration on random fingers, exact and floa
     CHECK(compared >= 80);
     CHECK(degenerate >= 30);
     CHECK(ties >= 100);
+    // The route gives up only where float does (flat or refused sets): every
+    // solid set here is proved, the degenerate ones with their ties included.
+    CHECK(proved == solid);
+    CHECK(solid >= 30);
 }
 
 TEST_CASE("support hull: an infeasible slice is empty, a fixed one is a point", "[fingertip_force_set][support]") {
@@ -193,4 +210,27 @@ TEST_CASE("support hull: 40 tendons take well under a second", "[fingertip_force
         for (const auto& v : h.vertices) worst = std::max(worst, (tgq::detail::dot(facet.a, v) - facet.b) / n);
     }
     CHECK(worst <= 1e-9 * 1e3);
+}
+
+TEST_CASE("exact set from float on the paper fingers: a split cluster is found by the exact oracle",
+          "[fingertip_force_set][support][paper]") {
+    // 2N: the float vertices are the exact ones and every facet is proved by
+    // a dual. N+1: the once-rounded inputs split a vertex into a cluster
+    // ~1e-31 wide that float sees as one point (17 vertices against the
+    // exact 20); the facets over it fail their duals and the exact support
+    // oracle adds the missing vertices.
+    for (const char* file : {"2N_2finger.json", "N+1_2finger.json"}) {
+        INFO(file);
+        const tgq::Grasp g = tgq::read_grasp(std::string(TGQ_DATA_DIR) + "/grasps/paper/" + file);
+        const tgq::Finger& f = g.fingers[0];
+        const tgq::FingerKinematics kin = tgq::finger_kinematics(f, "f");
+        const auto ep = tgq::detail::fingertip_set_proved(f, kin, "f");
+        REQUIRE(ep);
+        const Hull3<Exact> ee = tgq::detail::fingertip_set_enumerated<Exact>(f, kin, "f");
+        CHECK(sorted_vertices(*ep) == sorted_vertices(ee));
+        CHECK(ep->faces.size() == ee.faces.size());
+        const Hull3<double> fe = tgq::detail::fingertip_set_enumerated<double>(f, kin, "f");
+        CHECK(ee.vertices.size() == (std::string(file) == "N+1_2finger.json" ? 20u : 12u));
+        CHECK(fe.vertices.size() == (std::string(file) == "N+1_2finger.json" ? 17u : 12u));
+    }
 }

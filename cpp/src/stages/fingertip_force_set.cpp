@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -339,6 +342,8 @@ public:
     }
     int queries() const { return queries_; }
     int pivots() const { return lp_.pivots(); }
+    /// The tensions of the last query's point.
+    const NT* tensions() const { return lp_.tensions(); }
 
 private:
     // c_k = G^T u_k on the tensions, 0 on the artificials, formed when the
@@ -798,8 +803,17 @@ Hull3<NT> support_hull(const Slice<NT>& slice) {
 // The reference algorithm: every basic solution of P (r free tensions, the
 // rest at a bound) mapped to its force, then hulled. Exponential in l; kept
 // for the tests that check support_hull against it.
+// A basic solution of the slice: the tensions in `subset` solve the
+// balance rows, every other one sits at its upper bound where `upper` has
+// its bit, else at its lower bound.
+struct Basis {
+    std::vector<int> subset;
+    std::uint64_t upper = 0;
+};
+
 template <class NT>
-std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string& field) {
+std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string& field,
+                                      std::vector<Basis>* bases = nullptr) {
     const int l = slice.l;
     const int rank_a = slice.a.rows;
     const Matrix<NT>& a = slice.a;
@@ -864,7 +878,15 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
                         feasible = Num<NT>::compare(s, lo[subset[i]], tscale) >= 0 &&
                                    Num<NT>::compare(hi[subset[i]], s, tscale) >= 0;
                     }
-                    if (feasible) tensions.insert(tensions.end(), t.begin(), t.end());
+                    if (feasible) {
+                        tensions.insert(tensions.end(), t.begin(), t.end());
+                        if (bases) {
+                            Basis b{subset, 0};
+                            for (std::size_t c = 0; c < r; ++c)
+                                if (up[c] == 1) b.upper |= std::uint64_t(1) << rest[c];
+                            bases->push_back(std::move(b));
+                        }
+                    }
                     if (d-- == 0) break;
                     continue;
                 }
@@ -899,6 +921,11 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
                                [&](std::size_t a, std::size_t b) { return std::equal(row(a), row(a) + l, row(b)); }),
                    rows.end());
     }
+    if (bases && rows.size() != count) {  // exact: one basis per distinct tension kept
+        std::vector<Basis> kept;
+        for (std::size_t r : rows) kept.push_back(std::move((*bases)[r]));
+        *bases = std::move(kept);
+    }
     const MatVec<NT> force_of(slice.g);
     std::vector<V3<NT>> forces(rows.size());
     for (std::size_t r = 0; r < rows.size(); ++r) force_of(&tensions[rows[r] * l], forces[r].data());
@@ -909,6 +936,234 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
 template <class NT>
 Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
     return hull3(enumerated_points(slice, field));
+}
+
+// The exact set from the float enumeration's combinatorics, proved exact.
+//
+// The exact enumeration forms every basic solution in rationals and hulls
+// them all (33-52 distinct forces on the paper's fingers for 12-17
+// vertices): most of the exact stages' cost. Here the float enumeration
+// says which bases give the vertices; only those are formed in rationals
+// (T_S solved from the balance rows, the rest at their bounds) and checked
+// exactly to lie within their bounds, so the exact points V lie in F and
+// conv(V) in F. Each facet a.x <= b of conv(V) (exact hull3) is then shown
+// to hold on all of F by LP duality. For the columns S of a basis of the
+// tension T* of a vertex on the facet, y = A_S^-T c_S with c = G^T a gives
+// reduced costs d = c - A^T y, zero on S; if every other d_j has the sign
+// that T*_j's bound allows (d_j > 0 only where T*_j = hi_j, d_j < 0 only
+// where T*_j = lo_j), then for every T in the slice
+//     c.T = d.T <= sum_j max(d_j lo_j, d_j hi_j) = d.T* = c.T* = a.v = b.
+// Such a basis exists whenever the facet is valid: T* is then optimal, and
+// the simplex method, started at any basis of T*, only pivots degenerately
+// and stops at an optimal basis of T*. So the proof tries the r-subsets S
+// at which T* is basic; the signs are read off doubles with an error
+// bound, in rationals only where that cannot tell. A facet no dual proves
+// (float merged a cluster of exact vertices ~1e-31 wide into one, as on the
+// paper's N+1 finger) goes to the exact support oracle, whose optimum is on
+// the plane (the LP's own proof) or a vertex of F beyond it, added before
+// the next round of hull3. With every facet proved, F = conv(V), the exact
+// enumeration's vertex set. Where float cannot serve (a flat set, a rank
+// that rounding changed, a tolerance that refused the finger) there is no
+// answer, and the caller enumerates exactly.
+std::optional<Hull3<Exact>> proved_from_float(const Finger& finger, const FingerKinematics& kin,
+                                              const std::string& field, const Slice<Exact>& ex) {
+    const int l = ex.l, r = ex.a.rows;
+    Slice<double> fs;
+    std::vector<Basis> bases;
+    std::vector<V3<double>> forces;
+    try {
+        fs = slice_of<double>(finger, kin, field);
+        if (fs.a.rows != r) return std::nullopt;
+        forces = enumerated_points(fs, field, &bases);
+    } catch (const Error&) {
+        return std::nullopt;  // float's tolerances refused what exact accepts
+    }
+    const Hull3<double> fh = hull3(forces);
+    if (fh.dimension != 3) return std::nullopt;
+
+    // Exact points of the float vertices' bases. Near a degenerate vertex
+    // some bases that float accepts are infeasible in rationals (the
+    // once-rounded inputs split the vertex by ~1e-31): every basis whose
+    // float force is the vertex to float's tolerance is tried in turn.
+    const MatVec<Exact> force_of(ex.g);
+    double scale = 0;
+    for (const auto& f : forces) scale = std::max(scale, magnitude(f));
+    const double tol = Num<double>::eps * (scale > 0 ? scale : 1.0);
+    std::vector<V3<Exact>> pts;
+    std::vector<std::vector<Exact>> tension;  // of pts[k]
+    std::vector<char> in_s(l);
+    auto exact_point = [&](const Basis& b, std::vector<Exact>& t, V3<Exact>& f) {
+        t.assign(l, Exact(0));
+        std::fill(in_s.begin(), in_s.end(), 0);
+        for (int j : b.subset) in_s[j] = 1;
+        for (int j = 0; j < l; ++j)
+            if (!in_s[j]) t[j] = (b.upper >> j) & 1 ? ex.hi[j] : ex.lo[j];
+        Matrix<Exact> as(r, r);
+        std::vector<Exact> rhs(r, Exact(0));
+        for (int i = 0; i < r; ++i) {
+            for (int c = 0; c < r; ++c) as(i, c) = ex.a(i, b.subset[c]);
+            for (int j = 0; j < l; ++j)
+                if (!in_s[j] && ex.a(i, j) != Exact(0)) rhs[i] -= ex.a(i, j) * t[j];
+        }
+        if (!solve(as, rhs)) return false;
+        for (int c = 0; c < r; ++c) {
+            const int j = b.subset[c];
+            if (rhs[c] < ex.lo[j] || ex.hi[j] < rhs[c]) return false;
+            t[j] = rhs[c];
+        }
+        force_of(t.data(), f.data());
+        return true;
+    };
+    for (const auto& v : fh.vertices) {
+        bool found = false;
+        std::vector<Exact> t;
+        V3<Exact> f;
+        for (std::size_t i = 0; i < forces.size() && !found; ++i)
+            if (std::fabs(forces[i][0] - v[0]) <= tol && std::fabs(forces[i][1] - v[1]) <= tol &&
+                std::fabs(forces[i][2] - v[2]) <= tol)
+                found = exact_point(bases[i], t, f);
+        if (!found) return std::nullopt;
+        pts.push_back(f);
+        tension.push_back(std::move(t));
+    }
+    // M^S = A_S^-1 A for each r-subset S of columns (y = A_S^-T c_S gives
+    // d_j = c_j - sum_k c_{S_k} M^S_kj), formed when first needed.
+    std::vector<std::vector<int>> subsets;
+    {
+        std::vector<int> sub(r);
+        std::iota(sub.begin(), sub.end(), 0);
+        while (true) {
+            subsets.push_back(sub);
+            int i = r - 1;
+            while (i >= 0 && sub[i] == l - r + i) --i;
+            if (i < 0) break;
+            ++sub[i];
+            for (int k = i + 1; k < r; ++k) sub[k] = sub[k - 1] + 1;
+        }
+    }
+    struct Dual {
+        int state = 0;  // 0 not formed, 1 formed, -1 A_S singular
+        Matrix<Exact> m;
+        std::vector<double> md;  // m rounded
+    };
+    std::vector<Dual> duals(subsets.size());
+    auto dual = [&](std::size_t k) -> const Dual* {
+        Dual& d = duals[k];
+        if (d.state == 0) {
+            Matrix<Exact> as(r, r);
+            for (int i = 0; i < r; ++i)
+                for (int c = 0; c < r; ++c) as(i, c) = ex.a(i, subsets[k][c]);
+            d.m = Matrix<Exact>(r, l);
+            d.state = 1;
+            for (int j = 0; j < l && d.state == 1; ++j) {
+                std::vector<Exact> col(r);
+                for (int i = 0; i < r; ++i) col[i] = ex.a(i, j);
+                if (!solve(as, col)) d.state = -1;
+                for (int i = 0; i < r; ++i) d.m(i, j) = col[i];
+            }
+            for (const auto& x : d.m.a) d.md.push_back(CGAL::to_double(x));
+        }
+        return d.state > 0 ? &d : nullptr;
+    };
+    std::vector<double> gd;  // G rounded, row-major
+    for (const auto& x : ex.g.a) gd.push_back(CGAL::to_double(x));
+    Matrix<Exact> gt(l, 3);
+    for (int j = 0; j < l; ++j)
+        for (int i = 0; i < 3; ++i) gt(j, i) = ex.g(i, j);
+    const MatVec<Exact> cost_of(gt);
+
+    // True when the dual of a basis of t (the exact tension of a point on
+    // the plane) proves a.x <= b on F. Signs of d_j are read off doubles
+    // where they clear an error bound: the inputs' rounding and a few
+    // operations give errors below 16 eps times the sum of the terms'
+    // magnitudes, and 1e-12 times that sum is far above it (under any
+    // rounding mode); the rest are decided in rationals.
+    std::vector<double> cd(l), cm(l);
+    std::vector<Exact> c;
+    std::vector<int> at(l);  // +1 at hi, -1 at lo, 2 fixed (both), 0 between
+    auto dual_proof = [&](const Halfspace3<Exact>& hs, const std::vector<Exact>& t) {
+        for (int j = 0; j < l; ++j) {
+            const bool hi = t[j] == ex.hi[j], lo = t[j] == ex.lo[j];
+            at[j] = hi && lo ? 2 : (hi ? 1 : (lo ? -1 : 0));
+        }
+        const V3<double> a = to_double(hs.a);
+        for (int j = 0; j < l; ++j) {
+            cd[j] = gd[j] * a[0] + gd[l + j] * a[1] + gd[2 * l + j] * a[2];
+            cm[j] = std::fabs(gd[j] * a[0]) + std::fabs(gd[l + j] * a[1]) + std::fabs(gd[2 * l + j] * a[2]);
+        }
+        c.clear();  // exact costs, formed only if doubles cannot tell
+        for (std::size_t k = 0; k < subsets.size(); ++k) {
+            const std::vector<int>& sub = subsets[k];
+            std::fill(in_s.begin(), in_s.end(), 0);
+            for (int j : sub) in_s[j] = 1;
+            bool basic = true;  // t is the basic solution of S
+            for (int j = 0; j < l && basic; ++j) basic = in_s[j] || at[j] != 0;
+            if (!basic) continue;
+            const Dual* d = dual(k);
+            if (!d) continue;
+            // At its upper bound t_j needs d_j >= 0, at its lower d_j <= 0.
+            bool ok = true;
+            for (int j = 0; j < l && ok; ++j) {
+                if (in_s[j] || at[j] == 2) continue;
+                double v = cd[j], mag = cm[j];
+                for (int q = 0; q < r; ++q) {
+                    v -= cd[sub[q]] * d->md[q * l + j];
+                    mag += cm[sub[q]] * std::fabs(d->md[q * l + j]);
+                }
+                v *= at[j];
+                const double err = 1e-12 * mag + 1e-300;
+                if (v > err) continue;
+                if (v < -err) { ok = false; continue; }
+                if (c.empty()) {
+                    c.resize(l);
+                    cost_of(hs.a.data(), c.data());
+                }
+                Exact e = c[j];
+                for (int q = 0; q < r; ++q) e -= c[sub[q]] * d->m(q, j);
+                ok = CGAL::sign(e) * at[j] >= 0;
+            }
+            if (ok) return true;
+        }
+        return false;
+    };
+
+    // Rounds of hull3: a facet no dual proves (float merged a cluster of
+    // exact vertices, or missed one) is asked of the exact support oracle;
+    // its optimum is on the plane (proved by the LP itself) or a vertex of
+    // F beyond it, added for the next round. Each round adds a vertex of F.
+    std::optional<ForceOracle<Exact>> oracle;
+    std::set<std::pair<V3<Exact>, Exact>> proven;
+    std::map<V3<Exact>, int> point_of;
+    for (std::size_t k = 0; k < pts.size(); ++k) point_of.emplace(pts[k], static_cast<int>(k));
+    for (int round = 0;; ++round) {
+        Hull3<Exact> h = hull3(pts);
+        if (h.dimension != 3) return std::nullopt;
+        const int held = static_cast<int>(pts.size());
+        bool grew = false;
+        for (std::size_t f = 0; f < h.facets.size(); ++f) {
+            const auto& hs = h.facets[f];
+            auto key = std::make_pair(hs.a, hs.b);
+            if (proven.count(key)) continue;
+            const int v = point_of.at(h.vertices[h.faces[f][0]]);
+            if (!dual_proof(hs, tension[v])) {
+                if (!oracle) oracle.emplace(ex);
+                const V3<Exact> p = oracle->lexmax(completed(hs.a));
+                if (sign_affine(hs.a, p, hs.b, 0) > 0) {
+                    // Beyond this round's hull: new, or found this round already.
+                    const auto [it, added] = point_of.emplace(p, static_cast<int>(pts.size()));
+                    if (!added && it->second < held) return std::nullopt;
+                    if (added) {
+                        pts.push_back(p);
+                        tension.emplace_back(oracle->tensions(), oracle->tensions() + l);
+                    }
+                    grew = true;
+                    continue;
+                }
+            }
+            proven.insert(std::move(key));
+        }
+        if (!grew) return h;
+    }
 }
 
 }  // namespace
@@ -928,6 +1183,10 @@ Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
 // corpus and the finite-difference tests of tgq.sensitivity were measured
 // with. Monte Carlo designs split those forces into 168-196, where hull3
 // took milliseconds: the support hull takes those.
+// Exact, above kEnumerateFloat bases, the float enumeration's vertices are
+// proved exact (proved_from_float: 2N finger 19.2M -> 7.2M instructions);
+// below, the exact enumeration is cheap and hulls as fast (N+1 finger,
+// 80 bases, whose split cluster costs the proof two rounds of hull3).
 constexpr double kEnumerateFloat = 256;
 constexpr double kEnumerateFloatFew = 1024;
 constexpr std::size_t kFewForces = 64;
@@ -937,7 +1196,12 @@ template <class NT>
 Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const std::string& field) {
     const Slice<NT> slice = slice_of<NT>(finger, kin, field);
     const double work = choose(slice.l, slice.a.rows) * std::ldexp(1.0, slice.l - slice.a.rows);
-    if (work <= (Num<NT>::exact ? kEnumerateExact : kEnumerateFloat)) return enumerated_hull(slice, field);
+    if constexpr (Num<NT>::exact) {
+        if (work > kEnumerateFloat && work <= kEnumerateExact)
+            if (auto h = proved_from_float(finger, kin, field, slice)) return std::move(*h);
+        if (work <= kEnumerateExact) return enumerated_hull(slice, field);
+    }
+    if (work <= kEnumerateFloat) return enumerated_hull(slice, field);
     if (!Num<NT>::exact && work <= kEnumerateFloatFew) {
         std::vector<V3<NT>> forces = enumerated_points(slice, field);
         if (unique_points(forces).size() <= kFewForces) return hull3(forces);
@@ -959,6 +1223,11 @@ template Hull3<double> fingertip_set(const Finger&, const FingerKinematics&, con
 template Hull3<Exact> fingertip_set(const Finger&, const FingerKinematics&, const std::string&);
 template Hull3<double> fingertip_set_enumerated(const Finger&, const FingerKinematics&, const std::string&);
 template Hull3<Exact> fingertip_set_enumerated(const Finger&, const FingerKinematics&, const std::string&);
+std::optional<Hull3<Exact>> fingertip_set_proved(const Finger& finger, const FingerKinematics& kin,
+                                                 const std::string& field) {
+    return proved_from_float(finger, kin, field, slice_of<Exact>(finger, kin, field));
+}
+
 template Hull3<double> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
 template Hull3<Exact> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
 

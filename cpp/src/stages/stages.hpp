@@ -3,6 +3,7 @@
 // source file of its concept.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,14 @@ Hull3<NT> fingertip_set_enumerated(const Finger& finger, const FingerKinematics&
 /// (cost follows the output, not 2^l), for any tendon count.
 template <class NT>
 Hull3<NT> fingertip_set_support(const Finger& finger, const FingerKinematics& kin, const std::string& field);
+
+/// The exact set from the float enumeration's vertices, each formed in
+/// rationals from its basis and every facet proved by an exact LP dual
+/// bound (so the vertex set is the exact enumeration's); nothing when the
+/// proof fails (float merged or missed a vertex), and the caller enumerates
+/// exactly. fingertip_set<Exact> takes this route first where it enumerates.
+std::optional<Hull3<Exact>> fingertip_set_proved(const Finger& finger, const FingerKinematics& kin,
+                                                 const std::string& field);
 
 /// The float fingertip set of `finger` built at the unit scale
 /// (unit_scale.hpp: tensions and lengths normalised by powers of two, so the
