@@ -7,7 +7,7 @@ that one run can be trusted with. Each contender runs under
 inside tgq.quality count: no imports, no grasp parsing), one after the other:
 
 - `float`: tgq.quality(g) of the first N Monte Carlo designs of each paper case
-  (tgq.montecarlo.sample_designs, seeds 0..N-1), grasps parsed before counting;
+  (tgq.paper.montecarlo.sample_designs, seeds 0..N-1), grasps parsed before counting;
 - `exact`: tgq.quality(b, exact=True) of the four paper baselines.
 
 Columns: instructions per design (float) or per baseline (exact), in millions, for `old`
@@ -34,7 +34,7 @@ CASES = (("2N", 2), ("2N", 3), ("N+1", 2), ("N+1", 3))
 def child(what, design, fingers, n):
     import tgq
     import tgq.paper
-    from tgq import montecarlo
+    from tgq.paper import montecarlo
 
     if what == "float":
         names = tgq.paper.parameter_names(design)
