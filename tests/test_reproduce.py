@@ -50,11 +50,13 @@ def links(report):
     return re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report)
 
 
-def test_quick_run_writes_every_table_and_resumes(tmp_path):
+def test_quick_run_writes_every_table_and_resumes(tmp_path, capsys):
     out = tmp_path / "paper"
     FakeEvaluator.calls = 0
     res = reproduce.run_paper(out, quick=True, workers=1, progress=False,
                               evaluator=FakeEvaluator)
+    said = capsys.readouterr().err
+    assert "fresh in" in said and "resuming from" not in said, said
     on_disk = json.loads((out / "results.json").read_text())
     assert on_disk == res
     assert set(res) == {"table1", "table2", "table3", "table4", "montecarlo", "simplification"}
@@ -118,6 +120,8 @@ def test_quick_run_writes_every_table_and_resumes(tmp_path):
                                 evaluator=FakeEvaluator)
     assert again["montecarlo"] == res["montecarlo"]
     assert FakeEvaluator.calls == first - 4 * 40
+    said = capsys.readouterr().err
+    assert said.count("resuming from") == 4 and "fresh in" not in said, said
 
 
 def test_simplified_protocol_reported_side_by_side(tmp_path):

@@ -729,10 +729,12 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
         from distributed import Client
 
         client = dask = Client(dask)  # one connection for all four studies
+    # Said of the store as it was before this run: the first study creates it.
+    resuming = resume and os.path.exists(store)
     try:
         for design, fingers in CASES:
             _say(f"Monte Carlo {case_name(design, fingers)}: {n} designs "
-                 f"({'resuming from' if resume else 'fresh in'} {store})")
+                 f"({'resuming from' if resuming else 'fresh in'} {store})")
             studies[(design, fingers)] = mc.run_study(
                 design, fingers, n=n, seed=seed, store=store, workers=workers, dask=dask,
                 progress=progress, evaluate=make(design, fingers), resume=resume)
