@@ -153,3 +153,28 @@ TEST_CASE("float hull: a point within eps of the size off a face lies on it", "[
     pts.push_back({ratio(1, 2), ratio(1, 2), Exact(1) + ratio(3, 100000000000)});
     CHECK(hull3(pts).vertices.size() == 9);
 }
+
+// The triple test's collinearity cut: a third point counts as on the line
+// of the other two when it is within the side tolerance (eps times the
+// size) of it, as side() would count it, and not at any looser distance.
+// A tetrahedron with a fifth point just beyond its slanted face, delta off
+// the midpoint of edge BC: the thin face (B, C, E) is a face for every delta
+// above eps (exact: 5 vertices and 6 faces always), and E merges into edge
+// BC below it. 5e-9 and 5e-10 were lost by a cut at 1e-8 of the size;
+// 3e-10 and 3e-11 straddle eps = 1e-10, so moving the cut 10x breaks one.
+TEST_CASE("float hull: a face whose apex is just off its base edge is kept", "[hull3][float][tolerance][degenerate]") {
+    auto with = [](double delta) {
+        const double s = delta / std::sqrt(3.0);
+        return hull3(std::vector<V3<double>>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.5 + s, 0.5 + s, s}});
+    };
+    for (double delta : {1e-3, 1e-6, 5e-9, 5e-10, 3e-10}) {
+        INFO("delta = " << delta);
+        const Hull3<double> h = with(delta);
+        CHECK(h.vertices.size() == 5);
+        CHECK(h.faces.size() == 6);
+        CHECK(h.edges.size() == 9);
+    }
+    const Hull3<double> merged = with(3e-11);
+    CHECK(merged.vertices.size() == 4);
+    CHECK(merged.faces.size() == 4);
+}

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <bitset>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -236,23 +237,35 @@ public:
     TripleTest(const std::vector<V3<double>>& pts, double scale) : p_(pts), scale_(scale) {}
     void pair(std::size_t i, std::size_t k) {
         i_ = i;
+        k_ = k;
         d2_ = sub(p_[k], p_[i]);
         n2_ = dot(d2_, d2_);
     }
+    // The plane through points i, j, k, unless j is within side()'s
+    // tolerance (eps times the size) of the line through i and k: that
+    // height, |c| / max(|d1|, |d2|) with c = d1 x d2, is the distance side()
+    // would measure, so such a j is on that line's edge, not the apex of a
+    // face. The float cross product carries an error of at most kCrossErr
+    // |d1| |d2| (below); where that could flip the cut, or would exceed a
+    // 16th of side()'s tolerance for points up to 2 sqrt(3) scale away (a
+    // thin triangle: |c| below kExactBelow |d1| |d2|), c is computed
+    // exactly from the coordinates and rounded, so a real thin face keeps
+    // an accurate plane. An exactly collinear j gives |c| <= kCrossErr
+    // |d1| |d2|, which is decided in float without the exact step.
     bool triple(std::size_t j) {
         const V3<double> d1 = sub(p_[j], p_[i_]);
-        const V3<double> c = cross(d1, d2_);
-        // (nearly) collinear: |c| <= 1e-8 scale max(|d1|, |d2|), in squares.
-        // Neither derived nor pinned, and looser than eps: a third point
-        // between eps and 1e-8 of the size off the line of the other two is
-        // "collinear" here but off the line for side(). Measured: five
-        // points whose thin face has its apex 5e-9 (or 5e-10) off the base
-        // edge give a float hull of 4 vertices and 3 faces (exact: 5
-        // vertices). Left as it is: a change would move float answers.
-        const double c2 = dot(c, c);
-        if (c2 <= 1e-16 * scale_ * scale_ * std::max(n2_, dot(d1, d1))) return false;
+        V3<double> c = cross(d1, d2_);
+        const double n1 = dot(d1, d1), c2 = dot(c, c);
+        const double cut = Num<double>::eps * scale_ * std::sqrt(std::max(n2_, n1));
+        const double err = kCrossErr * std::sqrt(n1 * n2_);
+        const double cn = std::sqrt(c2);
+        if (cn + err <= cut) return false;
+        if (cn - err <= cut || cn < kExactBelow * std::sqrt(n1 * n2_)) {
+            c = exact_cross(j);
+            if (std::sqrt(dot(c, c)) <= cut) return false;
+        }
         h_ = through(c, p_[i_]);
-        tol_ = Num<double>::eps * std::sqrt(c2) * scale_;  // side()'s, computed once per plane
+        tol_ = Num<double>::eps * std::sqrt(dot(c, c)) * scale_;  // side()'s, computed once per plane
         return true;
     }
     int quick_side(std::size_t q) const { return side(q); }
@@ -260,10 +273,38 @@ public:
     int side(std::size_t q) const { return Num<double>::sign_within(dot(h_.a, p_[q]) - h_.b, tol_); }
     Halfspace3<double> halfspace(bool flip) const { return flip ? Halfspace3<double>{neg(h_.a), -h_.b} : h_; }
 
+    /// Bound on |fl(d1 x d2) - D1 x D2| / (|d1| |d2|), D the exact
+    /// differences of the points: each rounded difference and product adds
+    /// a relative u, so each component is off by gamma_4 (|a_y b_z| + |a_z b_y|)
+    /// (Higham, ch. 3), whose 2-norm over the components is at most
+    /// sqrt(2) gamma_4 |d1| |d2| (Cauchy-Schwarz); 8 u covers that and the
+    /// difference between |d| and |D|.
+    static constexpr double kCrossErr = 8 * (std::numeric_limits<double>::epsilon() / 2);
+    /// Below this |c| / (|d1| |d2|) the float normal's error, times the
+    /// largest point distance 2 sqrt(3) scale, could exceed a 16th of side()'s
+    /// tolerance eps |c| scale: 2 sqrt(3) * 16 * kCrossErr / eps, about 4.9e-4.
+    static constexpr double kExactBelow = 2 * 1.7320508075688772 * 16 * kCrossErr / Num<double>::eps;
+
 private:
+    // d1 x d2 in rationals from the double coordinates, rounded to double
+    // (relative error below 2u per component).
+    V3<double> exact_cross(std::size_t j) const {
+        std::array<Exact, 3> e1, e2;
+        for (int c = 0; c < 3; ++c) {
+            e1[c] = Exact(p_[j][c]) - Exact(p_[i_][c]);
+            e2[c] = Exact(p_[k_][c]) - Exact(p_[i_][c]);
+        }
+        V3<double> r;
+        for (int c = 0; c < 3; ++c) {
+            const int a = (c + 1) % 3, b = (c + 2) % 3;
+            r[c] = CGAL::to_double(e1[a] * e2[b] - e1[b] * e2[a]);
+        }
+        return r;
+    }
+
     const std::vector<V3<double>>& p_;
     double scale_;
-    std::size_t i_ = 0;
+    std::size_t i_ = 0, k_ = 0;
     V3<double> d2_{};
     double n2_ = 0;
     Halfspace3<double> h_{};

@@ -568,7 +568,12 @@ public:
             } while (v >= 0 && v != loop.front() && loop.size() <= starts.size());
             for (int u : starts) next[u] = -1;
             if constexpr (!Num<NT>::exact) {
-                // a boundary point within rounding of the line of its neighbours is no corner
+                // A boundary point within side()'s tolerance (eps times the
+                // size) of the line through its neighbours is no corner: its
+                // height |d1 x d2| / max(|d1|, |d2|), the cut hull3's triple
+                // test makes too. The float cross product is off by at most
+                // 8 u |d1| |d2| <= 8 u 2 sqrt(3) scale max(|d1|, |d2|), under
+                // 3e-5 of the cut, so the decision needs no exact step.
                 for (bool changed = true; changed && loop.size() >= 3;) {
                     changed = false;
                     for (std::size_t k = 0; k < loop.size() && loop.size() >= 3; ++k) {
@@ -577,7 +582,7 @@ public:
                         const auto& c = p_[loop[(k + 1) % loop.size()]];
                         const V3<NT> d1 = sub(b, a), d2 = sub(c, b);
                         const V3<NT> x = cross(d1, d2);
-                        if (dot(x, x) <= 1e-16 * scale_ * scale_ * std::max(dot(d1, d1), dot(d2, d2))) {
+                        if (dot(x, x) <= Num<double>::eps * Num<double>::eps * scale_ * scale_ * std::max(dot(d1, d1), dot(d2, d2))) {
                             loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(k));
                             changed = true;
                         }
