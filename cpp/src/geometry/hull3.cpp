@@ -312,25 +312,29 @@ private:
 };
 
 // Exact: decided in interval arithmetic, and on integers only where an
-// interval cannot tell (points on or next to the plane). The points are
-// scaled by the lcm of their denominators, so the rare exact steps are
-// integer products with no gcd; Gmpq arithmetic here made CGAL's Lazy hull
-// take 5-10 ms for 11-43 points.
+// interval cannot tell (points on or next to the plane). Each point is kept
+// as integers over its own denominator, x_q / d_q, so the rare exact steps
+// are integer products with no gcd; Gmpq arithmetic here made CGAL's Lazy
+// hull take 5-10 ms for 11-43 points. (One common denominator for all the
+// points, the lcm, was simpler but grew with their number: the cone cut's
+// candidates, each with its own 270-320-bit denominator, had a 2200-3200-bit
+// lcm on the 2N baseline, and every exact side test multiplied numbers
+// that long.)
 template <>
 class TripleTest<Exact> {
     using I = Iv;  // callers hold Protect_FPU_rounding
     using I3 = std::array<I, 3>;
 
 public:
-    TripleTest(const std::vector<V3<Exact>>& pts, double /*scale*/) : n_(pts.size()), x_(n_), box_(n_) {
-        mpz_set_ui(den_.get(), 1);
-        for (const auto& p : pts)
-            for (const auto& x : p) lcm_into(den_, mpq_denref(x.mpq()));
-        for (std::size_t q = 0; q < n_; ++q)
+    TripleTest(const std::vector<V3<Exact>>& pts, double /*scale*/) : n_(pts.size()), x_(n_), d_(n_), box_(n_) {
+        for (std::size_t q = 0; q < n_; ++q) {
+            mpz_set_ui(d_[q].get(), 1);
+            for (const auto& x : pts[q]) lcm_into(d_[q], mpq_denref(x.mpq()));
             for (int c = 0; c < 3; ++c) {
-                to_multiple(x_[q][c], pts[q][c], den_);
+                to_multiple(x_[q][c], pts[q][c], d_[q]);
                 box_[q][c] = CGAL::to_interval(pts[q][c]);
             }
+        }
     }
     void pair(std::size_t i, std::size_t k) {
         i_ = i;
@@ -348,10 +352,15 @@ public:
     int quick_side(std::size_t q) const {
         return interval_sign_of([&] { return dot(c_, diff(q, i_)); });
     }
+    // The normal n = e1 x e2 of e1 = x_j d_i - x_i d_j and e2 = x_k d_i -
+    // x_i d_k, positive multiples of p_j - p_i and p_k - p_i; the plane is
+    // n . p = off / d_i with off = n . x_i.
     bool confirm() {
         for (int c = 0; c < 3; ++c) {
-            mpz_sub(e1_[c].get(), x_[j_][c].get(), x_[i_][c].get());
-            mpz_sub(e2_[c].get(), x_[k_][c].get(), x_[i_][c].get());
+            mpz_mul(e1_[c].get(), x_[j_][c].get(), d_[i_].get());
+            mpz_submul(e1_[c].get(), x_[i_][c].get(), d_[j_].get());
+            mpz_mul(e2_[c].get(), x_[k_][c].get(), d_[i_].get());
+            mpz_submul(e2_[c].get(), x_[i_][c].get(), d_[k_].get());
         }
         for (int c = 0; c < 3; ++c) {
             const int a = (c + 1) % 3, b = (c + 2) % 3;
@@ -371,18 +380,20 @@ public:
         return true;
     }
     // The sign of n . (p_q - p_i): on the scaled normal's intervals, else on
-    // the integers (n . x_q against n . x_i, the points times den_ > 0).
+    // the integers, d_i (n . x_q) against d_q off (both denominators > 0).
     int side(std::size_t q) {
         return filtered_sign([&] { return dot(c_, diff(q, i_)); },
                              [&] {
                                  mpz_mul(t_.get(), nrm_[0].get(), x_[q][0].get());
                                  mpz_addmul(t_.get(), nrm_[1].get(), x_[q][1].get());
                                  mpz_addmul(t_.get(), nrm_[2].get(), x_[q][2].get());
-                                 const int c = mpz_cmp(t_.get(), off_.get());
+                                 mpz_mul(t_.get(), t_.get(), d_[i_].get());
+                                 mpz_mul(u_.get(), off_.get(), d_[q].get());
+                                 const int c = mpz_cmp(t_.get(), u_.get());
                                  return c > 0 ? 1 : (c < 0 ? -1 : 0);
                              });
     }
-    // nrm . p <= off / den, with the normal's content removed and a
+    // nrm . p <= off / d_i, with the normal's content removed and a
     // power-of-two scale that keeps it within double range for the
     // interval filters downstream.
     Halfspace3<Exact> halfspace(bool flip) const {
@@ -407,7 +418,7 @@ public:
         Z num, den;
         mpz_divexact(num.get(), off_.get(), g.get());
         if (flip) mpz_neg(num.get(), num.get());
-        mpz_mul_2exp(den.get(), den_.get(), shift);
+        mpz_mul_2exp(den.get(), d_[i_].get(), shift);
         mpq_set_num(b, num.get());
         mpq_set_den(b, den.get());
         mpq_canonicalize(b);
@@ -420,13 +431,13 @@ private:
     }
 
     std::size_t n_;
-    Z den_;
-    std::vector<std::array<Z, 3>> x_;                            // points times den_
+    std::vector<std::array<Z, 3>> x_;                            // point q times d_[q]
+    std::vector<Z> d_;                                           // point q's denominator
     std::vector<std::array<std::pair<double, double>, 3>> box_;  // points as intervals
     std::size_t i_ = 0, j_ = 0, k_ = 0;
     I3 d2_{}, c_{};
     std::array<Z, 3> e1_, e2_, nrm_;
-    Z off_, t_;
+    Z off_, t_, u_;
 };
 
 // Faces found by the triple test: each plane with the points on it.
