@@ -160,8 +160,10 @@ TEST_CASE("float hull: a point within eps of the size off a face lies on it", "[
 // A tetrahedron with a fifth point just beyond its slanted face, delta off
 // the midpoint of edge BC: the thin face (B, C, E) is a face for every delta
 // above eps (exact: 5 vertices and 6 faces always), and E merges into edge
-// BC below it. 5e-9 and 5e-10 were lost by a cut at 1e-8 of the size;
-// 3e-10 and 3e-11 straddle eps = 1e-10, so moving the cut 10x breaks one.
+// BC below it. 5e-9 and 5e-10 were lost by a cut at 1e-8 of the size, and
+// a cut 10x looser than eps loses 3e-10 (measured). A tighter cut changes
+// no hull here: a point within eps of the line BC is within eps of every
+// plane through BC, so side() puts it on the faces found there first.
 TEST_CASE("float hull: a face whose apex is just off its base edge is kept", "[hull3][float][tolerance][degenerate]") {
     auto with = [](double delta) {
         const double s = delta / std::sqrt(3.0);
