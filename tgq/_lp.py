@@ -96,8 +96,15 @@ class FloatLP:
         self.lo = np.array([-inf if v is None else float(v) for v in lower], dtype=float)
         self.hi = np.array([inf if v is None else float(v) for v in upper], dtype=float)
         lo, hi = self.lo, self.hi
+        self.maximize = maximize
         self.h = highs(self.n, np.asarray(c, dtype=float), np.full(self.n, -inf), np.full(self.n, inf),
                        A, lo, hi, maximize)
+        # Optimal bases of earlier solves, for solve(reuse=True): (tight rows, the vertex),
+        # and in _stacked the inverse transposes of their rows (_keep). Any change but the
+        # costs clears them.
+        self._bases: List[Tuple[np.ndarray, np.ndarray]] = []
+        self._stacked = None
+        self._next = 0
 
     def set_costs(self, cols, values) -> None:
         self.c[np.asarray(cols, dtype=int)] = np.asarray(values, dtype=float)
@@ -109,6 +116,7 @@ class FloatLP:
         inf = highspy.kHighsInf
         self.lo[i] = -inf if lower is None else float(lower)
         self.hi[i] = inf if upper is None else float(upper)
+        self._bases.clear()
         self.h.changeRowBounds(i, self.lo[i], self.hi[i])
 
     def set_upper_bounds(self, rows, upper) -> None:
@@ -118,16 +126,26 @@ class FloatLP:
         rows = np.asarray(rows, dtype=np.int32)
         self.lo[rows] = -highspy.kHighsInf
         self.hi[rows] = np.asarray(upper, dtype=float)
+        self._bases.clear()
         self.h.changeRowsBounds(len(rows), rows, self.lo[rows], self.hi[rows])
 
     def set_coeff(self, i: int, j: int, value) -> None:
         self.A[i, j] = float(value)
+        self._bases.clear()
         self.h.changeCoeff(i, j, float(value))
 
-    def solve(self, what: str):
+    def solve(self, what: str, reuse: bool = False):
         """The optimum, recomputed from HiGHS's optimal basis by one dense solve: HiGHS's
         own value is within its 1e-10 tolerances, the basic solution within rounding of the
-        basis's conditioning."""
+        basis's conditioning.
+
+        ``reuse``: first try the optimal bases of the earlier solves since the last change of
+        anything but the costs (``_reused``); HiGHS runs only when none of them is optimal
+        for the current costs."""
+        if reuse:
+            got = self._reused()
+            if got is not None:
+                return got
         value = solve(self.h, what)
         solution = self.h.getSolution()
         x = np.asarray(solution.col_value, dtype=float)
@@ -150,11 +168,65 @@ class FloatLP:
                 # Kept only when it is the same optimum, not a basis gone singular.
                 if abs(refined - value) <= 1e-7 * max(abs(value), float(np.abs(self.c).max()) * float(np.abs(xb).max()), 1e-300):
                     value, x = refined, xb
+                    if reuse:
+                        self._keep(tight, side, xb)
         return value, x, np.asarray(solution.row_dual, dtype=float)
 
+    #: how many stored bases ``solve(reuse=True)`` keeps (the latest)
+    kept_bases = 16
 
-# HighsBasisStatus codes (kLower, kBasic, kUpper; kZero and kNonbasic are neither bound).
-_AT_LOWER, _BASIC, _AT_UPPER = 0, 1, 2
+    def _keep(self, tight: np.ndarray, side: np.ndarray, xb: np.ndarray) -> None:
+        try:
+            inverse_t = np.linalg.inv(self._rows[tight]).T
+        except np.linalg.LinAlgError:
+            return
+        if self._stacked is None:
+            K = self.kept_bases
+            self._stacked = (np.empty((K, self.n, self.n)), np.zeros((K, self.n)), np.zeros((K, self.n), dtype=bool))
+        # A ring of the latest bases; in each, the sides as the signs an optimal multiplier
+        # has (0 where it is free) and the artificial rows.
+        slot = len(self._bases) if len(self._bases) < self.kept_bases else self._next
+        self._next = (slot + 1) % self.kept_bases
+        inverse, sign, artificial = self._stacked
+        inverse[slot] = inverse_t
+        sign[slot] = np.where((side == 1) | (side == -1), side, 0) * (1.0 if self.maximize else -1.0)
+        artificial[slot] = side == 2
+        if slot < len(self._bases):
+            self._bases[slot] = (tight, xb)
+        else:
+            self._bases.append((tight, xb))
+
+    def _reused(self):
+        """(value, x, row multipliers) from a stored basis that is optimal for the current
+        costs (the latest such), else None. A stored basis's vertex is feasible (the bounds
+        and the matrix are those it was found with), so it is optimal exactly when its
+        multipliers w (rows[tight]^T w = c) have the signs of an optimum: w >= 0 on a row at
+        its upper bound and w <= 0 at its lower one (for a maximum; the reverse for a
+        minimum), free on an equality, and 0 on an artificial row x_j = 0 (a free column,
+        which could move either way). Signs are decided to 1e-12 of the largest
+        multiplier, HiGHS's own dual tolerance being 1e-10."""
+        K = len(self._bases)
+        if not K:
+            return None
+        inverse, sign, artificial = (a[:K] for a in self._stacked)
+        w = inverse @ self.c
+        tol = 1e-12 * np.abs(w).max(axis=1, keepdims=True)
+        ok = ~np.any((sign * w < -tol) | (artificial & (np.abs(w) > tol)), axis=1)
+        if not ok.any():
+            return None
+        order = (self._next - 1 - np.arange(K)) % K if K == self.kept_bases else np.arange(K)[::-1]
+        k = int(next(i for i in order if ok[i]))
+        tight, xb = self._bases[k]
+        y = np.zeros(self.m)
+        real = tight < self.m
+        y[tight[real]] = w[k][real]
+        return float(self.c @ xb), xb, y
+
+
+# HighsBasisStatus codes (kLower, kBasic, kUpper, kZero; kNonbasic is neither bound), and
+# HighsStatus.kOk.
+_AT_LOWER, _BASIC, _AT_UPPER, _ZERO = 0, 1, 2, 3
+_OK = 0
 
 
 def _vertex_sides(h, has_lo: np.ndarray, has_hi: np.ndarray, equal: np.ndarray, m: int, n: int):
@@ -163,9 +235,31 @@ def _vertex_sides(h, has_lo: np.ndarray, has_hi: np.ndarray, equal: np.ndarray, 
     zero) held by an artificial row x_j = 0 (index m + j, side 2). None if the basis is not
     of that form. Per row: whether it has a lower and an upper bound, and whether they are
     equal."""
-    basis = h.getBasis()
-    rows = np.fromiter(map(int, basis.row_status), dtype=np.int8, count=m)
-    cols = np.fromiter(map(int, basis.col_status), dtype=np.int8, count=n)
+    status, basic = h.getBasicVariables()
+    basic = np.asarray(basic, dtype=np.int64)
+    if int(status) != _OK or basic.size != m:
+        basis = h.getBasis()
+        rows = np.fromiter(map(int, basis.row_status), dtype=np.int8, count=m)
+        cols = np.fromiter(map(int, basis.col_status), dtype=np.int8, count=n)
+    else:
+        # The basic variables' indices (a column j, or a row i as -1 - i) in one call: reading
+        # the status of every row and column one by one costs 3 us each. Only a row with two
+        # unequal finite bounds needs its status to say which one it is at; any other
+        # nonbasic row is at its only finite bound (or at both), as in HiGHS's status.
+        rows = np.full(m, _BASIC, dtype=np.int8)
+        cols = np.full(n, _BASIC, dtype=np.int8)
+        nonbasic_rows = np.ones(m, dtype=bool)
+        nonbasic_rows[-1 - basic[basic < 0]] = False
+        nonbasic_cols = np.ones(n, dtype=bool)
+        nonbasic_cols[basic[basic >= 0]] = False
+        cols[nonbasic_cols] = _AT_LOWER
+        rows[nonbasic_rows & has_lo] = _AT_LOWER
+        rows[nonbasic_rows & has_hi & ~has_lo] = _AT_UPPER
+        rows[nonbasic_rows & ~has_lo & ~has_hi] = _ZERO
+        two = np.flatnonzero(nonbasic_rows & has_lo & has_hi & ~equal)
+        if two.size:
+            row_status = h.getBasis().row_status
+            rows[two] = [int(row_status[i]) for i in two]
     tight = np.flatnonzero(rows != _BASIC)
     st = rows[tight]
     side = np.where(equal[tight], 0, np.where((st == _AT_LOWER) & has_lo[tight], -1,
@@ -264,8 +358,10 @@ class ExactLP:
             self._flint[i, j] = flint.fmpq(self.A[i][j].numerator, self.A[i][j].denominator)
         self.h.changeCoeff(i, j, float(value))
 
-    def solve(self, what: str) -> Tuple[Fraction, List[Fraction], List[Fraction]]:
-        """The exact optimum, an optimal x and row duals y (c = A^T y at the optimum)."""
+    def solve(self, what: str, reuse: bool = False) -> Tuple[Fraction, List[Fraction], List[Fraction]]:
+        """The exact optimum, an optimal x and row duals y (c = A^T y at the optimum).
+        ``reuse`` is FloatLP's; here every solve already starts from HiGHS's last basis
+        and is decided exactly from it."""
         solve(self.h, what)
         got = self._from_basis()
         # A start neither primal nor dual feasible in rationals: other float runs end at

@@ -388,12 +388,34 @@ def _face_rows(lp: _ContactLP, g: np.ndarray) -> Tuple[np.ndarray, float]:
         h.changeRowBounds(m + k, best - tol, inf)
         try:
             found = set()
-            for i in range(m):
-                if lp.b[i] - lp.A[i] @ x_opt > 1e-6 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
-                    continue  # inactive at an optimal point: not active on the whole face
+            # Inactive at an optimal point: not active on the whole face. The rows of the
+            # dual optimum are in already.
+            candidates = [i for i in range(m) if i not in active and
+                          lp.b[i] - lp.A[i] @ x_opt <= 1e-6 * size * max(float(np.abs(lp.A[i]).max()), 1.0)]
+            limit = {i: 1e-7 * size * max(float(np.abs(lp.A[i]).max()), 1.0) for i in candidates}
+            # A row is active on the whole face when its largest slack there is below its
+            # limit. One program finds a point of the face with the largest total slack
+            # of the candidates, S: a row whose slack there is above its limit is not
+            # active (its largest slack is larger still); when S is below every limit,
+            # all are (no slack on the face exceeds S). Otherwise the rows left get a
+            # program each, their largest slack.
+            while candidates:
+                h.changeColsCost(dim, np.arange(dim), np.sum(lp.A[candidates], axis=0))
+                least = _lp.solve(h, "the face of a contact's set")   # min sum A_i x over the face
+                if float(np.sum(lp.b[candidates])) - least <= min(limit.values()):
+                    found.update(candidates)
+                    candidates = []
+                    break
+                point = np.asarray(h.getSolution().col_value, dtype=float)
+                left = [i for i in candidates if lp.b[i] - lp.A[i] @ point <= limit[i]]
+                if len(left) == len(candidates):
+                    break
+                candidates = left
+                limit = {i: limit[i] for i in candidates}
+            for i in candidates:
                 h.changeColsCost(dim, np.arange(dim), lp.A[i])
                 least = _lp.solve(h, "the face of a contact's set")       # min A_i x over the face
-                if lp.b[i] - least <= 1e-7 * size * max(float(np.abs(lp.A[i]).max()), 1.0):
+                if lp.b[i] - least <= limit[i]:
                     found.add(i)
             break
         except _core.NumericalError:
@@ -448,17 +470,88 @@ def _orthogonal_basis(a: np.ndarray, T) -> np.ndarray:
     return np.array(rows, dtype=object)
 
 
+def _face_dual(lp: _ContactLP, active: np.ndarray, g: np.ndarray, T):
+    """The dual of contact ``lp``'s program at its face in direction g, (y on the face rows
+    ``active``, z on the balance rows Eq), when it is unique: when those rows are linearly
+    independent, A_I^T y + Eq^T z = g has at most one solution, and it is the dual optimum
+    (y >= 0). None when the rows are dependent (or, in float, nearly so: their row-scaled
+    matrix's singular values are more than 1e6 apart), or the solution is not a dual
+    optimum, which leaves the facet to the joint program (module docstring)."""
+    M = T.array(np.vstack([lp.A[active], lp.Eq]) if len(active) else lp.Eq)
+    r, n = M.shape
+    if r > n:
+        return None
+    if T.exact:
+        import flint
+
+        rows = [list(row) for row in M]
+        Mf = _lp._fmpq_mat(rows, r, n)
+        gram = Mf * Mf.transpose()
+        try:
+            w = gram.solve(Mf * _lp._fmpq_mat([[v] for v in g], n, 1))
+        except ZeroDivisionError:
+            return None   # dependent rows
+        w = np.array([_lp._to_fraction(w[i, 0]) for i in range(r)], dtype=object)
+        if any(v != 0 for v in M.T @ w - g):
+            return None
+        y, z = w[:len(active)], w[len(active):]
+        if any(v < 0 for v in y):
+            return None
+        return y, z
+    norms = np.linalg.norm(M, axis=1)
+    if np.any(norms == 0):
+        return None
+    scaled = M / norms[:, None]
+    sv = np.linalg.svd(scaled, compute_uv=False)
+    if sv[-1] <= 1e-6 * sv[0]:
+        return None
+    w = np.linalg.lstsq(scaled.T, g, rcond=None)[0] / norms
+    gsize = max(float(np.abs(g).max()), 1e-300)
+    if float(np.abs(M.T @ w - g).max()) > 1e-9 * gsize:
+        return None
+    y, z = w[:len(active)], w[len(active):]
+    if len(y) and float(y.min()) < -1e-9 * float(np.abs(w).max()):
+        return None
+    return y, z
+
+
 class _FacetProgram:
     """The first-order LP at one binding facet (outward normal ``a``; module docstring),
-    built once per facet, in either number type. Its parts that depend on the direction
-    (the objective on x, the derivative blocks A' and Eq', the bounds b') are updated per
-    direction and the program re-solved from the previous basis. In float ``a`` is a unit
-    vector and the optimum is the offset's derivative; in rationals ``a`` is the exact
-    (not normalised) normal and the optimum is |a| times it."""
+    built once per facet, in either number type. Where every contact's dual at the facet is
+    unique (``_face_dual``), the program is held reduced: the x part alone, its costs
+    changed per direction and re-solved from the stored optimal bases; otherwise whole, its
+    parts that depend on the direction (the objective on x, the derivative blocks A' and
+    Eq', the bounds b') updated per direction and re-solved from the previous basis. In
+    float ``a`` is a unit vector and the optimum is the offset's derivative; in rationals
+    ``a`` is the exact (not normalised) normal and the optimum is |a| times it."""
+
+    #: how many values the reduced and the joint programs gave (diagnostics)
+    counts = {"reduced": 0, "joint": 0}
 
     def __init__(self, lps: Sequence[_ContactLP], a: np.ndarray, T, supports=None):
         self.lps, self.a, self.T = lps, a, T
-        sizes = [2 * lp.dim for lp in lps]
+        self.faces = []   # per contact: (g, rows active on the whole face, the face's floor, its float slack)
+        for c, lp in enumerate(lps):
+            g = lp.W.T @ a
+            if T.exact:
+                active, floor = _face_rows_exact(lp, g, supports[c])
+                face_slack = max(1e-12 * abs(float(floor)), 1e-300)
+            else:
+                active, floor = _face_rows(lp, g)
+                face_slack = 0.0
+            self.faces.append((g, active, floor, face_slack))
+        self.duals = [_face_dual(lp, active, g, T) for lp, (g, active, _, _) in zip(lps, self.faces)]
+        self.reduced = self._build(False) if all(d is not None for d in self.duals) else None
+        if self.reduced is not None:
+            self.columns = np.concatenate([x for x, _, _, _ in self.reduced[1]])
+        self.joint = None
+        self._last: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}   # contact -> last derivative blocks sent
+
+    def _build(self, joint: bool):
+        """The program and its column slots: the x part (each contact's set, its face, the
+        foot point on a's line), and with ``joint`` the dx part too."""
+        T, lps, a = self.T, self.lps, self.a
+        sizes = [(2 if joint else 1) * lp.dim for lp in lps]
         col0 = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
         N = int(col0[-1])
         rows, lower, upper, slack = [], [], [], []
@@ -479,18 +572,10 @@ class _FacetProgram:
         basis = _orthogonal_basis(a, T)
         coupling = T.array(np.zeros((5, N)))
         cost = T.array(np.zeros(N))
-        self.slots = []   # per contact: (x columns, dx-A rows, dx-Eq rows, active row indices)
-        for c, (lp, o) in enumerate(zip(lps, col0[:-1])):
+        slots = []   # per contact: (x columns, dx-A rows, dx-Eq rows, active row indices)
+        for c, (lp, o, (g, active, floor, face_slack)) in enumerate(zip(lps, col0[:-1], self.faces)):
             dim, m, k = lp.dim, lp.A.shape[0], lp.Eq.shape[0]
-            x, dx = np.arange(o, o + dim), np.arange(o + dim, o + 2 * dim)
-            g = lp.W.T @ a
-            cost[dx] = g
-            if T.exact:
-                active, floor = _face_rows_exact(lp, g, supports[c])
-                face_slack = max(1e-12 * abs(float(floor)), 1e-300)
-            else:
-                active, floor = _face_rows(lp, g)
-                face_slack = 0.0
+            x = np.arange(o, o + dim)
             # x in the contact's set and on its face in direction a (within tolerance in float).
             block = T.array(np.zeros((m + 1, N)))
             block[:m, x] = lp.A
@@ -499,27 +584,55 @@ class _FacetProgram:
             block = T.array(np.zeros((k, N)))
             block[:, x] = lp.Eq
             add(block, [zero] * k, [zero] * k)
-            # First-order feasibility of dx for the rows active on the whole face:
-            # A_I dx + A_I' x <= b_I', Eq dx + Eq' x = 0 (A', Eq', b' set per direction).
-            block = T.array(np.zeros((len(active), N)))
-            block[:, dx] = lp.A[active]
-            dx_a = add(block, [None] * len(active), [zero] * len(active))
-            block = T.array(np.zeros((k, N)))
-            block[:, dx] = lp.Eq
-            dx_eq = add(block, [zero] * k, [zero] * k)
-            self.slots.append((x, dx_a, dx_eq, active))
+            dx_a = dx_eq = None
+            if joint:
+                dx = np.arange(o + dim, o + 2 * dim)
+                cost[dx] = g
+                # First-order feasibility of dx for the rows active on the whole face:
+                # A_I dx + A_I' x <= b_I', Eq dx + Eq' x = 0 (A', Eq', b' set per direction).
+                block = T.array(np.zeros((len(active), N)))
+                block[:, dx] = lp.A[active]
+                dx_a = add(block, [None] * len(active), [zero] * len(active))
+                block = T.array(np.zeros((k, N)))
+                block[:, dx] = lp.Eq
+                dx_eq = add(block, [zero] * k, [zero] * k)
+            slots.append((x, dx_a, dx_eq, active))
             coupling[:, x] = basis @ lp.W
         add(coupling, [zero] * 5, [zero] * 5)
         A = np.vstack(rows)
         if T.exact:
-            self.lp = _lp.ExactLP(A, cost, lower, upper, maximize=True, slack=slack)
-        else:
-            self.lp = _lp.FloatLP(A, cost, lower, upper, maximize=True)
-        self._last: Dict[int, Tuple[np.ndarray, np.ndarray]] = {}   # contact -> last derivative blocks sent
+            return _lp.ExactLP(A, cost, lower, upper, maximize=True, slack=slack), slots
+        return _lp.FloatLP(A, cost, lower, upper, maximize=True), slots
 
     def value(self, deltas: Sequence[_Delta]):
-        T, lp = self.T, self.lp
-        for c, (contact, dl, (x, dx_a, dx_eq, active)) in enumerate(zip(self.lps, deltas, self.slots)):
+        if self.reduced is not None:
+            _FacetProgram.counts["reduced"] += 1
+            return self._reduced_value(deltas)
+        _FacetProgram.counts["joint"] += 1
+        return self._joint_value(deltas)
+
+    def _reduced_value(self, deltas: Sequence[_Delta]):
+        """sum_c y_c . b_I' + max over the x part of sum_c (W_c'^T a - A_I'^T y_c - Eq'^T z_c) . x_c
+        (module docstring): only the costs depend on the direction."""
+        T = self.T
+        lp, slots = self.reduced
+        constant = T.num(0)
+        costs = []
+        for dl, (x, _, _, active), (y, z) in zip(deltas, slots, self.duals):
+            cost = dl.W.T @ self.a - dl.Eq.T @ z
+            if len(active):
+                cost = cost - dl.A[active].T @ y
+                constant = constant + dl.b[active] @ y
+            costs.append(cost)
+        lp.set_costs(self.columns, np.concatenate(costs))
+        return constant + lp.solve("the first-order program at a binding facet", reuse=True)[0]
+
+    def _joint_value(self, deltas: Sequence[_Delta]):
+        T = self.T
+        if self.joint is None:
+            self.joint = self._build(True)
+        lp, slots = self.joint
+        for c, (contact, dl, (x, dx_a, dx_eq, active)) in enumerate(zip(self.lps, deltas, slots)):
             lp.set_costs(x, dl.W.T @ self.a)
             if T.exact:
                 for r, i in zip(dx_a, active):
@@ -883,10 +996,10 @@ class _LocalModel:
                     self._facet_programs.append(_FacetProgram(self.lps, a, self.T))
         return self._facet_programs
 
-    def _offset_derivative(self, direction: Mapping[str, float]):
-        """Along +direction, the binding offset's derivative (float), or in rationals its
-        derivative relative to the offset, V/b (the least over binding facets either way)."""
-        deltas = self._deltas(direction)
+    def _offset_derivative(self, deltas: Sequence[_Delta]):
+        """Along the direction whose data derivatives are ``deltas``, the binding offset's
+        derivative (float), or in rationals its derivative relative to the offset, V/b (the
+        least over binding facets either way)."""
         if self.T.exact:
             values = [p.value(deltas) for p in self._programs()]
             if self.offset > 0:
@@ -943,8 +1056,12 @@ class _LocalModel:
         if T.exact:
             scale = math.ldexp(1.0, math.frexp(scale)[1])
         unit = {p: T.num(w) / T.num(scale) for p, w in direction.items()}
-        up = self._offset_derivative(unit) * T.num(scale)
-        down = -self._offset_derivative({p: -w for p, w in unit.items()}) * T.num(scale)
+        # The data derivatives are linear in the direction, and negating every term of a
+        # sum of products negates it exactly (rounding is symmetric), so -direction's are
+        # these negated, bit for bit.
+        deltas = self._deltas(unit)
+        up = self._offset_derivative(deltas) * T.num(scale)
+        down = -self._offset_derivative([_Delta(-d.W, -d.A, -d.b, -d.Eq) for d in deltas]) * T.num(scale)
         return up, down
 
     def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
