@@ -380,3 +380,122 @@ def test_paper_parameters_exact():
             exact = e[n][f"exact_elasticity_{side}"]
             assert isinstance(exact, Fraction)
             assert float(exact) == pytest.approx(f[n][f"elasticity_{side}"], rel=1e-12, abs=1e-12)
+
+
+# ----------------------------------------------------------------------------- reduced programs
+
+def _sensitivity_module():
+    import importlib
+
+    return importlib.import_module("tgq.sensitivity")   # tgq.sensitivity is also the function
+
+
+def _random_direction(model, rng, k=3):
+    """k random inputs, each moved by up to its own size (as _one_sided scales directions)."""
+    paths = list(model.inputs)
+    chosen = rng.choice(len(paths), size=min(k, len(paths)), replace=False)
+    return {paths[i]: float(rng.uniform(-1, 1)) * model._size(paths[i]) for i in chosen}
+
+
+def _reduced_against_joint(model, directions):
+    """Per facet program and direction (both signs): (reduced value, joint value), the joint
+    program being the one solved per direction by HiGHS, which the reduced one replaces."""
+    S = _sensitivity_module()
+    pairs = []
+    for direction in directions:
+        deltas = model._deltas(direction)
+        for dl in (deltas, [S._Delta(-d.W, -d.A, -d.b, -d.Eq) for d in deltas]):
+            for p in model._programs():
+                if p.reduced is None:
+                    continue
+                pairs.append((p._reduced_value(dl), p._joint_value(dl)))
+    return pairs
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=list(HealthCheck))
+@given(strategies.grasp_dicts(max_fingers=2, max_sum_points=None), strategies.st.integers(0, 2**31 - 1))
+def test_reduced_programs_equal_the_joint_ones_on_random_grasps(d, seed):
+    # Oracle: the joint first-order program (x and dx together, every direction solved by
+    # HiGHS), the route the reduced programs replace: tgq against tgq. The two are the same
+    # optimum by LP duality (module docstring); here they agree to 1e-9 of the wrench set's
+    # size (a direction moves each input by at most its own size, so that is the scale of
+    # the derivatives). Facets whose duals are not unique (a contact whose face is {0} has
+    # more active rows than variables) take the joint program for every direction; the
+    # four derandomized grasps have both kinds. The grasps are not limited by their explicit
+    # sum's size (no oracle sum here), which keeps drawing them cheap.
+    g = tgq.parse_grasp(json.dumps(d), "json")
+    S = _sensitivity_module()
+    try:
+        model = S._LocalModel(g)
+        programs = model._programs()
+    except tgq.DegenerateInputError:
+        return
+    rng = np.random.default_rng(seed)
+    size = max(float(np.abs(w).max()) for w in model.wrenches)
+    for reduced, joint in _reduced_against_joint(model, [_random_direction(model, rng) for _ in range(3)]):
+        assert abs(reduced - joint) <= 1e-9 * max(abs(joint), size), (reduced, joint)
+    for p in programs:
+        if p.reduced is None:
+            assert any(dual is None for dual in p.duals)
+
+
+@pytest.mark.parametrize("case", [("2N", 3), ("N+1", 2)])
+def test_reduced_programs_equal_the_joint_ones_at_the_baselines(case):
+    # The baselines' facets are degenerate (8-12 vertices per contact face) and tied in
+    # mirror pairs; every one of their programs is reduced. Oracle as above (tgq against
+    # tgq), along every paper parameter's direction, to 1e-12 of the quality's scale.
+    g = paper.baseline(*case)
+    S = _sensitivity_module()
+    model = S._LocalModel(g)
+    assert all(p.reduced is not None for p in model._programs())
+    directions = [baselines._parameter_direction(*case, name, model) for name in paper.parameter_names(case[0])]
+    pairs = _reduced_against_joint(model, directions)
+    assert len(pairs) == 2 * len(directions) * len(model._programs())
+    for (reduced, joint), name in zip(pairs, [n for n in paper.parameter_names(case[0])
+                                              for _ in range(2 * len(model._programs()))]):
+        value = paper.baseline_parameters(case[0])[name]
+        assert abs(reduced - joint) <= 1e-12 * max(abs(joint), model.quality / value), (name, reduced, joint)
+
+
+def test_exact_reduced_programs_give_the_joint_programs_fractions():
+    # In rationals the reduced program is decided exactly, so it is the joint program's
+    # exact optimum, the same Fraction (tgq against tgq), here along rational inputs of the
+    # perturbed N+1 grasp.
+    S = _sensitivity_module()
+    model = S._LocalModel(_perturbed_np1(), exact=True)
+    programs = model._programs()
+    assert all(p.reduced is not None for p in programs)
+    direction = {"fingers[0].max_tensions[0]": Fraction(3), "fingers[1].moment_arms[2][3]": Fraction(1, 512),
+                 "grasp.torque_scale": Fraction(-1, 4)}
+    for reduced, joint in _reduced_against_joint(model, [direction]):
+        assert isinstance(reduced, Fraction) and reduced == joint
+
+
+def test_float_lp_reuses_bases_only_where_they_are_optimal():
+    # Oracle: a fresh HiGHS solve of the same program (no stored bases). A box cut by rows
+    # through its corner (1, 1, 1) (a degenerate vertex: six rows tight there), with random
+    # costs: the reused bases must give HiGHS's optimum, and must be used.
+    from tgq import _lp
+
+    rng = np.random.default_rng(7)
+    n = 3
+    cuts = [[1, 1, 0], [0, 1, 1], [1, 0, 1]]
+    A = np.vstack([np.eye(n), cuts])
+    upper = [1.0] * n + [2.0] * len(cuts)
+    lower = [-1.0] * n + [None] * len(cuts)
+    lp = _lp.FloatLP(A, np.zeros(n), lower, upper, maximize=True)
+    reused = 0
+    for _ in range(40):
+        c = rng.normal(size=n) * (rng.random(n) < 0.8)
+        lp.set_costs(np.arange(n), c)
+        before = len(lp._bases)
+        value = lp.solve("a test program", reuse=True)[0]
+        reused += len(lp._bases) == before
+        fresh = _lp.FloatLP(A, c, lower, upper, maximize=True).solve("a test program")[0]
+        assert value == pytest.approx(fresh, rel=1e-12, abs=1e-12)
+    assert 0 < reused < 40
+    # A change of anything but the costs forgets the bases (their vertices may be infeasible).
+    lp.set_row_bounds(0, -1.0, 0.5)
+    assert not lp._bases
+    lp.set_costs(np.arange(n), [1.0, 0.0, 0.0])
+    assert lp.solve("a test program", reuse=True)[0] == pytest.approx(0.5, rel=1e-12)
