@@ -21,9 +21,37 @@ each inner program, and LP duality to join them)
                      A_I dx_c + A_I' x_c <= b_I',  Eq dx_c + Eq' x_c = 0,
 
 where I are the rows active on the whole face (the dual optimal set lives on them), and '
-marks derivatives along delta: one small LP per binding facet and direction (HiGHS,
-re-solved from the last basis). When the grasp has several binding facets (symmetric grasps
-do), q'(delta) is the smallest of them. The right derivative is q'(+e_i) and the left one
+marks derivatives along delta: one small LP per binding facet and direction. When the grasp
+has several binding facets (symmetric grasps do), q'(delta) is the smallest of them.
+
+The program is held reduced wherever it can be. For fixed x_c, contact c's dx part is the LP
+max g_c . dx_c (g_c = W_c^T a) s.t. A_I dx_c <= b_I' - A_I' x_c, Eq dx_c = -Eq' x_c, whose
+dual is min y . (b_I' - A_I' x_c) - z . Eq' x_c over D_c = {y >= 0, A_I^T y + Eq^T z = g_c}:
+the contact program's dual optimal set, which depends on neither delta nor x. When the rows
+[A_I; Eq] are linearly independent, D_c is one point (y_c, z_c) and has no recession
+direction, so the dx part is feasible for every right-hand side and its optimum is exactly
+y_c . b_I' - (A_I'^T y_c + Eq'^T z_c) . x_c, for every x_c. With every contact so,
+
+    q'(delta) = sum_c y_c . b_I'  +  max  sum_c (W_c'^T a - A_I'^T y_c - Eq'^T z_c) . x_c
+                                     s.t. the x part above,
+
+the same optimum as the joint program (LP duality, nothing dropped), over a polytope that does
+not depend on delta: only the costs do, linearly. An optimal basis of one direction has a
+feasible vertex for every direction, and is optimal for another exactly when its multipliers
+(one product with its stored inverse) keep their signs; then the value is a dot product with
+its vertex, else HiGHS re-solves that direction and its basis is stored too (tgq._lp.FloatLP,
+``reuse``). Why not the x part fixed and the dx part's bases reused: at these programs the x
+part is not one point. The tensions are redundant (more tendons than joints), so each
+contact's face in x has dimension 5-10 at the 2N three-finger optimisation points measured,
+while the duals are unique. What falls back to the joint program, for every direction of
+that facet: a contact whose rows [A_I; Eq] are dependent (e.g. a face {0}, with more active
+rows than variables) or, in float, nearly so (singular values of the row-scaled rows more
+than 1e6 apart), or whose solution y is not >= 0. Ties between facets need nothing: each
+facet's program is separate. Kinks need nothing: +delta and -delta are two cost vectors, and
+the basis check decides each. In rationals the dual is solved exactly (independence decided
+exactly) and the reduced program is tgq._lp.ExactLP's, checked exactly, so it is the joint
+program's exact optimum: the same Fraction. In float the two agree to rounding (measured:
+1e-14 of the derivatives' scale on the 2N three-finger optimisation points). The right derivative is q'(+e_i) and the left one
 -q'(-e_i); they differ exactly where the quality has a kink (a tie between facets, a
 degenerate vertex), and both are reported.
 
