@@ -510,10 +510,7 @@ def _face_dual(lp: _ContactLP, active: np.ndarray, g: np.ndarray, T):
     if r > n:
         return None
     if T.exact:
-        import flint
-
-        rows = [list(row) for row in M]
-        Mf = _lp._fmpq_mat(rows, r, n)
+        Mf = _lp._fmpq_mat([list(row) for row in M], r, n)
         gram = Mf * Mf.transpose()
         try:
             w = gram.solve(Mf * _lp._fmpq_mat([[v] for v in g], n, 1))
@@ -552,9 +549,6 @@ class _FacetProgram:
     Eq', the bounds b') updated per direction and re-solved from the previous basis. In
     float ``a`` is a unit vector and the optimum is the offset's derivative; in rationals
     ``a`` is the exact (not normalised) normal and the optimum is |a| times it."""
-
-    #: how many values the reduced and the joint programs gave (diagnostics)
-    counts = {"reduced": 0, "joint": 0}
 
     def __init__(self, lps: Sequence[_ContactLP], a: np.ndarray, T, supports=None):
         self.lps, self.a, self.T = lps, a, T
@@ -634,9 +628,7 @@ class _FacetProgram:
 
     def value(self, deltas: Sequence[_Delta]):
         if self.reduced is not None:
-            _FacetProgram.counts["reduced"] += 1
             return self._reduced_value(deltas)
-        _FacetProgram.counts["joint"] += 1
         return self._joint_value(deltas)
 
     def _reduced_value(self, deltas: Sequence[_Delta]):
