@@ -105,6 +105,7 @@ class FloatLP:
         self._bases: List[Tuple[np.ndarray, np.ndarray]] = []
         self._stacked = None
         self._next = 0
+        self._scale = 0.0
 
     def set_costs(self, cols, values) -> None:
         self.c[np.asarray(cols, dtype=int)] = np.asarray(values, dtype=float)
@@ -117,6 +118,7 @@ class FloatLP:
         self.lo[i] = -inf if lower is None else float(lower)
         self.hi[i] = inf if upper is None else float(upper)
         self._bases.clear()
+        self._scale = 0.0
         self.h.changeRowBounds(i, self.lo[i], self.hi[i])
 
     def set_upper_bounds(self, rows, upper) -> None:
@@ -127,11 +129,13 @@ class FloatLP:
         self.lo[rows] = -highspy.kHighsInf
         self.hi[rows] = np.asarray(upper, dtype=float)
         self._bases.clear()
+        self._scale = 0.0
         self.h.changeRowsBounds(len(rows), rows, self.lo[rows], self.hi[rows])
 
     def set_coeff(self, i: int, j: int, value) -> None:
         self.A[i, j] = float(value)
         self._bases.clear()
+        self._scale = 0.0
         self.h.changeCoeff(i, j, float(value))
 
     def solve(self, what: str, reuse: bool = False):
@@ -189,6 +193,7 @@ class FloatLP:
         self._next = (slot + 1) % self.kept_bases
         inverse, sign, artificial = self._stacked
         inverse[slot] = inverse_t
+        self._scale = max(self._scale, float(np.abs(inverse_t @ self.c).max(initial=0.0)))
         sign[slot] = np.where((side == 1) | (side == -1), side, 0) * (1.0 if self.maximize else -1.0)
         artificial[slot] = side == 2
         if slot < len(self._bases):
@@ -203,19 +208,23 @@ class FloatLP:
         multipliers w (rows[tight]^T w = c) have the signs of an optimum: w >= 0 on a row at
         its upper bound and w <= 0 at its lower one (for a maximum; the reverse for a
         minimum), free on an equality, and 0 on an artificial row x_j = 0 (a free column,
-        which could move either way). Signs are decided to 1e-12 of the largest
-        multiplier, HiGHS's own dual tolerance being 1e-10."""
+        which could move either way). Signs are decided to 1e-12 of the largest multiplier,
+        or of the largest one any stored basis had when HiGHS found it: a multiplier that
+        far off its sign moves the value by at most 1e-12 of the program's own scale over
+        the row's range, so costs that are rounding noise (a derivative that is 0 up to
+        rounding), whose multipliers have any signs, take a stored basis as HiGHS would
+        (its dual tolerance is 1e-10, absolute)."""
         K = len(self._bases)
         if not K:
             return None
         inverse, sign, artificial = (a[:K] for a in self._stacked)
         w = inverse @ self.c
-        tol = 1e-12 * np.abs(w).max(axis=1, keepdims=True)
-        ok = ~np.any((sign * w < -tol) | (artificial & (np.abs(w) > tol)), axis=1)
-        if not ok.any():
+        tol = 1e-12 * np.maximum(np.abs(w).max(axis=1, keepdims=True), self._scale)
+        ok = np.flatnonzero(~np.any((sign * w < -tol) | (artificial & (np.abs(w) > tol)), axis=1))
+        if not ok.size:
             return None
-        order = (self._next - 1 - np.arange(K)) % K if K == self.kept_bases else np.arange(K)[::-1]
-        k = int(next(i for i in order if ok[i]))
+        newest = (self._next - 1) % K if K == self.kept_bases else K - 1
+        k = int(ok[np.argmin((newest - ok) % K)])
         tight, xb = self._bases[k]
         y = np.zeros(self.m)
         real = tight < self.m
