@@ -106,10 +106,13 @@ class FloatLP:
         self._stacked = None
         self._next = 0
         self._scale = 0.0
+        self._costs_sent = True
 
     def set_costs(self, cols, values) -> None:
+        # HiGHS gets the costs when it next runs (solve): a solve from a stored basis needs
+        # only self.c.
         self.c[np.asarray(cols, dtype=int)] = np.asarray(values, dtype=float)
-        self.h.changeColsCost(len(cols), np.asarray(cols, dtype=np.int32), np.asarray(values, dtype=float))
+        self._costs_sent = False
 
     def set_row_bounds(self, i: int, lower, upper, slack: float = 0.0) -> None:
         import highspy
@@ -150,6 +153,9 @@ class FloatLP:
             got = self._reused()
             if got is not None:
                 return got
+        if not self._costs_sent:
+            self.h.changeColsCost(self.n, np.arange(self.n, dtype=np.int32), self.c)
+            self._costs_sent = True
         value = solve(self.h, what)
         solution = self.h.getSolution()
         x = np.asarray(solution.col_value, dtype=float)

@@ -40,7 +40,9 @@ not depend on delta: only the costs do, linearly. An optimal basis of one direct
 feasible vertex for every direction, and is optimal for another exactly when its multipliers
 (one product with its stored inverse) keep their signs; then the value is a dot product with
 its vertex, else HiGHS re-solves that direction and its basis is stored too (tgq._lp.FloatLP,
-``reuse``). Why not the x part fixed and the dx part's bases reused: at these programs the x
+``reuse``; signs decided to 1e-12 of the program's multiplier scale). Measured on the 2N
+three-finger optimisation points: 80 % of the values from a stored basis (every tension and
+most moment-arm directions), and the HiGHS re-solves that remain take 9 pivots on average. Why not the x part fixed and the dx part's bases reused: at these programs the x
 part is not one point. The tensions are redundant (more tendons than joints), so each
 contact's face in x has dimension 5-10 at the 2N three-finger optimisation points measured,
 while the duals are unique. What falls back to the joint program, for every direction of
