@@ -53,7 +53,8 @@ facet's program is separate. Kinks need nothing: +delta and -delta are two cost 
 the basis check decides each. In rationals the dual is solved exactly (independence decided
 exactly) and the reduced program is tgq._lp.ExactLP's, checked exactly, so it is the joint
 program's exact optimum: the same Fraction. In float the two agree to rounding (measured:
-1e-14 of the derivatives' scale on the 2N three-finger optimisation points). The right derivative is q'(+e_i) and the left one
+3e-13 of each derivative's scale, max(|d|, q / |input|), at the derivative points of the six
+optimisations of ``tgq paper``). The right derivative is q'(+e_i) and the left one
 -q'(-e_i); they differ exactly where the quality has a kink (a tie between facets, a
 degenerate vertex), and both are reported.
 
