@@ -191,52 +191,72 @@ inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
     return u;
 }
 
+/// One Householder step k of unit_normal (k a constant, so that every
+/// loop below has a fixed length and unrolls). The reflection vector
+/// overwrites column k in place (only it is read later), and each sum runs
+/// over j = k..5 in that order, so the arithmetic is the same as a plain
+/// loop's, operation for operation.
+template <int K>
+inline void householder_step(std::array<std::array<double, 6>, 5>& e, std::array<double, 5>& hb, double& alpha) {
+    // Pivot: the remaining column with the largest norm below row k
+    // (recomputed, not downdated: five columns of at most six rows).
+    int piv = K;
+    double best = -1;
+    for (int c = K; c < 5; ++c) {
+        double n2 = 0;
+        for (int j = K; j < 6; ++j) n2 += e[c][j] * e[c][j];
+        if (n2 > best) { best = n2; piv = c; }
+    }
+    if (piv != K) std::swap(e[K], e[piv]);
+    const double norm = std::sqrt(best);
+    alpha = e[K][K] > 0 ? -norm : norm;
+    auto& w = e[K];
+    w[K] -= alpha;
+    double ww = 0;
+    for (int j = K; j < 6; ++j) ww += w[j] * w[j];
+    hb[K] = ww > 0 ? 2 / ww : 0;
+    for (int c = K + 1; c < 5; ++c) {
+        double t = 0;
+        for (int j = K; j < 6; ++j) t += w[j] * e[c][j];
+        t *= hb[K];
+        for (int j = K; j < 6; ++j) e[c][j] -= t * w[j];
+    }
+}
+
+/// q <- H_k q for the reflection householder_step<K> left in column k.
+template <int K>
+inline void apply_reflection(const std::array<std::array<double, 6>, 5>& e, const std::array<double, 5>& hb,
+                             V6<double>& q) {
+    double t = 0;
+    for (int j = K; j < 6; ++j) t += e[K][j] * q[j];
+    t *= hb[K];
+    for (int j = K; j < 6; ++j) q[j] -= t * e[K][j];
+}
+
 /// Unit normal of the hyperplane spanned by five edge vectors in R^6 (the
 /// last column of Q in a column-pivoted Householder QR of the 6x5 matrix
 /// [e_0 ... e_4]), and kappa = |R_00| / |R_44|, which column pivoting makes
 /// an estimate of the edge matrix's condition number. Written out for the
-/// fixed size: this is the hot loop of the float 6-D hull, and Eigen's
-/// dynamic-block ColPivHouseholderQR spent most of its time in bookkeeping.
+/// fixed size, one step per template instance: this is the hot loop of the
+/// float 6-D hull, and Eigen's dynamic-block ColPivHouseholderQR spent
+/// most of its time in bookkeeping, and a loop over the step (variable
+/// lengths) twice the instructions of the unrolled steps.
 inline V6<double> unit_normal(std::array<std::array<double, 6>, 5> e, double& kappa) {
-    std::array<std::array<double, 6>, 5> hv{};  // Householder vectors, entries k..5
-    std::array<double, 5> hb{};                 // their 2 / (v . v), 0 for the identity
-    double r0 = 0, r4 = 0;
-    for (int k = 0; k < 5; ++k) {
-        // Pivot: the remaining column with the largest norm below row k
-        // (recomputed, not downdated: five columns of at most six rows).
-        int piv = k;
-        double best = -1;
-        for (int c = k; c < 5; ++c) {
-            double n2 = 0;
-            for (int j = k; j < 6; ++j) n2 += e[c][j] * e[c][j];
-            if (n2 > best) { best = n2; piv = c; }
-        }
-        std::swap(e[k], e[piv]);
-        const double norm = std::sqrt(best);
-        const double alpha = e[k][k] > 0 ? -norm : norm;
-        auto& w = hv[k];
-        for (int j = k; j < 6; ++j) w[j] = e[k][j];
-        w[k] -= alpha;
-        double ww = 0;
-        for (int j = k; j < 6; ++j) ww += w[j] * w[j];
-        hb[k] = ww > 0 ? 2 / ww : 0;
-        for (int c = k + 1; c < 5; ++c) {
-            double t = 0;
-            for (int j = k; j < 6; ++j) t += w[j] * e[c][j];
-            t *= hb[k];
-            for (int j = k; j < 6; ++j) e[c][j] -= t * w[j];
-        }
-        if (k == 0) r0 = std::fabs(alpha);
-        if (k == 4) r4 = std::fabs(alpha);
-    }
+    std::array<double, 5> hb{};  // 2 / (v . v) of each reflection, 0 for the identity
+    std::array<double, 5> alpha{};  // R_kk up to sign
+    householder_step<0>(e, hb, alpha[0]);
+    householder_step<1>(e, hb, alpha[1]);
+    householder_step<2>(e, hb, alpha[2]);
+    householder_step<3>(e, hb, alpha[3]);
+    householder_step<4>(e, hb, alpha[4]);
+    const double r0 = std::fabs(alpha[0]), r4 = std::fabs(alpha[4]);
     kappa = r4 > 0 ? r0 / r4 : std::numeric_limits<double>::infinity();
     V6<double> q{0, 0, 0, 0, 0, 1};  // Q e_6 = H_0 H_1 ... H_4 e_6
-    for (int k = 4; k >= 0; --k) {
-        double t = 0;
-        for (int j = k; j < 6; ++j) t += hv[k][j] * q[j];
-        t *= hb[k];
-        for (int j = k; j < 6; ++j) q[j] -= t * hv[k][j];
-    }
+    apply_reflection<4>(e, hb, q);
+    apply_reflection<3>(e, hb, q);
+    apply_reflection<2>(e, hb, q);
+    apply_reflection<1>(e, hb, q);
+    apply_reflection<0>(e, hb, q);
     return q;
 }
 
@@ -547,7 +567,7 @@ public:
         Box6 pb{};
         if constexpr (Num<NT>::exact) pb = box_of(p);
         ++epoch_;
-        std::vector<int>& visible = visible_;  // scratch kept across calls, as open_
+        std::vector<int>& visible = visible_;  // scratch kept across calls
         std::vector<int>& stack = stack_;
         visible.assign(1, start);
         stack.assign(1, start);
@@ -579,7 +599,42 @@ public:
         // ridge is listed once per side (this is the hot loop of the float
         // path). Every such ridge contains q, so its other four ids, sorted
         // and packed into two words, identify it.
-        open_.clear();
+        // Pair them through a hash table, in creation order: the first two
+        // with a key pair up, then the next two, so that a ridge listed more
+        // than twice (a pinched horizon, possible under float tolerances)
+        // pairs deterministically and an odd one out is counted. The table
+        // keeps its size across calls and marks its live slots with a stamp
+        // per call, so no call clears it; the pairing does not depend on its
+        // size or layout.
+        std::size_t ridges = 0;  // new facets, 5 open ridges each
+        for (int f : visible)
+            for (int g : facets[f].nb) ridges += facets[g].mark != epoch_;
+        std::size_t cap = std::max<std::size_t>(table_.size(), 16);
+        while (cap < 10 * ridges) cap <<= 1;
+        if (cap != table_.size() || ++stamp_ == 0) {
+            table_.assign(cap, Slot{});
+            stamp_ = 1;
+        }
+        std::size_t unmatched = 0;
+        auto open_ridge = [&](const std::pair<std::uint64_t, std::uint64_t>& key, int facet, int slot) {
+            std::size_t h = static_cast<std::size_t>((key.first * 0x9E3779B97F4A7C15ull) ^ (key.second * 0xC2B2AE3D27D4EB4Full) ^
+                                                     (key.second >> 29)) & (cap - 1);
+            while (table_[h].stamp == stamp_ && table_[h].key != key) h = (h + 1) & (cap - 1);
+            Slot& sl = table_[h];
+            if (sl.stamp != stamp_ || sl.paired) {
+                sl.key = key;
+                sl.stamp = stamp_;
+                sl.paired = false;
+                sl.facet = facet;
+                sl.slot = slot;
+                ++unmatched;
+                return;
+            }
+            facets[sl.facet].nb[sl.slot] = facet;
+            facets[facet].nb[slot] = sl.facet;
+            sl.paired = true;
+            --unmatched;
+        };
         for (int f : visible) {
             for (int k = 0; k < 6; ++k) {
                 const int g = facets[f].nb[k];
@@ -596,42 +651,24 @@ public:
                 N.orient = static_cast<signed char>((5 - k) % 2 ? -facets[f].orient : facets[f].orient);
                 N.nb[5] = g;
                 for (int& s : facets[g].nb) if (s == f) s = nf;
+                // The ridge without N.v[j] is the sorted five ids without
+                // that one (still sorted).
+                std::array<std::uint32_t, 5> sorted{};
+                for (int i = 0; i < 5; ++i) {
+                    const auto x = static_cast<std::uint32_t>(v[i]);
+                    int t = i;
+                    for (; t > 0 && sorted[t - 1] > x; --t) sorted[t] = sorted[t - 1];
+                    sorted[t] = x;
+                }
                 for (int j = 0; j < 5; ++j) {
                     std::array<std::uint32_t, 4> ids{};
-                    int t = 0;
-                    for (int i = 0; i < 5; ++i) if (i != j) ids[t++] = static_cast<std::uint32_t>(N.v[i]);
-                    std::sort(ids.begin(), ids.end());
-                    open_.push_back({{(std::uint64_t(ids[0]) << 32) | ids[1], (std::uint64_t(ids[2]) << 32) | ids[3]}, nf, j});
+                    const auto out = static_cast<std::uint32_t>(v[j]);
+                    for (int i = 0, t = 0; i < 5; ++i) if (sorted[i] != out) ids[t++] = sorted[i];
+                    open_ridge({(std::uint64_t(ids[0]) << 32) | ids[1], (std::uint64_t(ids[2]) << 32) | ids[3]}, nf, j);
                 }
                 created.push_back(nf);
             }
         }
-        // Pair the open ridges through a hash table, in creation order: the
-        // first two with a key pair up, then the next two, so that a ridge
-        // listed more than twice (a pinched horizon, possible under float
-        // tolerances) pairs deterministically and an odd one out is counted.
-        std::size_t cap = 16;
-        while (cap < 2 * open_.size()) cap <<= 1;
-        table_.assign(cap, Slot{});
-        for (int i = 0; i < static_cast<int>(open_.size()); ++i) {
-            const auto& key = open_[i].key;
-            std::size_t h = static_cast<std::size_t>((key.first * 0x9E3779B97F4A7C15ull) ^ (key.second * 0xC2B2AE3D27D4EB4Full) ^
-                                                     (key.second >> 29)) & (cap - 1);
-            while (table_[h].state != Slot::kEmpty && table_[h].key != key) h = (h + 1) & (cap - 1);
-            Slot& sl = table_[h];
-            if (sl.state == Slot::kEmpty || sl.state == Slot::kPaired) {
-                sl.key = key;
-                sl.state = i;
-                continue;
-            }
-            const Open& a = open_[sl.state];
-            const Open& b = open_[i];
-            facets[a.facet].nb[a.slot] = b.facet;
-            facets[b.facet].nb[b.slot] = a.facet;
-            sl.state = Slot::kPaired;
-        }
-        std::size_t unmatched = 0;
-        for (const Slot& sl : table_) unmatched += sl.state >= 0;
         for (int f : visible) {
             facets[f].alive = false;
             free_.push_back(f);
@@ -665,20 +702,18 @@ public:
     static constexpr double tol() { return kRelTol; }
 
 private:
-    // A ridge of a new facet through the new point: its other four ids,
-    // sorted and packed into two words.
-    struct Open {
-        std::pair<std::uint64_t, std::uint64_t> key;
-        int facet, slot;
-    };
+    // A ridge of a new facet through the new point, keyed by its other four
+    // ids, sorted and packed into two words: live in this insert() when
+    // stamp is the current one, then either paired or waiting in (facet, slot).
     struct Slot {
-        static constexpr int kEmpty = -2, kPaired = -1;  // else: index of an unpaired Open
         std::pair<std::uint64_t, std::uint64_t> key{};
-        int state = kEmpty;
+        unsigned stamp = 0;
+        bool paired = false;
+        int facet = -1, slot = -1;
     };
-    std::vector<Open> open_;   // scratch of insert(), kept to avoid reallocation
-    std::vector<int> visible_, stack_, created_;
+    std::vector<int> visible_, stack_, created_;  // scratch of insert(), kept to avoid reallocation
     std::vector<Slot> table_;
+    unsigned stamp_ = 0;
     unsigned epoch_ = 1;
     std::vector<int> free_;
     std::map<std::vector<int>, int> known_;
