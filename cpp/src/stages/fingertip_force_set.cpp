@@ -811,9 +811,51 @@ struct Basis {
     std::uint64_t upper = 0;
 };
 
+// Float: a lower bound on the number of points unique_points keeps, found
+// while the points come. It keeps a set S of the points pairwise farther
+// apart than 2 tol in some coordinate, tol = eps times an upper bound of
+// every point's size (so at least unique_points' own tolerance). Each point
+// unique_points drops is within its tolerance of one it keeps, so no kept
+// point accounts for two points of S: it keeps at least |S|.
+class SeparatedPoints {
+public:
+    explicit SeparatedPoints(double size_bound) : sep_(2 * Num<double>::eps * size_bound * (1 + 1e-9)) {}
+    /// Adds p to S when it is separated from every point of S; |S|.
+    std::size_t add(const V3<double>& p) {
+        for (const auto& q : s_)
+            if (!(std::fabs(p[0] - q[0]) > sep_ || std::fabs(p[1] - q[1]) > sep_ || std::fabs(p[2] - q[2]) > sep_))
+                return s_.size();
+        s_.push_back(p);
+        return s_.size();
+    }
+
+private:
+    double sep_;
+    std::vector<V3<double>> s_;
+};
+
+// Largest |coordinate| of G T over the tension box: a bound on every force's size.
+template <class NT>
+double force_bound(const Slice<NT>& slice) {
+    double b = 0;
+    for (int i = 0; i < 3; ++i) {
+        double row = 0;
+        for (int j = 0; j < slice.l; ++j)
+            row += Num<NT>::magnitude(slice.g(i, j)) *
+                   std::max(Num<NT>::magnitude(slice.lo[j]), Num<NT>::magnitude(slice.hi[j]));
+        b = std::max(b, row);
+    }
+    return b;
+}
+
+// `give_up_above` (float, 0 for never): stop, set *gave_up and return
+// nothing as soon as more than that many points are sure to stay distinct
+// in unique_points (SeparatedPoints), so that a caller that would hull only
+// a few points learns early that there are many.
 template <class NT>
 std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string& field,
-                                      std::vector<Basis>* bases = nullptr) {
+                                      std::vector<Basis>* bases = nullptr, std::size_t give_up_above = 0,
+                                      bool* gave_up = nullptr) {
     const int l = slice.l;
     const int rank_a = slice.a.rows;
     const Matrix<NT>& a = slice.a;
@@ -834,6 +876,12 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
     // a rational product; float: mapping is cheaper than sorting, and
     // unique_points merges the forces anyway.
     std::vector<NT> tensions;  // row-major, l per tension
+    const MatVec<NT> force_of(slice.g);
+    std::optional<SeparatedPoints> separated;
+    if constexpr (!Num<NT>::exact)
+        if (give_up_above > 0) separated.emplace(force_bound(slice));
+    if (gave_up) *gave_up = false;
+    (void)give_up_above;  // float only
     std::vector<int> subset(rank_a);
     for (int i = 0; i < rank_a; ++i) subset[i] = i;
     while (true) {
@@ -879,6 +927,16 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
                                    Num<NT>::compare(hi[subset[i]], s, tscale) >= 0;
                     }
                     if (feasible) {
+                        if constexpr (!Num<NT>::exact) {
+                            if (separated) {
+                                V3<NT> f;
+                                force_of(t.data(), f.data());
+                                if (separated->add(f) > give_up_above) {
+                                    *gave_up = true;
+                                    return {};
+                                }
+                            }
+                        }
                         tensions.insert(tensions.end(), t.begin(), t.end());
                         if (bases) {
                             Basis b{subset, 0};
@@ -926,7 +984,6 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
         for (std::size_t r : rows) kept.push_back(std::move((*bases)[r]));
         *bases = std::move(kept);
     }
-    const MatVec<NT> force_of(slice.g);
     std::vector<V3<NT>> forces(rows.size());
     for (std::size_t r = 0; r < rows.size(); ++r) force_of(&tensions[rows[r] * l], forces[r].data());
     return forces;
@@ -1182,7 +1239,9 @@ std::optional<Hull3<Exact>> proved_from_float(const Finger& finger, const Finger
 // as fast as the support hull and gives the float bits that the golden
 // corpus and the finite-difference tests of tgq.sensitivity were measured
 // with. Monte Carlo designs split those forces into 168-196, where hull3
-// took milliseconds: the support hull takes those.
+// took milliseconds: the support hull takes those, and the listing stops as
+// soon as 65 of its forces are sure to stay distinct (SeparatedPoints), a
+// fraction of the candidates (it was a third of their fingertip sets' cost).
 // Exact, above kEnumerateFloat bases, the float enumeration's vertices are
 // proved exact (proved_from_float: 2N finger 19.2M -> 7.2M instructions);
 // below, the exact enumeration is cheap and hulls as fast (N+1 finger,
@@ -1203,8 +1262,9 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
     }
     if (work <= kEnumerateFloat) return enumerated_hull(slice, field);
     if (!Num<NT>::exact && work <= kEnumerateFloatFew) {
-        std::vector<V3<NT>> forces = enumerated_points(slice, field);
-        if (unique_points(forces).size() <= kFewForces) return hull3(forces);
+        bool many = false;
+        std::vector<V3<NT>> forces = enumerated_points(slice, field, nullptr, kFewForces, &many);
+        if (!many && unique_points(forces).size() <= kFewForces) return hull3(forces);
     }
     return support_hull(slice);
 }
