@@ -651,21 +651,29 @@ public:
                 N.orient = static_cast<signed char>((5 - k) % 2 ? -facets[f].orient : facets[f].orient);
                 N.nb[5] = g;
                 for (int& s : facets[g].nb) if (s == f) s = nf;
-                // The ridge without N.v[j] is the sorted five ids without
-                // that one (still sorted).
-                std::array<std::uint32_t, 5> sorted{};
+                // The ridge without N.v[j] is the five ids, sorted, without
+                // that one (still sorted). Each key occurs once per facet, so
+                // taking them in sorted order keeps every key's occurrences
+                // in creation order, all the pairing depends on.
+                std::array<std::uint64_t, 5> sorted{};  // id << 3 | slot
                 for (int i = 0; i < 5; ++i) {
-                    const auto x = static_cast<std::uint32_t>(v[i]);
+                    const std::uint64_t x = (std::uint64_t(static_cast<std::uint32_t>(v[i])) << 3) | std::uint64_t(i);
                     int t = i;
                     for (; t > 0 && sorted[t - 1] > x; --t) sorted[t] = sorted[t - 1];
                     sorted[t] = x;
                 }
-                for (int j = 0; j < 5; ++j) {
-                    std::array<std::uint32_t, 4> ids{};
-                    const auto out = static_cast<std::uint32_t>(v[j]);
-                    for (int i = 0, t = 0; i < 5; ++i) if (sorted[i] != out) ids[t++] = sorted[i];
-                    open_ridge({(std::uint64_t(ids[0]) << 32) | ids[1], (std::uint64_t(ids[2]) << 32) | ids[3]}, nf, j);
-                }
+                std::array<std::uint64_t, 5> id{};
+                for (int i = 0; i < 5; ++i) id[i] = sorted[i] >> 3;
+                const std::uint64_t lo01 = id[0] << 32 | id[1], lo02 = id[0] << 32 | id[2], lo12 = id[1] << 32 | id[2];
+                const std::uint64_t hi23 = id[2] << 32 | id[3], hi24 = id[2] << 32 | id[4], hi34 = id[3] << 32 | id[4];
+                const int slot_of[5] = {static_cast<int>(sorted[0] & 7), static_cast<int>(sorted[1] & 7),
+                                        static_cast<int>(sorted[2] & 7), static_cast<int>(sorted[3] & 7),
+                                        static_cast<int>(sorted[4] & 7)};
+                open_ridge({lo12, hi34}, nf, slot_of[0]);
+                open_ridge({lo02, hi34}, nf, slot_of[1]);
+                open_ridge({lo01, hi34}, nf, slot_of[2]);
+                open_ridge({lo01, hi24}, nf, slot_of[3]);
+                open_ridge({lo01, hi23}, nf, slot_of[4]);
                 created.push_back(nf);
             }
         }

@@ -884,39 +884,44 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
     (void)give_up_above;  // float only
     std::vector<int> subset(rank_a);
     for (int i = 0; i < rank_a; ++i) subset[i] = i;
+    // Scratch of every subset, sized once (l - r free tensions each).
+    const std::size_t r = static_cast<std::size_t>(l - rank_a);
+    std::vector<char> in_s(l);
+    std::vector<int> rest;
+    rest.reserve(r);
+    Matrix<NT> as(rank_a, rank_a);
+    std::vector<std::vector<NT>> coef(r, std::vector<NT>(rank_a));
+    std::vector<std::array<std::vector<NT>, 2>> term(r);  // term[c][up][i] = coef[c][i] * bound
+    for (auto& tc : term)
+        for (auto& v : tc) v.resize(rank_a);
+    std::vector<std::vector<NT>> partial(r + 1, std::vector<NT>(rank_a, NT(0)));
+    std::vector<int> up(r, -1);
+    std::vector<NT> t(l);
     while (true) {
-        std::vector<bool> in_s(l, false);
-        for (int s : subset) in_s[s] = true;
-        std::vector<int> rest;
+        std::fill(in_s.begin(), in_s.end(), 0);
+        for (int s : subset) in_s[s] = 1;
+        rest.clear();
         for (int j = 0; j < l; ++j) if (!in_s[j]) rest.push_back(j);
         // T_S = -A_S^-1 A_rest T_rest, one column of A_rest at a time.
-        Matrix<NT> as(rank_a, rank_a);
         for (int i = 0; i < rank_a; ++i)
             for (int c = 0; c < rank_a; ++c) as(i, c) = a(i, subset[c]);
-        std::vector<std::vector<NT>> coef(rest.size());
         bool singular = false;
         for (std::size_t c = 0; c < rest.size() && !singular; ++c) {
-            std::vector<NT> b(rank_a);
+            std::vector<NT>& b = coef[c];
             for (int i = 0; i < rank_a; ++i) b[i] = -a(i, rest[c]);
             singular = !solve(as, b, a_scale);
-            coef[c] = std::move(b);
         }
         if (!singular) {
             // The free tensions' bound patterns, depth first: partial[d] is
             // the sum of the first d columns' terms, shared by the 2^(r-d)
             // patterns below it, so each pattern costs about two additions
             // per row instead of r multiply-adds (same summation order).
-            const std::size_t r = rest.size();
-            std::vector<std::array<std::vector<NT>, 2>> term(r);  // term[c][up][i] = coef[c][i] * bound
             for (std::size_t c = 0; c < r; ++c)
-                for (int up = 0; up < 2; ++up) {
-                    const NT& bound = up ? hi[rest[c]] : lo[rest[c]];
-                    term[c][up].resize(rank_a);
-                    for (int i = 0; i < rank_a; ++i) term[c][up][i] = coef[c][i] * bound;
+                for (int hi_side = 0; hi_side < 2; ++hi_side) {
+                    const NT& bound = hi_side ? hi[rest[c]] : lo[rest[c]];
+                    for (int i = 0; i < rank_a; ++i) term[c][hi_side][i] = coef[c][i] * bound;
                 }
-            std::vector<std::vector<NT>> partial(r + 1, std::vector<NT>(rank_a, NT(0)));
-            std::vector<int> up(r, -1);
-            std::vector<NT> t(l);
+            std::fill(up.begin(), up.end(), -1);
             for (std::size_t d = 0;;) {
                 if (d == r) {
                     bool feasible = true;
