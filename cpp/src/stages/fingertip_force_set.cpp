@@ -816,9 +816,51 @@ struct Basis {
     std::uint64_t upper = 0;
 };
 
+// Float: a lower bound on the number of points unique_points keeps, found
+// while the points come. It keeps a set S of the points pairwise farther
+// apart than 2 tol in some coordinate, tol = eps times an upper bound of
+// every point's size (so at least unique_points' own tolerance). Each point
+// unique_points drops is within its tolerance of one it keeps, so no kept
+// point accounts for two points of S: it keeps at least |S|.
+class SeparatedPoints {
+public:
+    explicit SeparatedPoints(double size_bound) : sep_(2 * Num<double>::eps * size_bound * (1 + 1e-9)) {}
+    /// Adds p to S when it is separated from every point of S; |S|.
+    std::size_t add(const V3<double>& p) {
+        for (const auto& q : s_)
+            if (!(std::fabs(p[0] - q[0]) > sep_ || std::fabs(p[1] - q[1]) > sep_ || std::fabs(p[2] - q[2]) > sep_))
+                return s_.size();
+        s_.push_back(p);
+        return s_.size();
+    }
+
+private:
+    double sep_;
+    std::vector<V3<double>> s_;
+};
+
+// Largest |coordinate| of G T over the tension box: a bound on every force's size.
+template <class NT>
+double force_bound(const Slice<NT>& slice) {
+    double b = 0;
+    for (int i = 0; i < 3; ++i) {
+        double row = 0;
+        for (int j = 0; j < slice.l; ++j)
+            row += Num<NT>::magnitude(slice.g(i, j)) *
+                   std::max(Num<NT>::magnitude(slice.lo[j]), Num<NT>::magnitude(slice.hi[j]));
+        b = std::max(b, row);
+    }
+    return b;
+}
+
+// `give_up_above` (float, 0 for never): stop, set *gave_up and return
+// nothing as soon as more than that many points are sure to stay distinct
+// in unique_points (SeparatedPoints), so that a caller that would hull only
+// a few points learns early that there are many.
 template <class NT>
 std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string& field,
-                                      std::vector<Basis>* bases = nullptr) {
+                                      std::vector<Basis>* bases = nullptr, std::size_t give_up_above = 0,
+                                      bool* gave_up = nullptr) {
     const int l = slice.l;
     const int rank_a = slice.a.rows;
     const Matrix<NT>& a = slice.a;
@@ -839,41 +881,52 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
     // a rational product; float: mapping is cheaper than sorting, and
     // unique_points merges the forces anyway.
     std::vector<NT> tensions;  // row-major, l per tension
+    const MatVec<NT> force_of(slice.g);
+    std::optional<SeparatedPoints> separated;
+    if constexpr (!Num<NT>::exact)
+        if (give_up_above > 0) separated.emplace(force_bound(slice));
+    if (gave_up) *gave_up = false;
+    (void)give_up_above;  // float only
     std::vector<int> subset(rank_a);
     for (int i = 0; i < rank_a; ++i) subset[i] = i;
+    // Scratch of every subset, sized once (l - r free tensions each).
+    const std::size_t r = static_cast<std::size_t>(l - rank_a);
+    std::vector<char> in_s(l);
+    std::vector<int> rest;
+    rest.reserve(r);
+    Matrix<NT> as(rank_a, rank_a);
+    std::vector<std::vector<NT>> coef(r, std::vector<NT>(rank_a));
+    std::vector<std::array<std::vector<NT>, 2>> term(r);  // term[c][up][i] = coef[c][i] * bound
+    for (auto& tc : term)
+        for (auto& v : tc) v.resize(rank_a);
+    std::vector<std::vector<NT>> partial(r + 1, std::vector<NT>(rank_a, NT(0)));
+    std::vector<int> up(r, -1);
+    std::vector<NT> t(l);
     while (true) {
-        std::vector<bool> in_s(l, false);
-        for (int s : subset) in_s[s] = true;
-        std::vector<int> rest;
+        std::fill(in_s.begin(), in_s.end(), 0);
+        for (int s : subset) in_s[s] = 1;
+        rest.clear();
         for (int j = 0; j < l; ++j) if (!in_s[j]) rest.push_back(j);
         // T_S = -A_S^-1 A_rest T_rest, one column of A_rest at a time.
-        Matrix<NT> as(rank_a, rank_a);
         for (int i = 0; i < rank_a; ++i)
             for (int c = 0; c < rank_a; ++c) as(i, c) = a(i, subset[c]);
-        std::vector<std::vector<NT>> coef(rest.size());
         bool singular = false;
         for (std::size_t c = 0; c < rest.size() && !singular; ++c) {
-            std::vector<NT> b(rank_a);
+            std::vector<NT>& b = coef[c];
             for (int i = 0; i < rank_a; ++i) b[i] = -a(i, rest[c]);
             singular = !solve(as, b, a_scale);
-            coef[c] = std::move(b);
         }
         if (!singular) {
             // The free tensions' bound patterns, depth first: partial[d] is
             // the sum of the first d columns' terms, shared by the 2^(r-d)
             // patterns below it, so each pattern costs about two additions
             // per row instead of r multiply-adds (same summation order).
-            const std::size_t r = rest.size();
-            std::vector<std::array<std::vector<NT>, 2>> term(r);  // term[c][up][i] = coef[c][i] * bound
             for (std::size_t c = 0; c < r; ++c)
-                for (int up = 0; up < 2; ++up) {
-                    const NT& bound = up ? hi[rest[c]] : lo[rest[c]];
-                    term[c][up].resize(rank_a);
-                    for (int i = 0; i < rank_a; ++i) term[c][up][i] = coef[c][i] * bound;
+                for (int hi_side = 0; hi_side < 2; ++hi_side) {
+                    const NT& bound = hi_side ? hi[rest[c]] : lo[rest[c]];
+                    for (int i = 0; i < rank_a; ++i) term[c][hi_side][i] = coef[c][i] * bound;
                 }
-            std::vector<std::vector<NT>> partial(r + 1, std::vector<NT>(rank_a, NT(0)));
-            std::vector<int> up(r, -1);
-            std::vector<NT> t(l);
+            std::fill(up.begin(), up.end(), -1);
             for (std::size_t d = 0;;) {
                 if (d == r) {
                     bool feasible = true;
@@ -884,6 +937,16 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
                                    Num<NT>::compare(hi[subset[i]], s, tscale) >= 0;
                     }
                     if (feasible) {
+                        if constexpr (!Num<NT>::exact) {
+                            if (separated) {
+                                V3<NT> f;
+                                force_of(t.data(), f.data());
+                                if (separated->add(f) > give_up_above) {
+                                    *gave_up = true;
+                                    return {};
+                                }
+                            }
+                        }
                         tensions.insert(tensions.end(), t.begin(), t.end());
                         if (bases) {
                             Basis b{subset, 0};
@@ -931,7 +994,6 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
         for (std::size_t r : rows) kept.push_back(std::move((*bases)[r]));
         *bases = std::move(kept);
     }
-    const MatVec<NT> force_of(slice.g);
     std::vector<V3<NT>> forces(rows.size());
     for (std::size_t r = 0; r < rows.size(); ++r) force_of(&tensions[rows[r] * l], forces[r].data());
     return forces;
@@ -1187,7 +1249,9 @@ std::optional<Hull3<Exact>> proved_from_float(const Finger& finger, const Finger
 // as fast as the support hull and gives the float bits that the golden
 // corpus and the finite-difference tests of tgq.sensitivity were measured
 // with. Monte Carlo designs split those forces into 168-196, where hull3
-// took milliseconds: the support hull takes those.
+// took milliseconds: the support hull takes those, and the listing stops as
+// soon as 65 of its forces are sure to stay distinct (SeparatedPoints), a
+// fraction of the candidates (it was a third of their fingertip sets' cost).
 // Exact, above kEnumerateFloat bases, the float enumeration's vertices are
 // proved exact (proved_from_float: 2N finger 19.2M -> 7.2M instructions);
 // below, the exact enumeration is cheap and hulls as fast (N+1 finger,
@@ -1208,8 +1272,9 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
     }
     if (work <= kEnumerateFloat) return enumerated_hull(slice, field);
     if (!Num<NT>::exact && work <= kEnumerateFloatFew) {
-        std::vector<V3<NT>> forces = enumerated_points(slice, field);
-        if (unique_points(forces).size() <= kFewForces) return hull3(forces);
+        bool many = false;
+        std::vector<V3<NT>> forces = enumerated_points(slice, field, nullptr, kFewForces, &many);
+        if (!many && unique_points(forces).size() <= kFewForces) return hull3(forces);
     }
     return support_hull(slice);
 }
