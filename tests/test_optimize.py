@@ -149,3 +149,24 @@ def test_posture_mode_keeps_the_fingertips_on_the_sphere():
         tip = np.asarray(tgq.finger_kinematics(finger).fingertip).ravel()
         assert np.linalg.norm(tip) == pytest.approx(paper.BASELINE_RADIUS, rel=1e-12)
     assert np.all(np.abs(r.x - space.x0) <= math.radians(15.0) + 1e-12)
+
+
+def test_the_corner_start_leaves_parameters_without_gain_at_the_start():
+    """The second CMA-ES start moves each parameter to the bound its derivatives favour,
+    and leaves at the start those whose gain is rounding noise (a derivative 0 up to 1e-11 of
+    a 300 N-per-unit slope picked a bound at random, and moved whole trajectories)."""
+    from tgq.optimize import _corner
+
+    space = paper.PaperDesign("N+1", 2)
+    p = len(space.names)
+    q = 2.0
+    span = space.upper - space.lower
+    d_plus, d_minus = np.zeros(p), np.zeros(p)
+    d_plus[0], d_minus[0] = 5.0, 5.0         # raises q upwards: upper bound
+    d_plus[1], d_minus[1] = -3.0, -3.0       # lowering raises q: lower bound
+    d_plus[2], d_minus[2] = 1e-11, -1e-11    # noise either way: stays
+    d_plus[3], d_minus[3] = 1e-3 * q / span[3], 0.0  # a real gain upwards, however small: upper
+    c = _corner(space, d_plus, d_minus, q)
+    assert c[0] == space.upper[0] and c[1] == space.lower[1] and c[3] == space.upper[3]
+    assert c[2] == space.x0[2]
+    assert np.array_equal(c[4:], space.x0[4:])   # every zero derivative stays

@@ -304,6 +304,17 @@ def _one_sided(space, x):
     return r, d[:, 0], d[:, 1]
 
 
+def _corner(space, d_plus, d_minus, q) -> np.ndarray:
+    """The point the start's one-sided derivatives point to: each parameter at the bound its
+    derivative favours. A parameter whose gain either way is below 1e-7 of the quality over
+    its box width (``_locality``'s "no gain") stays at the start: the sign of a derivative
+    that is 0 up to rounding would pick its bound at random."""
+    span = space.upper - space.lower
+    q = q if math.isfinite(q) and q > 0 else 1.0
+    gain = np.maximum(d_plus, -d_minus)
+    return np.where(gain <= 1e-7 * q / span, space.x0, np.where(d_plus > -d_minus, space.upper, space.lower))
+
+
 def _locality(space, x, result, d_plus, d_minus, q) -> Tuple[bool, List[str], Dict[str, str], List[str]]:
     """Which feasible directions raise the quality, from the one-sided derivatives."""
     span = space.upper - space.lower
@@ -408,9 +419,9 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                 # The corner the start's derivatives point to: every parameter at the bound
                 # its one-sided derivative favours (kept only if it meets the constraints).
                 result0, dp0, dm0 = one_sided(space.x0)
-                corner = np.where(dp0 > -dm0, space.upper, space.lower)
+                corner = _corner(space, dp0, dm0, q_start)
                 starts = [to_z(space.x0)]
-                if _feasible(space, corner):
+                if _feasible(space, corner) and not np.array_equal(corner, space.x0):
                     run([corner])
                     starts.append(to_z(corner))
 
