@@ -255,12 +255,12 @@ public:
     bool triple(std::size_t j) {
         const V3<double> d1 = sub(p_[j], p_[i_]);
         V3<double> c = cross(d1, d2_);
-        const double n1 = dot(d1, d1), c2 = dot(c, c);
+        const double n1 = dot(d1, d1), lengths = std::sqrt(n1 * n2_);
         const double cut = Num<double>::eps * scale_ * std::sqrt(std::max(n2_, n1));
-        const double err = kCrossErr * std::sqrt(n1 * n2_);
-        const double cn = std::sqrt(c2);
+        const double err = kCrossErr * lengths;
+        const double cn = std::sqrt(dot(c, c));
         if (cn + err <= cut) return false;
-        if (cn - err <= cut || cn < kExactBelow * std::sqrt(n1 * n2_)) {
+        if (cn - err <= cut || cn < kExactBelow * lengths) {
             c = exact_cross(j);
             if (std::sqrt(dot(c, c)) <= cut) return false;
         }
@@ -289,17 +289,9 @@ private:
     // d1 x d2 in rationals from the double coordinates, rounded to double
     // (relative error below 2u per component).
     V3<double> exact_cross(std::size_t j) const {
-        std::array<Exact, 3> e1, e2;
-        for (int c = 0; c < 3; ++c) {
-            e1[c] = Exact(p_[j][c]) - Exact(p_[i_][c]);
-            e2[c] = Exact(p_[k_][c]) - Exact(p_[i_][c]);
-        }
-        V3<double> r;
-        for (int c = 0; c < 3; ++c) {
-            const int a = (c + 1) % 3, b = (c + 2) % 3;
-            r[c] = CGAL::to_double(e1[a] * e2[b] - e1[b] * e2[a]);
-        }
-        return r;
+        auto exact = [this](std::size_t q) { return V3<Exact>{Exact(p_[q][0]), Exact(p_[q][1]), Exact(p_[q][2])}; };
+        const V3<Exact> pi = exact(i_);
+        return to_double(cross(sub(exact(j), pi), sub(exact(k_), pi)));
     }
 
     const std::vector<V3<double>>& p_;

@@ -853,7 +853,7 @@ double force_bound(const Slice<NT>& slice) {
     return b;
 }
 
-// `give_up_above` (float, 0 for never): stop, set *gave_up and return
+// `give_up_above` (float; 0, or no `gave_up`, for never): stop, set *gave_up and return
 // nothing as soon as more than that many points are sure to stay distinct
 // in unique_points (SeparatedPoints), so that a caller that would hull only
 // a few points learns early that there are many.
@@ -884,9 +884,8 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
     const MatVec<NT> force_of(slice.g);
     std::optional<SeparatedPoints> separated;
     if constexpr (!Num<NT>::exact)
-        if (give_up_above > 0) separated.emplace(force_bound(slice));
+        if (give_up_above > 0 && gave_up) separated.emplace(force_bound(slice));
     if (gave_up) *gave_up = false;
-    (void)give_up_above;  // float only
     std::vector<int> subset(rank_a);
     for (int i = 0; i < rank_a; ++i) subset[i] = i;
     // Scratch of every subset, sized once (l - r free tensions each).
