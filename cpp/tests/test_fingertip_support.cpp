@@ -234,3 +234,90 @@ TEST_CASE("exact set from float on the paper fingers: a split cluster is found b
         CHECK(fe.vertices.size() == (std::string(file) == "N+1_2finger.json" ? 17u : 12u));
     }
 }
+
+namespace {
+
+// Largest distance by which a vertex of `pts` lies beyond a facet of h,
+// relative to the unit normal.
+template <class NT>
+double worst_beyond(const Hull3<NT>& h, const std::vector<V3<double>>& pts) {
+    double worst = -INFINITY;
+    for (const auto& facet : h.halfspaces) {
+        const auto a = tgq::detail::to_double(facet.a);
+        const double n = std::sqrt(tgq::detail::dot(a, a));
+        const double b = tgq::detail::Num<NT>::to_double(facet.b);
+        for (const auto& v : pts) worst = std::max(worst, (tgq::detail::dot(a, v) - b) / n);
+    }
+    return worst;
+}
+
+template <class NT>
+std::vector<V3<double>> double_vertices(const Hull3<NT>& h) {
+    std::vector<V3<double>> v;
+    for (const auto& x : h.vertices) v.push_back(tgq::detail::to_double(x));
+    return v;
+}
+
+// Both float routes against the exact set of the same (once-rounded)
+// inputs: each set within the other's halfspaces to 1e-9 of the size, so no
+// vertex of one is missing from the other, and no face turned inside out
+// (that puts vertices far beyond it). Vertex counts may differ (float
+// merges exact vertices closer than its tolerance), and a set thinner than
+// the tolerance may be flat to float.
+void check_near_degenerate(const tgq::Finger& f) {
+    tgq::FingerKinematics kin;
+    try {
+        kin = tgq::finger_kinematics(f, "f");
+    } catch (const tgq::Error&) {
+        return;
+    }
+    const Hull3<Exact> ee = tgq::detail::fingertip_set_enumerated<Exact>(f, kin, "f");
+    if (ee.dimension < 3) return;
+    const std::vector<V3<double>> ev = double_vertices(ee);
+    double scale = 1e-300;
+    for (const auto& v : ev) scale = std::max(scale, tgq::detail::magnitude(v));
+    const Hull3<double> fe = tgq::detail::fingertip_set_enumerated<double>(f, kin, "f");
+    const Hull3<double> fs = tgq::detail::fingertip_set_support<double>(f, kin, "f");
+    for (const Hull3<double>* h : {&fe, &fs}) {
+        INFO((h == &fe ? "float enumeration" : "float support hull") << ": " << h->vertices.size()
+             << " vertices, exact " << ee.vertices.size());
+        CHECK(h->dimension >= 2);
+        CHECK(worst_beyond(*h, ev) <= 1e-9 * scale);
+        CHECK(worst_beyond(ee, h->vertices) <= 1e-9 * scale);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("support hull on near-degenerate fingers: exact ties broken by 1e-9 to 1e-5", "[fingertip_force_set][support]") {
+    // The paper's 2N baseline finger (the third of the three-finger grasp,
+    // whose set lies across the object's axes) with one zero moment arm
+    // nudged to -2.5e-8 m: its set splits a vertex into two 2.4e-4 N apart
+    // (5e-6 of its size), one end of a large face. The float support hull
+    // once grew a region from a triangle the new point was only marginally
+    // beyond and folded that face inside out (19 vertices, the others up to
+    // 26 N beyond a facet).
+    tgq::Grasp g = tgq::read_grasp(std::string(TGQ_DATA_DIR) + "/grasps/paper/2N_3finger.json");
+    tgq::Finger f = g.fingers[2];
+    REQUIRE(f.moment_arms(3, 3) == 0.0);
+    for (double nudge : {-2.5e-8, 2.5e-8, -1e-9, 1e-9, -1e-7}) {
+        INFO("paper finger, moment_arms[3][3] = " << nudge);
+        f.moment_arms(3, 3) = nudge;
+        check_near_degenerate(f);
+    }
+    // Random grid fingers (exact ties everywhere), one arm nudged.
+    std::mt19937 rng(2026121717);
+    int solid = 0;
+    for (int index = 0; index < 60; ++index) {
+        Case c = random_finger(rng, 2 * index + 1);
+        tgq::Finger& r = c.finger;
+        const int i = static_cast<int>(rng() % static_cast<unsigned>(r.joints()));
+        const int j = static_cast<int>(rng() % static_cast<unsigned>(r.tendons()));
+        const double rel = std::pow(10.0, -5.0 - static_cast<double>(rng() % 5u));
+        r.moment_arms(i, j) += (rng() % 2 ? 1 : -1) * 0.002 * rel;
+        INFO("random case " << index << ", arm (" << i << ", " << j << ") nudged by " << rel << " of its grid step");
+        check_near_degenerate(r);
+        solid += 1;
+    }
+    CHECK(solid == 60);
+}

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -453,6 +454,8 @@ public:
 
     /// The tetrahedron a, b, c, d (affinely independent).
     void start(int a, int b, int c, int d) {
+        if constexpr (!Num<NT>::exact)
+            for (int k = 0; k < 3; ++k) centre_[k] = (p_[a][k] + p_[b][k] + p_[c][k] + p_[d][k]) / 4;
         const Halfspace3<NT> h = plane(a, b, c);
         if (dot(h.a, p_[d]) > h.b) std::swap(b, c);  // d must lie beneath abc (no tolerance: d is the farthest point)
         const std::array<std::array<int, 3>, 4> faces{{{a, b, c}, {a, d, b}, {b, d, c}, {c, d, a}}};
@@ -469,15 +472,45 @@ public:
 
     /// Inserts point q, which lies beyond triangle t0; the new triangles'
     /// indices are appended to `fresh`. False (nothing changed) when the
-    /// visible region is not a disk.
+    /// visible region is not a disk, or (float) when a new triangle would
+    /// not have the hull's interior beneath it.
     bool insert(int q, int t0, std::vector<int>& fresh) {
         const V3<NT>& p = p_[q];
-        std::vector<int> region{t0};
+        int farthest = t0;
+        if constexpr (!Num<NT>::exact) {
+            // Float: the region must hold the triangle q is farthest beyond.
+            // Under the tolerance a point can be just beyond a triangle at
+            // one end of a large near-flat face (its plane tilted by 1e-10
+            // over the face's width) and clearly beyond one at the other,
+            // with the face's own triangles "on" in between: the strictly
+            // visible set is then not connected, and a region grown from the
+            // marginal triangle alone makes a fan that folds across the face
+            // (a 2N finger 2.5e-8 from its baseline lost a vertex and turned
+            // a face inside out that way). Grown from the farthest one, the
+            // region is the clearly visible disk; a marginal triangle left
+            // out keeps q within its tolerance, as any float hull does.
+            double best = -std::numeric_limits<double>::infinity();
+            for (std::size_t t = 0; t < tris.size(); ++t) {
+                if (!tris[t].alive) continue;
+                const auto& h = tris[t].h;
+                const double v = (dot(h.a, p) - h.b) / std::sqrt(dot(h.a, h.a));
+                if (v > best) { best = v; farthest = static_cast<int>(t); }
+            }
+        }
+        std::vector<int> region;
         visible_.resize(tris.size(), 0);
-        visible_[t0] = 1;
-        for (std::size_t k = 0; k < region.size(); ++k)
-            for (int n : tris[region[k]].nb)
-                if (!visible_[n] && side(n, p) > 0) { visible_[n] = 1; region.push_back(n); }
+        auto grow_from = [&](int t) {
+            for (int u : region) visible_[u] = 0;
+            region.assign(1, t);
+            visible_[t] = 1;
+            for (std::size_t k = 0; k < region.size(); ++k)
+                for (int n : tris[region[k]].nb)
+                    if (!visible_[n] && side(n, p) > 0) { visible_[n] = 1; region.push_back(n); }
+        };
+        grow_from(t0);
+        // (From t0 first: where the two regions agree, as they do on all
+        // but such faces, the triangles come in the same order as before.)
+        if (!visible_[farthest]) grow_from(farthest);
         struct Edge { int a, b, outside; };
         std::vector<Edge> horizon;
         for (int t : region)
@@ -504,6 +537,13 @@ public:
         std::vector<int> next(horizon.size());
         for (std::size_t e = 0; e < horizon.size() && ok; ++e) next[e] = start_at_[horizon[e].b];
         for (const Edge& e : horizon) start_at_[e.a] = -1;
+        if constexpr (!Num<NT>::exact) {
+            // Float: every new triangle must have the first tetrahedron's
+            // centre (inside every hull grown from it) strictly beneath; a
+            // fan that folds fails this, and the caller re-hulls instead.
+            for (std::size_t e = 0; e < horizon.size() && ok; ++e)
+                ok = side_of(plane(horizon[e].a, horizon[e].b, q), centre_) < 0;
+        }
         if (!ok) {
             for (int t : region) visible_[t] = 0;
             return false;
@@ -661,6 +701,7 @@ private:
     double scale_;
     std::vector<char> visible_;
     std::vector<int> start_at_;
+    V3<double> centre_{};  // float: the first tetrahedron's centroid
 };
 
 // Four affinely independent points of pts (which span 3-D), as indices.
