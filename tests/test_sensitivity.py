@@ -19,6 +19,7 @@ import json
 import math
 import random
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,6 +33,7 @@ from tgq import _core
 from tgq.paths import get_path, with_inputs
 
 CASES = [(d, n) for d in paper.DESIGNS for n in paper.FINGER_COUNTS]
+DATA = Path(__file__).parent / "data"
 
 
 def _q(g):
@@ -172,7 +174,15 @@ def test_random_grasps_match_one_sided_differences(d, seed):
     except tgq.DegenerateInputError:
         return  # a flat wrench set: nothing to differentiate (tested below)
     paths = random.Random(seed).sample(tgq.input_paths(g), 12)
-    r = tgq.sensitivity(g, paths=paths)
+    try:
+        r = tgq.sensitivity(g, paths=paths)
+    except tgq.NumericalError as exc:
+        # Documented: with the origin on the boundary of a wrench set that is degenerate
+        # there (q = 0, no force closure), a first-order program can be infeasible, and
+        # the error says so rather than give a derivative.
+        assert not r.force_closure and r.quality == 0.0, exc
+        assert "degenerate" in str(exc)
+        return
     if not r.force_closure:
         for s in r.inputs.values():
             assert s.d_minus <= 0.0 <= s.d_plus
@@ -499,3 +509,20 @@ def test_float_lp_reuses_bases_only_where_they_are_optimal():
     assert not lp._bases
     lp.set_costs(np.arange(n), [1.0, 0.0, 0.0])
     assert lp.solve("a test program", reuse=True)[0] == pytest.approx(0.5, rel=1e-12)
+
+
+def test_boundary_grasp_without_force_closure_is_a_typed_error():
+    """Drawn by Hypothesis (test_random_grasps_match_one_sided_differences, seed 169364): no
+    force closure, the origin on the boundary of the wrench set to 1e-16, q = 0. At the
+    binding facet the first-order program of these inputs is infeasible; the answer is a
+    NumericalError that says the wrench set is degenerate there, not a derivative."""
+    path = DATA / "grasps" / "regression" / "sensitivity_boundary_no_closure.json"
+    g = tgq.parse_grasp(path.read_text(), "json")
+    q = tgq.quality(g)
+    assert not q.force_closure and q.value == 0.0
+    assert tgq.quality(g, certified=True).value == 0.0
+    r = tgq.sensitivity(g, paths=[])
+    assert not r.force_closure and r.quality == 0.0
+    paths = random.Random(169364).sample(tgq.input_paths(g), 12)
+    with pytest.raises(tgq.NumericalError, match="degenerate"):
+        tgq.sensitivity(g, paths=paths)

@@ -1137,6 +1137,11 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
     rationally (:class:`InputSensitivity`); the other inputs get the float programs' values.
     Measured on the N+1 two-finger baseline (4 binding facets): 40 s for its 69 rational inputs
     at load 6.5, about 0.6 s each (float: 2 s for all 111 inputs).
+
+    Raises ``DegenerateInputError`` for a flat wrench set, and ``NumericalError`` where a
+    first-order program fails: e.g. a grasp without force closure whose origin lies on the
+    boundary of a wrench set that is degenerate there (q = 0), where a program can be
+    infeasible (tests/test_sensitivity.py has one, drawn by Hypothesis).
     """
     model = _LocalModel(grasp, max_iterations, exact=bool(exact))
     chosen = list(model.inputs) if paths is None else list(paths)
