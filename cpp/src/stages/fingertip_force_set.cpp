@@ -857,51 +857,9 @@ struct Basis {
     std::uint64_t upper = 0;
 };
 
-// Float: a lower bound on the number of points unique_points keeps, found
-// while the points come. It keeps a set S of the points pairwise farther
-// apart than 2 tol in some coordinate, tol = eps times an upper bound of
-// every point's size (so at least unique_points' own tolerance). Each point
-// unique_points drops is within its tolerance of one it keeps, so no kept
-// point accounts for two points of S: it keeps at least |S|.
-class SeparatedPoints {
-public:
-    explicit SeparatedPoints(double size_bound) : sep_(2 * Num<double>::eps * size_bound * (1 + 1e-9)) {}
-    /// Adds p to S when it is separated from every point of S; |S|.
-    std::size_t add(const V3<double>& p) {
-        for (const auto& q : s_)
-            if (!(std::fabs(p[0] - q[0]) > sep_ || std::fabs(p[1] - q[1]) > sep_ || std::fabs(p[2] - q[2]) > sep_))
-                return s_.size();
-        s_.push_back(p);
-        return s_.size();
-    }
-
-private:
-    double sep_;
-    std::vector<V3<double>> s_;
-};
-
-// Largest |coordinate| of G T over the tension box: a bound on every force's size.
-template <class NT>
-double force_bound(const Slice<NT>& slice) {
-    double b = 0;
-    for (int i = 0; i < 3; ++i) {
-        double row = 0;
-        for (int j = 0; j < slice.l; ++j)
-            row += Num<NT>::magnitude(slice.g(i, j)) *
-                   std::max(Num<NT>::magnitude(slice.lo[j]), Num<NT>::magnitude(slice.hi[j]));
-        b = std::max(b, row);
-    }
-    return b;
-}
-
-// `give_up_above` (float; 0, or no `gave_up`, for never): stop, set *gave_up and return
-// nothing as soon as more than that many points are sure to stay distinct
-// in unique_points (SeparatedPoints), so that a caller that would hull only
-// a few points learns early that there are many.
 template <class NT>
 std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string& field,
-                                      std::vector<Basis>* bases = nullptr, std::size_t give_up_above = 0,
-                                      bool* gave_up = nullptr) {
+                                      std::vector<Basis>* bases = nullptr) {
     const int l = slice.l;
     const int rank_a = slice.a.rows;
     const Matrix<NT>& a = slice.a;
@@ -923,10 +881,6 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
     // unique_points merges the forces anyway.
     std::vector<NT> tensions;  // row-major, l per tension
     const MatVec<NT> force_of(slice.g);
-    std::optional<SeparatedPoints> separated;
-    if constexpr (!Num<NT>::exact)
-        if (give_up_above > 0 && gave_up) separated.emplace(force_bound(slice));
-    if (gave_up) *gave_up = false;
     std::vector<int> subset(rank_a);
     for (int i = 0; i < rank_a; ++i) subset[i] = i;
     // Scratch of every subset, sized once (l - r free tensions each).
@@ -977,16 +931,6 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
                                    Num<NT>::compare(hi[subset[i]], s, tscale) >= 0;
                     }
                     if (feasible) {
-                        if constexpr (!Num<NT>::exact) {
-                            if (separated) {
-                                V3<NT> f;
-                                force_of(t.data(), f.data());
-                                if (separated->add(f) > give_up_above) {
-                                    *gave_up = true;
-                                    return {};
-                                }
-                            }
-                        }
                         tensions.insert(tensions.end(), t.begin(), t.end());
                         if (bases) {
                             Basis b{subset, 0};
@@ -1281,24 +1225,18 @@ std::optional<Hull3<Exact>> proved_from_float(const Finger& finger, const Finger
 // ms against 0.23 ms, l = 7 2.3 ms against 0.5-1.5 ms; exact, where every
 // query's rational pivots cost more, the two meet near l = 10). Both give
 // the same set, exactly in rationals.
-// Float, up to kEnumerateFloatFew bases (the paper's 8-tendon 2N finger),
-// the enumeration is also kept while its distinct forces are few (listing
-// them costs microseconds; hull3's triple test on them is cubic): the
-// paper's symmetric baselines and grasps near them (33 distinct forces on
-// the 2N baseline, 52 after a 5e-8 change of one moment arm), where it is
-// as fast as the support hull and gives the float bits that the golden
-// corpus and the finite-difference tests of tgq.sensitivity were measured
-// with. Monte Carlo designs split those forces into 168-196, where hull3
-// took milliseconds: the support hull takes those, and the listing stops as
-// soon as 65 of its forces are sure to stay distinct (SeparatedPoints), a
-// fraction of the candidates (it was a third of their fingertip sets' cost).
+// Float, above kEnumerateFloat bases the support hull is faster whether the
+// distinct forces are few or many (the paper's 2N baseline finger, 1024
+// bases and 33 distinct forces: 62 us against the enumeration's 124 us,
+// measured 2026-12-17 on one core). An earlier rule kept the enumeration for few forces,
+// for the float bits tgq.sensitivity's finite-difference tests were measured
+// with; those tests had been failing on the support hull because of a fold
+// in it (GrowingHull::insert, fixed), not because of the bits.
 // Exact, above kEnumerateFloat bases, the float enumeration's vertices are
 // proved exact (proved_from_float: 2N finger 19.2M -> 7.2M instructions);
 // below, the exact enumeration is cheap and hulls as fast (N+1 finger,
 // 80 bases, whose split cluster costs the proof two rounds of hull3).
 constexpr double kEnumerateFloat = 256;
-constexpr double kEnumerateFloatFew = 1024;
-constexpr std::size_t kFewForces = 64;
 constexpr double kEnumerateExact = 8192;
 
 template <class NT>
@@ -1311,11 +1249,6 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
         if (work <= kEnumerateExact) return enumerated_hull(slice, field);
     }
     if (work <= kEnumerateFloat) return enumerated_hull(slice, field);
-    if (!Num<NT>::exact && work <= kEnumerateFloatFew) {
-        bool many = false;
-        std::vector<V3<NT>> forces = enumerated_points(slice, field, nullptr, kFewForces, &many);
-        if (!many && unique_points(forces).size() <= kFewForces) return hull3(forces);
-    }
     return support_hull(slice);
 }
 
