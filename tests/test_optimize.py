@@ -170,3 +170,24 @@ def test_the_corner_start_leaves_parameters_without_gain_at_the_start():
     assert c[0] == space.upper[0] and c[1] == space.lower[1] and c[3] == space.upper[3]
     assert c[2] == space.x0[2]
     assert np.array_equal(c[4:], space.x0[4:])   # every zero derivative stays
+
+
+def test_cma_loads_without_its_plotting_imports():
+    """tgq.optimize imports cma with matplotlib and scipy.stats made unimportable (they cost
+    most of cma's import and pyplot would fix the process's matplotlib backend), and leaves
+    both importable afterwards; a process that imported matplotlib itself keeps cma's
+    plotting. Each case in a fresh interpreter, where cma is not imported yet."""
+    import os
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    fresh = ("import sys; from tgq.optimize import _import_cma; cma = _import_cma(); "
+             "assert 'matplotlib' not in sys.modules and 'scipy.stats' not in sys.modules; "
+             "import cma.s; assert cma.s._pyplot is None; "
+             "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, scipy.stats; "
+             "assert cma.CMAEvolutionStrategy([0.5, 0.5], 0.3, {'verbose': -9}).ask()")
+    preloaded = ("import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot; "
+                 "from tgq.optimize import _import_cma; cma = _import_cma(); import cma.s; "
+                 "assert cma.s._pyplot is not None")
+    for code in (fresh, preloaded):
+        done = subprocess.run([sys.executable, "-P", "-c", code], env=env, capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr

@@ -358,6 +358,35 @@ def _locality(space, x, result, d_plus, d_minus, q) -> Tuple[bool, List[str], Di
     return not improving, improving, bounds, [c.label for c in active]
 
 
+def _import_cma():
+    """The ``cma`` package, imported without the modules it loads only for its own plots.
+
+    cma 4 imports ``matplotlib.pyplot`` and ``scipy.stats`` at import time, each inside a
+    ``try`` that falls back when the import fails: 1.9 s of its 2.2 s import here (measured
+    2026-12-17, cma 4.6.0), paid again by every worker process of ``tgq paper``, and pyplot
+    fixes matplotlib's backend for the whole process. tgq uses neither (no cma plots, no
+    surrogate models), so the two are made unimportable while cma loads, unless the process
+    has imported them already, and importable again right after. The search itself is the
+    same: its random numbers and updates do not touch them. A program that wants
+    ``cma.plot`` imports ``matplotlib.pyplot`` before calling ``optimize``."""
+    if "cma" in sys.modules:
+        return sys.modules["cma"]
+    import warnings
+
+    blocked = [m for m in ("matplotlib", "scipy.stats") if m not in sys.modules]
+    for m in blocked:
+        sys.modules[m] = None  # an import of it raises ImportError
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # cma's note that its plots are unavailable
+            import cma
+    finally:
+        for m in blocked:
+            if m in sys.modules and sys.modules[m] is None:
+                del sys.modules[m]
+    return cma
+
+
 def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, workers: Optional[int] = 1,
              dask=None, store=None, resume: bool = True, progress: bool = True, sigma: float = 0.3,
              polish: bool = True, exact: bool = True) -> OptimizationResult:
@@ -372,7 +401,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
     ``distributed.Client`` or scheduler address), evaluate CMA-ES's populations.
     ``exact``: also compute the best design's exact q^2 and certify its float quality.
     """
-    import cma
+    cma = _import_cma()
     from scipy.optimize import minimize
 
     from .store import StudyStore, code_version
