@@ -1,0 +1,380 @@
+// The boundary of a 3-D convex hull grown point by point (private): the
+// fingertip sets' support hull (stages/fingertip_force_set.cpp) inserts each
+// support point as it is found, and the cone cut (stages/object_force_set.cpp)
+// hulls its candidates with it, where hull3's triple test would be cubic in
+// their number. Templated on the number type: exact runs decide every side
+// exactly, float ones with side()'s tolerance, and refuse (insert() returns
+// false) where that tolerance would fold the boundary.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "geometry/hull3.hpp"
+#include "geometry/number.hpp"
+
+namespace tgq::detail {
+
+// The triangulated boundary of conv(S), grown point by point (beneath-
+// beyond): a point beyond a triangle replaces the connected region of
+// triangles it sees by a fan from the region's horizon. Visibility is
+// strict (exact: a point on a triangle's plane does not see it), so the
+// region is a union of whole faces of conv(S), a disk, and its horizon one
+// loop. On doubles the tolerance can break that; insert() then reports
+// failure before changing anything and the caller falls back to re-hulling.
+template <class NT>
+class GrowingHull {
+public:
+    struct Tri {
+        std::array<int, 3> v;   // counter-clockwise seen from outside
+        std::array<int, 3> nb;  // nb[i]: the triangle across edge v[i] -> v[i+1]
+        Halfspace3<NT> h;       // outward: h.a . x <= h.b
+        bool alive = true;
+    };
+
+    GrowingHull(const std::vector<V3<NT>>& pts, double scale) : p_(pts), scale_(scale) {}
+
+    /// The tetrahedron a, b, c, d (affinely independent).
+    void start(int a, int b, int c, int d) {
+        if constexpr (!Num<NT>::exact)
+            for (int k = 0; k < 3; ++k) centre_[k] = (p_[a][k] + p_[b][k] + p_[c][k] + p_[d][k]) / 4;
+        const Halfspace3<NT> h = plane(a, b, c);
+        if (dot(h.a, p_[d]) > h.b) std::swap(b, c);  // d must lie beneath abc (no tolerance: d is the farthest point)
+        const std::array<std::array<int, 3>, 4> faces{{{a, b, c}, {a, d, b}, {b, d, c}, {c, d, a}}};
+        for (const auto& f : faces) add(f[0], f[1], f[2]);
+        for (std::size_t t = 0; t < tris.size(); ++t)
+            for (int i = 0; i < 3; ++i)
+                for (std::size_t u = 0; u < tris.size(); ++u)
+                    for (int j = 0; j < 3; ++j)
+                        if (tris[u].v[j] == tris[t].v[(i + 1) % 3] && tris[u].v[(j + 1) % 3] == tris[t].v[i])
+                            tris[t].nb[i] = static_cast<int>(u);
+    }
+
+    int side(int t, const V3<NT>& q) const { return side_of(tris[t].h, q); }
+
+    /// Inserts point q, which lies beyond triangle t0; the new triangles'
+    /// indices are appended to `fresh`. False (nothing changed) when the
+    /// visible region is not a disk, or (float) when a new triangle would
+    /// not have the hull's interior beneath it.
+    bool insert(int q, int t0, std::vector<int>& fresh) {
+        const V3<NT>& p = p_[q];
+        int farthest = t0;
+        if constexpr (!Num<NT>::exact) {
+            // Float: the region must hold the triangle q is farthest beyond.
+            // Under the tolerance a point can be just beyond a triangle at
+            // one end of a large near-flat face (its plane tilted by 1e-10
+            // over the face's width) and clearly beyond one at the other,
+            // with the face's own triangles "on" in between: the strictly
+            // visible set is then not connected, and a region grown from the
+            // marginal triangle alone makes a fan that folds across the face
+            // (a 2N finger 2.5e-8 from its baseline lost a vertex and turned
+            // a face inside out that way). Grown from the farthest one, the
+            // region is the clearly visible disk; a marginal triangle left
+            // out keeps q within its tolerance, as any float hull does.
+            double best = -std::numeric_limits<double>::infinity();
+            for (std::size_t t = 0; t < tris.size(); ++t) {
+                if (!tris[t].alive) continue;
+                const auto& h = tris[t].h;
+                const double v = (dot(h.a, p) - h.b) / std::sqrt(dot(h.a, h.a));
+                if (v > best) { best = v; farthest = static_cast<int>(t); }
+            }
+        }
+        std::vector<int> region;
+        visible_.resize(tris.size(), 0);
+        auto grow_from = [&](int t) {
+            for (int u : region) visible_[u] = 0;
+            region.assign(1, t);
+            visible_[t] = 1;
+            for (std::size_t k = 0; k < region.size(); ++k)
+                for (int n : tris[region[k]].nb)
+                    if (!visible_[n] && side(n, p) > 0) { visible_[n] = 1; region.push_back(n); }
+        };
+        grow_from(t0);
+        // (From t0 first: where the two regions agree, as they do on all
+        // but such faces, the triangles come in the same order as before.)
+        if (!visible_[farthest]) grow_from(farthest);
+        struct Edge { int a, b, outside; };
+        std::vector<Edge> horizon;
+        for (int t : region)
+            for (int i = 0; i < 3; ++i)
+                if (!visible_[tris[t].nb[i]]) horizon.push_back({tris[t].v[i], tris[t].v[(i + 1) % 3], tris[t].nb[i]});
+        // One simple loop: every horizon vertex starts exactly one edge, and
+        // walking from the first edge visits them all.
+        // start_at_[v]: the horizon edge leaving v (-1: none), reset below.
+        start_at_.resize(p_.size(), -1);
+        bool ok = !horizon.empty();
+        for (std::size_t e = 0; e < horizon.size(); ++e) {
+            if (start_at_[horizon[e].a] >= 0) ok = false;
+            else start_at_[horizon[e].a] = static_cast<int>(e);
+        }
+        if (ok) {
+            std::size_t steps = 0;
+            int e = 0;
+            do {
+                e = start_at_[horizon[e].b];
+                if (e < 0) { ok = false; break; }
+            } while (++steps <= horizon.size() && e != 0);
+            ok = ok && steps == horizon.size();
+        }
+        std::vector<int> next(horizon.size());
+        for (std::size_t e = 0; e < horizon.size() && ok; ++e) next[e] = start_at_[horizon[e].b];
+        for (const Edge& e : horizon) start_at_[e.a] = -1;
+        if constexpr (!Num<NT>::exact) {
+            // Float: every new triangle must have the first tetrahedron's
+            // centre (inside every hull grown from it) strictly beneath; a
+            // fan that folds fails this, and the caller re-hulls instead.
+            for (std::size_t e = 0; e < horizon.size() && ok; ++e)
+                ok = side_of(plane(horizon[e].a, horizon[e].b, q), centre_) < 0;
+        }
+        if (!ok) {
+            for (int t : region) visible_[t] = 0;
+            return false;
+        }
+        const int first = static_cast<int>(tris.size());
+        for (const Edge& e : horizon) {
+            const int t = add(e.a, e.b, q);
+            tris[t].nb[0] = e.outside;
+            for (int j = 0; j < 3; ++j)
+                if (tris[e.outside].v[j] == e.b && tris[e.outside].v[(j + 1) % 3] == e.a) tris[e.outside].nb[j] = t;
+            fresh.push_back(t);
+        }
+        for (std::size_t e = 0; e < horizon.size(); ++e) {
+            const int t = first + static_cast<int>(e);
+            const int after = first + next[e];  // shares edge b -> q
+            tris[t].nb[1] = after;
+            tris[after].nb[2] = t;
+        }
+        for (int t : region) { tris[t].alive = false; visible_[t] = 0; }
+        return true;
+    }
+
+    /// The hull in hull3's form: coplanar neighbouring triangles merged into
+    /// faces (exact: on one plane; float: every vertex within the tolerance
+    /// of the first triangle's plane), each face's boundary loop, vertices
+    /// the points on three or more faces, in sorted order as hull3 gives them.
+    Hull3<NT> merged() const {
+        const int nt = static_cast<int>(tris.size());
+        std::vector<int> group(nt, -1);
+        std::vector<std::vector<int>> members;
+        for (int t0 = 0; t0 < nt; ++t0) {
+            if (!tris[t0].alive || group[t0] >= 0) continue;
+            const int g = static_cast<int>(members.size());
+            members.push_back({t0});
+            group[t0] = g;
+            const Halfspace3<NT>& h = tris[t0].h;
+            for (std::size_t k = 0; k < members[g].size(); ++k)
+                for (int n : tris[members[g][k]].nb) {
+                    if (group[n] >= 0) continue;
+                    bool flat = true;
+                    for (int v : tris[n].v) flat = flat && side_of(h, p_[v]) == 0;
+                    if (flat) { group[n] = g; members[g].push_back(n); }
+                }
+        }
+        std::vector<std::vector<int>> loops;  // point indices, counter-clockwise from outside
+        std::vector<int> loop_group;
+        const int np = static_cast<int>(p_.size());
+        std::vector<int> next(np, -1);  // boundary successor, reset per group
+        for (std::size_t g = 0; g < members.size(); ++g) {
+            std::vector<int> starts;
+            for (int t : members[g])
+                for (int i = 0; i < 3; ++i)
+                    if (group[tris[t].nb[i]] != static_cast<int>(g)) {
+                        next[tris[t].v[i]] = tris[t].v[(i + 1) % 3];
+                        starts.push_back(tris[t].v[i]);
+                    }
+            std::vector<int> loop;
+            int v = *std::min_element(starts.begin(), starts.end());
+            do {
+                loop.push_back(v);
+                v = next[v];
+            } while (v >= 0 && v != loop.front() && loop.size() <= starts.size());
+            for (int u : starts) next[u] = -1;
+            if constexpr (!Num<NT>::exact) {
+                // A boundary point within side()'s tolerance (eps times the
+                // size) of the line through its neighbours is no corner: its
+                // height |d1 x d2| / max(|d1|, |d2|), the cut hull3's triple
+                // test makes too. The float cross product is off by at most
+                // 8 u |d1| |d2| <= 8 u 2 sqrt(3) scale max(|d1|, |d2|), under
+                // 3e-5 of the cut, so the decision needs no exact step.
+                for (bool changed = true; changed && loop.size() >= 3;) {
+                    changed = false;
+                    for (std::size_t k = 0; k < loop.size() && loop.size() >= 3; ++k) {
+                        const auto& a = p_[loop[(k + loop.size() - 1) % loop.size()]];
+                        const auto& b = p_[loop[k]];
+                        const auto& c = p_[loop[(k + 1) % loop.size()]];
+                        const V3<NT> d1 = sub(b, a), d2 = sub(c, b);
+                        const V3<NT> x = cross(d1, d2);
+                        if (dot(x, x) <= Num<double>::eps * Num<double>::eps * scale_ * scale_ * std::max(dot(d1, d1), dot(d2, d2))) {
+                            loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(k));
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if (loop.size() < 3) continue;
+            loops.push_back(std::move(loop));
+            loop_group.push_back(static_cast<int>(g));
+        }
+        std::vector<int> faces_at(np, 0);
+        for (const auto& loop : loops)
+            for (int v : loop) ++faces_at[v];
+        std::vector<int> corners;
+        for (int v = 0; v < np; ++v)
+            if (faces_at[v] >= 3) corners.push_back(v);
+        std::sort(corners.begin(), corners.end(), [&](int a, int b) { return p_[a] < p_[b]; });
+        std::vector<int> index(np, -1);
+        Hull3<NT> h;
+        h.dimension = 3;
+        for (int v : corners) {
+            index[v] = static_cast<int>(h.vertices.size());
+            h.vertices.push_back(p_[v]);
+        }
+        std::vector<std::pair<int, int>> edges;
+        for (std::size_t f = 0; f < loops.size(); ++f) {
+            std::vector<int> face;
+            for (int v : loops[f])
+                if (index[v] >= 0) face.push_back(index[v]);
+            if (face.size() < 3) continue;
+            for (std::size_t k = 0; k < face.size(); ++k) {
+                const int a = face[k], b = face[(k + 1) % face.size()];
+                edges.emplace_back(std::min(a, b), std::max(a, b));
+            }
+            h.faces.push_back(std::move(face));
+            // Float: the plane of the face's largest triangle, the best
+            // conditioned (as hull3 takes it); exact: they are all the same.
+            int best = members[loop_group[f]].front();
+            double best_area = -1;
+            for (int t : members[loop_group[f]]) {
+                const auto a = to_double(tris[t].h.a);
+                const double area = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+                if (area > best_area) { best_area = area; best = t; }
+            }
+            h.facets.push_back(tris[best].h);
+        }
+        std::sort(edges.begin(), edges.end());
+        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+        h.halfspaces = h.facets;
+        h.edges = std::move(edges);
+        return h;
+    }
+
+    std::vector<Tri> tris;
+
+private:
+    Halfspace3<NT> plane(int a, int b, int c) const {
+        const V3<NT> n = cross(sub(p_[b], p_[a]), sub(p_[c], p_[a]));
+        return {n, dot(n, p_[a])};
+    }
+    int side_of(const Halfspace3<NT>& h, const V3<NT>& q) const {
+        const auto ad = to_double(h.a);
+        return sign_affine(h.a, q, h.b, Num<double>::eps * std::sqrt(ad[0] * ad[0] + ad[1] * ad[1] + ad[2] * ad[2]) * scale_);
+    }
+    int add(int a, int b, int c) {
+        Tri t;
+        t.v = {a, b, c};
+        t.nb = {-1, -1, -1};
+        t.h = plane(a, b, c);
+        tris.push_back(std::move(t));
+        visible_.push_back(0);
+        return static_cast<int>(tris.size()) - 1;
+    }
+
+    const std::vector<V3<NT>>& p_;
+    double scale_;
+    std::vector<char> visible_;
+    std::vector<int> start_at_;
+    V3<double> centre_{};  // float: the first tetrahedron's centroid
+};
+
+// Four affinely independent points of pts (which span 3-D), as indices.
+template <class NT>
+std::array<int, 4> tetrahedron(const std::vector<V3<NT>>& pts) {
+    const int n = static_cast<int>(pts.size());
+    auto nonzero = [](const V3<NT>& v) { return !(v[0] == NT(0) && v[1] == NT(0) && v[2] == NT(0)); };
+    // Largest spread in doubles first; the exact test only confirms.
+    auto dd = [&](int i) { return to_double(pts[i]); };
+    int b = 1;
+    for (int i = 1; i < n; ++i) {
+        const auto d = sub(dd(i), dd(0)), e = sub(dd(b), dd(0));
+        if (dot(d, d) > dot(e, e)) b = i;
+    }
+    int c = -1;
+    double best = -1;
+    for (int i = 1; i < n; ++i) {
+        const auto x = cross(sub(dd(b), dd(0)), sub(dd(i), dd(0)));
+        if (i != b && dot(x, x) > best && nonzero(cross(sub(pts[b], pts[0]), sub(pts[i], pts[0])))) { best = dot(x, x); c = i; }
+    }
+    int d = -1;
+    best = -1;
+    const V3<NT> nrm = cross(sub(pts[b], pts[0]), sub(pts[c], pts[0]));
+    for (int i = 1; i < n; ++i) {
+        const double v = std::fabs(dot(to_double(nrm), sub(dd(i), dd(0))));
+        if (i != b && i != c && v > best && dot(nrm, sub(pts[i], pts[0])) != NT(0)) { best = v; d = i; }
+    }
+    return {0, b, c, d};
+}
+
+/// The hull of `pts` (distinct points, as unique_points leaves them) grown
+/// from a tetrahedron, in hull3's form, when they clearly span 3-D: nullopt
+/// when some four of them are not more than 1e3 eps * scale from flat (hull3's
+/// own tests decide those), or when a float insertion refuses. Points on
+/// the boundary grown so far are not inserted; a vertex of the hull is never
+/// on it (exact), and float leaves out only points within side()'s tolerance
+/// of it. Costs about n times the boundary's size where hull3's triple test
+/// tries up to n^3 / 6 triples.
+template <class NT>
+std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale) {
+    const int n = static_cast<int>(pts.size());
+    if (n < 4) return std::nullopt;
+    // The tetrahedron in doubles: farthest point from the first, then from
+    // their line, then from their plane; each height well above the float
+    // tolerance (so an exact zero, whose double image is within 1e-15 of
+    // the size, is never taken for one).
+    const double cut = 1e3 * Num<double>::eps * scale;
+    auto dd = [&](int i) { return to_double(pts[i]); };
+    const V3<double> p0 = dd(0);
+    int b = 0, c = 0, d = 0;
+    double best = -1;
+    for (int i = 1; i < n; ++i) {
+        const V3<double> e = sub(dd(i), p0);
+        if (dot(e, e) > best) { best = dot(e, e); b = i; }
+    }
+    const V3<double> eb = sub(dd(b), p0);
+    const double nb = std::sqrt(dot(eb, eb));
+    if (!(nb > cut)) return std::nullopt;
+    best = -1;
+    for (int i = 1; i < n; ++i) {
+        const V3<double> x = cross(eb, sub(dd(i), p0));
+        if (dot(x, x) > best) { best = dot(x, x); c = i; }
+    }
+    const V3<double> nrm = cross(eb, sub(dd(c), p0));
+    const double nn = std::sqrt(dot(nrm, nrm));
+    if (!(nn > cut * nb)) return std::nullopt;
+    best = -1;
+    for (int i = 1; i < n; ++i) {
+        const double v = std::fabs(dot(nrm, sub(dd(i), p0)));
+        if (v > best) { best = v; d = i; }
+    }
+    if (!(best > cut * nn)) return std::nullopt;
+    GrowingHull<NT> grow(pts, scale);
+    grow.start(0, b, c, d);
+    std::vector<char> in(pts.size(), 0);
+    in[0] = in[b] = in[c] = in[d] = 1;
+    std::vector<int> fresh;
+    for (int i = 0; i < n; ++i) {
+        if (in[i]) continue;
+        for (std::size_t t = 0; t < grow.tris.size(); ++t)
+            if (grow.tris[t].alive && grow.side(static_cast<int>(t), pts[i]) > 0) {
+                if (!grow.insert(i, static_cast<int>(t), fresh)) return std::nullopt;
+                fresh.clear();
+                break;
+            }
+    }
+    return grow.merged();
+}
+
+}  // namespace tgq::detail

@@ -1,0 +1,147 @@
+// grown_hull (the incremental 3-D hull of the support hull and the cone cut)
+// against two oracles: CGAL's extreme points on a plain rational kernel
+// (exact runs: the same vertex set) and hull3's triple test (the same faces;
+// float runs: the same vertices on generic sets, and each hull within the
+// other's halfspaces to the tolerance on near-degenerate ones). Sets: random
+// rationals, points on a coarse grid (many exactly coplanar, collinear and
+// face-interior points), and the grid nudged by 1e-9..1e-5 of its step.
+#include <catch2/catch.hpp>
+
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "geometry/growing_hull.hpp"
+#include "geometry/hull3.hpp"
+
+namespace {
+
+using tgq::detail::Exact;
+using tgq::detail::Hull3;
+using tgq::detail::V3;
+
+std::set<V3<Exact>> extreme_oracle(const std::vector<V3<Exact>>& pts) {
+    using K = CGAL::Simple_cartesian<Exact>;
+    std::vector<K::Point_3> in, out;
+    for (const auto& p : pts) in.emplace_back(K::FT(p[0]), K::FT(p[1]), K::FT(p[2]));
+    CGAL::extreme_points_3(in, std::back_inserter(out));
+    std::set<V3<Exact>> r;
+    for (const auto& p : out) r.insert(V3<Exact>{p.x(), p.y(), p.z()});
+    return r;
+}
+
+template <class NT>
+double size_of(const std::vector<V3<NT>>& pts) {
+    double s = 0;
+    for (const auto& p : pts) s = std::max(s, tgq::detail::magnitude(p));
+    return s > 0 ? s : 1.0;
+}
+
+// Largest distance (relative to the unit normal) of a point of `pts` beyond a halfspace of h.
+template <class NT>
+double worst_beyond(const Hull3<NT>& h, const std::vector<V3<NT>>& pts) {
+    double worst = -INFINITY;
+    for (const auto& f : h.halfspaces) {
+        const auto a = tgq::detail::to_double(f.a);
+        const double n = std::sqrt(tgq::detail::dot(a, a));
+        for (const auto& p : pts)
+            worst = std::max(worst, (tgq::detail::dot(a, tgq::detail::to_double(p)) - tgq::detail::Num<NT>::to_double(f.b)) / n);
+    }
+    return worst;
+}
+
+// kind 0: random; 1: a grid of step 1/4 in [-1, 1]^3 (exact ties); 2: the grid nudged.
+std::vector<V3<double>> point_set(std::mt19937& rng, int kind) {
+    std::uniform_real_distribution<double> u(-1, 1);
+    const int n = 6 + static_cast<int>(rng() % 40u);
+    std::vector<V3<double>> pts;
+    for (int i = 0; i < n; ++i) {
+        if (kind == 0) {
+            pts.push_back({u(rng), u(rng), 0.3 * u(rng)});
+        } else {
+            V3<double> p;
+            for (auto& x : p) x = 0.25 * static_cast<double>(static_cast<int>(rng() % 9u) - 4);
+            pts.push_back(p);
+        }
+    }
+    if (kind == 2) {
+        const double rel = std::pow(10.0, -5.0 - static_cast<double>(rng() % 5u));
+        pts[rng() % pts.size()][rng() % 3u] += (rng() % 2 ? 1 : -1) * 0.25 * rel;
+    }
+    return pts;
+}
+
+}  // namespace
+
+TEST_CASE("grown hull: the extreme points and hull3's faces, exact", "[growing_hull]") {
+    std::mt19937 rng(2026121718);
+    int grown = 0, coplanar_faces = 0;
+    for (int index = 0; index < 150; ++index) {
+        const int kind = index % 3;
+        std::vector<V3<Exact>> pts;
+        for (const auto& p : point_set(rng, kind)) pts.push_back({Exact(p[0]), Exact(p[1]), Exact(p[2])});
+        pts = tgq::detail::unique_points(pts);
+        const Hull3<Exact> ref = tgq::detail::hull3(pts);
+        const auto h = tgq::detail::grown_hull(pts, size_of(pts));
+        INFO("case " << index << " (kind " << kind << "), " << pts.size() << " points");
+        if (!h) {
+            CHECK(ref.dimension <= 3);  // flat, or too thin to tell in doubles: hull3 decides
+            continue;
+        }
+        ++grown;
+        REQUIRE(h->dimension == 3);
+        REQUIRE(ref.dimension == 3);
+        const auto oracle = extreme_oracle(pts);
+        CHECK(std::set<V3<Exact>>(h->vertices.begin(), h->vertices.end()) == oracle);
+        CHECK(h->vertices == ref.vertices);  // both sorted
+        CHECK(h->faces.size() == ref.faces.size());
+        CHECK(h->edges == ref.edges);
+        bool beneath = true;  // every point beneath every facet, exactly
+        for (const auto& f : h->facets)
+            for (const auto& p : pts) beneath = beneath && tgq::detail::sign_affine(f.a, p, f.b, 0.0) <= 0;
+        CHECK(beneath);
+        for (const auto& f : h->faces) coplanar_faces += f.size() > 3;
+    }
+    CHECK(grown >= 120);
+    CHECK(coplanar_faces >= 100);
+}
+
+TEST_CASE("grown hull: hull3's vertices in float, and within its tolerance near ties", "[growing_hull]") {
+    std::mt19937 rng(2026121719);
+    int grown = 0;
+    for (int index = 0; index < 150; ++index) {
+        const int kind = index % 3;
+        const std::vector<V3<double>> pts = tgq::detail::unique_points(point_set(rng, kind));
+        const double size = size_of(pts);
+        const Hull3<double> ref = tgq::detail::hull3(pts);
+        const auto h = tgq::detail::grown_hull(pts, size);
+        INFO("case " << index << " (kind " << kind << "), " << pts.size() << " points");
+        if (!h) continue;
+        ++grown;
+        REQUIRE(ref.dimension == 3);
+        if (kind < 2) {
+            CHECK(h->vertices == ref.vertices);
+            CHECK(h->faces.size() == ref.faces.size());
+        }
+        CHECK(worst_beyond(*h, ref.vertices) <= 1e-9 * size);
+        CHECK(worst_beyond(ref, h->vertices) <= 1e-9 * size);
+    }
+    CHECK(grown >= 120);
+}
+
+TEST_CASE("grown hull: flat and tiny sets are left to hull3", "[growing_hull]") {
+    std::vector<V3<double>> flat{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0.5, 0.5, 0}};
+    CHECK_FALSE(tgq::detail::grown_hull(flat, 1.0));
+    flat.push_back({0.5, 0.5, 1e-9});  // thinner than 1e3 eps of the size
+    CHECK_FALSE(tgq::detail::grown_hull(flat, 1.0));
+    flat.back()[2] = 1e-3;
+    const auto h = tgq::detail::grown_hull(flat, 1.0);
+    REQUIRE(h);
+    CHECK(h->vertices.size() == 5);  // (0.5, 0.5, 0) lies on the base, no corner
+    CHECK(h->faces.size() == 5);
+    CHECK_FALSE(tgq::detail::grown_hull(std::vector<V3<double>>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 1.0));
+}
