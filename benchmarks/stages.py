@@ -217,6 +217,24 @@ def child_main(args):
 
 # ----------------------------------------------------------------------------- parent
 
+def _fastest(results):
+    """Per case and figure, the smaller of several child_designs runs (None if one failed)."""
+    if any(r is None for r in results):
+        return None
+    out = {}
+    for case, row in results[0].items():
+        out[case] = {}
+        for key, v in row.items():
+            vals = [r[case][key] for r in results]
+            if key == "value":
+                out[case][key] = v
+            elif isinstance(v, list):
+                out[case][key] = [min(x[i] for x in vals) for i in range(len(v))]
+            else:
+                out[case][key] = min(vals)
+    return out
+
+
 def run_child(path, what, args, extra=(), timeout=None):
     env = dict(os.environ, **SINGLE_THREAD)
     if path is not None:
@@ -262,7 +280,13 @@ def main():
     skip = set(args.skip.split(","))
 
     if "designs" not in skip:
-        res = {name: run_child(path, "designs", args) for name, path in tools}
+        # Each contender twice, in the order A B B A, and each figure the smaller of its two
+        # runs: the first child after an idle spell ran 30-60 % slower on this machine (the
+        # CPU coming up to speed), which favoured whichever contender went second.
+        runs = {name: [] for name, _ in tools}
+        for name, path in tools + tools[::-1]:
+            runs[name].append(run_child(path, "designs", args))
+        res = {name: _fastest(r) for name, r in runs.items()}
         rows = []
         for case in [f"{d} {f}f" for d, f in CASES]:
             row = [case]
