@@ -377,4 +377,21 @@ std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale
     return grow.merged();
 }
 
+/// hull3(points), grown where that is cheaper: float points that clearly
+/// span 3-D take grown_hull (a third to a half of hull3's triple test on the
+/// cone cut's 9-19 candidates and the 40-odd forces of an enumerated
+/// fingertip set), the rest hull3. Exact points keep hull3: its triple test
+/// decides sides on integers over each point's own denominator, and grown
+/// on rational planes the exact baselines took 1.4-1.8x the instructions.
+template <class NT>
+Hull3<NT> hull3_grown(const std::vector<V3<NT>>& points) {
+    if constexpr (!Num<NT>::exact) {
+        const std::vector<V3<NT>> pts = unique_points(points);
+        double size = 0;
+        for (const auto& p : pts) size = std::max(size, magnitude(p));
+        if (auto h = grown_hull(pts, size > 0 ? size : 1.0)) return std::move(*h);
+    }
+    return hull3(points);
+}
+
 }  // namespace tgq::detail

@@ -688,7 +688,7 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
 
 template <class NT>
 Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
-    return hull3(enumerated_points(slice, field));
+    return hull3_grown(enumerated_points(slice, field));
 }
 
 // The exact set from the float enumeration's combinatorics, proved exact.

@@ -223,20 +223,8 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
     if constexpr (!Num<NT>::exact)
         for (auto& p : cand)
             if (magnitude(p) <= Num<double>::eps * scale) p = zero;
-    // Float: the candidates are few (9-19 on the paper's designs) and nearly
-    // all vertices; grown, their hull costs a third to a half of hull3's
-    // triple test (the cut of a 2N baseline fingertip set 39 us against 69,
-    // of a Monte Carlo design's 35 against 102, in one run). Exact keeps the
-    // triple test, whose side tests run on integers over each point's own
-    // denominator: grown on rationals, the exact baselines took 1.4-1.8x
-    // the instructions (the candidates carry 270-320-bit denominators).
-    if constexpr (!Num<NT>::exact) {
-        const std::vector<V3<NT>> pts = unique_points(cand);
-        double size = 0;
-        for (const auto& p : pts) size = std::max(size, magnitude(p));
-        if (auto h = grown_hull(pts, size > 0 ? size : 1.0)) return std::move(*h);
-    }
-    return hull3(cand);
+    // Few candidates (9-19 on the paper's designs), nearly all vertices.
+    return hull3_grown(cand);
 }
 
 template Hull3<double> object_set(const Hull3<double>&, const Cone&);
