@@ -40,6 +40,7 @@ public:
 
     /// The tetrahedron a, b, c, d (affinely independent).
     void start(int a, int b, int c, int d) {
+        tris.reserve(std::max<std::size_t>(64, 6 * p_.size()));  // a hull of n points has 2n - 4 triangles
         if constexpr (!Num<NT>::exact)
             for (int k = 0; k < 3; ++k) centre_[k] = (p_[a][k] + p_[b][k] + p_[c][k] + p_[d][k]) / 4;
         const Halfspace3<NT> h = plane(a, b, c);
@@ -83,7 +84,8 @@ public:
                 if (v > best) { best = v; farthest = static_cast<int>(t); }
             }
         }
-        std::vector<int> region;
+        std::vector<int>& region = region_;  // scratch kept across calls, as horizon and next
+        region.clear();
         visible_.resize(tris.size(), 0);
         auto grow_from = [&](int t) {
             for (int u : region) visible_[u] = 0;
@@ -97,8 +99,8 @@ public:
         // (From t0 first: where the two regions agree, as they do on all
         // but such faces, the triangles come in the same order as before.)
         if (!visible_[farthest]) grow_from(farthest);
-        struct Edge { int a, b, outside; };
-        std::vector<Edge> horizon;
+        std::vector<Edge>& horizon = horizon_;
+        horizon.clear();
         for (int t : region)
             for (int i = 0; i < 3; ++i)
                 if (!visible_[tris[t].nb[i]]) horizon.push_back({tris[t].v[i], tris[t].v[(i + 1) % 3], tris[t].nb[i]});
@@ -120,7 +122,8 @@ public:
             } while (++steps <= horizon.size() && e != 0);
             ok = ok && steps == horizon.size();
         }
-        std::vector<int> next(horizon.size());
+        std::vector<int>& next = next_;
+        next.assign(horizon.size(), 0);
         for (std::size_t e = 0; e < horizon.size() && ok; ++e) next[e] = start_at_[horizon[e].b];
         for (const Edge& e : horizon) start_at_[e.a] = -1;
         if constexpr (!Num<NT>::exact) {
@@ -157,36 +160,49 @@ public:
     /// of the first triangle's plane), each face's boundary loop, vertices
     /// the points on three or more faces, in sorted order as hull3 gives them.
     Hull3<NT> merged() const {
+        // Flat storage throughout (groups and loops as runs of one vector
+        // each, scratch vectors reused): with a vector per group and per
+        // loop, allocation was most of this function's cost.
         const int nt = static_cast<int>(tris.size());
         std::vector<int> group(nt, -1);
-        std::vector<std::vector<int>> members;
+        std::vector<int> members;  // group g: members[first[g] .. first[g + 1])
+        std::vector<int> first;
+        members.reserve(tris.size());
         for (int t0 = 0; t0 < nt; ++t0) {
             if (!tris[t0].alive || group[t0] >= 0) continue;
-            const int g = static_cast<int>(members.size());
-            members.push_back({t0});
+            const int g = static_cast<int>(first.size());
+            first.push_back(static_cast<int>(members.size()));
+            members.push_back(t0);
             group[t0] = g;
             const Halfspace3<NT>& h = tris[t0].h;
-            for (std::size_t k = 0; k < members[g].size(); ++k)
-                for (int n : tris[members[g][k]].nb) {
+            for (std::size_t k = static_cast<std::size_t>(first[g]); k < members.size(); ++k)
+                for (int n : tris[members[k]].nb) {
                     if (group[n] >= 0) continue;
                     bool flat = true;
                     for (int v : tris[n].v) flat = flat && side_of(h, p_[v]) == 0;
-                    if (flat) { group[n] = g; members[g].push_back(n); }
+                    if (flat) { group[n] = g; members.push_back(n); }
                 }
         }
-        std::vector<std::vector<int>> loops;  // point indices, counter-clockwise from outside
+        const int ng = static_cast<int>(first.size());
+        first.push_back(static_cast<int>(members.size()));
+        std::vector<int> loops;       // point indices, counter-clockwise from outside: loop f is
+        std::vector<int> loop_first;  // loops[loop_first[f] .. loop_first[f + 1])
         std::vector<int> loop_group;
+        loops.reserve(3 * members.size());
         const int np = static_cast<int>(p_.size());
         std::vector<int> next(np, -1);  // boundary successor, reset per group
-        for (std::size_t g = 0; g < members.size(); ++g) {
-            std::vector<int> starts;
-            for (int t : members[g])
+        std::vector<int> starts, loop;
+        for (int g = 0; g < ng; ++g) {
+            starts.clear();
+            for (int m = first[g]; m < first[g + 1]; ++m) {
+                const int t = members[m];
                 for (int i = 0; i < 3; ++i)
-                    if (group[tris[t].nb[i]] != static_cast<int>(g)) {
+                    if (group[tris[t].nb[i]] != g) {
                         next[tris[t].v[i]] = tris[t].v[(i + 1) % 3];
                         starts.push_back(tris[t].v[i]);
                     }
-            std::vector<int> loop;
+            }
+            loop.clear();
             int v = *std::min_element(starts.begin(), starts.end());
             do {
                 loop.push_back(v);
@@ -216,12 +232,14 @@ public:
                 }
             }
             if (loop.size() < 3) continue;
-            loops.push_back(std::move(loop));
-            loop_group.push_back(static_cast<int>(g));
+            loop_first.push_back(static_cast<int>(loops.size()));
+            loops.insert(loops.end(), loop.begin(), loop.end());
+            loop_group.push_back(g);
         }
+        const int nl = static_cast<int>(loop_group.size());
+        loop_first.push_back(static_cast<int>(loops.size()));
         std::vector<int> faces_at(np, 0);
-        for (const auto& loop : loops)
-            for (int v : loop) ++faces_at[v];
+        for (int v : loops) ++faces_at[v];
         std::vector<int> corners;
         for (int v = 0; v < np; ++v)
             if (faces_at[v] >= 3) corners.push_back(v);
@@ -229,15 +247,20 @@ public:
         std::vector<int> index(np, -1);
         Hull3<NT> h;
         h.dimension = 3;
+        h.vertices.reserve(corners.size());
         for (int v : corners) {
             index[v] = static_cast<int>(h.vertices.size());
             h.vertices.push_back(p_[v]);
         }
         std::vector<std::pair<int, int>> edges;
-        for (std::size_t f = 0; f < loops.size(); ++f) {
+        edges.reserve(loops.size());
+        h.faces.reserve(static_cast<std::size_t>(nl));
+        h.facets.reserve(static_cast<std::size_t>(nl));
+        for (int f = 0; f < nl; ++f) {
             std::vector<int> face;
-            for (int v : loops[f])
-                if (index[v] >= 0) face.push_back(index[v]);
+            face.reserve(static_cast<std::size_t>(loop_first[f + 1] - loop_first[f]));
+            for (int k = loop_first[f]; k < loop_first[f + 1]; ++k)
+                if (index[loops[k]] >= 0) face.push_back(index[loops[k]]);
             if (face.size() < 3) continue;
             for (std::size_t k = 0; k < face.size(); ++k) {
                 const int a = face[k], b = face[(k + 1) % face.size()];
@@ -246,9 +269,11 @@ public:
             h.faces.push_back(std::move(face));
             // Float: the plane of the face's largest triangle, the best
             // conditioned (as hull3 takes it); exact: they are all the same.
-            int best = members[loop_group[f]].front();
+            const int g = loop_group[f];
+            int best = members[first[g]];
             double best_area = -1;
-            for (int t : members[loop_group[f]]) {
+            for (int m = first[g]; m < first[g + 1]; ++m) {
+                const int t = members[m];
                 const auto a = to_double(tris[t].h.a);
                 const double area = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
                 if (area > best_area) { best_area = area; best = t; }
@@ -287,6 +312,9 @@ private:
     double scale_;
     std::vector<char> visible_;
     std::vector<int> start_at_;
+    struct Edge { int a, b, outside; };
+    std::vector<int> region_, next_;  // insert()'s scratch
+    std::vector<Edge> horizon_;
     V3<double> centre_{};  // float: the first tetrahedron's centroid
 };
 
