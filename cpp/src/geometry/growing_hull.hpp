@@ -76,12 +76,21 @@ public:
             // a face inside out that way). Grown from the farthest one, the
             // region is the clearly visible disk; a marginal triangle left
             // out keeps q within its tolerance, as any float hull does.
-            double best = -std::numeric_limits<double>::infinity();
-            for (std::size_t t = 0; t < tris.size(); ++t) {
-                if (!tris[t].alive) continue;
-                const auto& h = tris[t].h;
-                const double v = (dot(h.a, p) - h.b) / std::sqrt(dot(h.a, h.a));
-                if (v > best) { best = v; farthest = static_cast<int>(t); }
+            // The scan costs the whole boundary, so it runs only where t0
+            // itself is marginal (q within kMarginal tolerances of its
+            // plane): run on every insertion it made the 40-tendon set take
+            // 2.7x as long. Elsewhere a fold is still caught by the centre
+            // test below.
+            const auto& h0 = tris[t0].h;
+            const double n0 = std::sqrt(dot(h0.a, h0.a));
+            if (dot(h0.a, p) - h0.b <= kMarginal * Num<double>::eps * n0 * scale_) {
+                double best = -std::numeric_limits<double>::infinity();
+                for (std::size_t t = 0; t < tris.size(); ++t) {
+                    if (!tris[t].alive) continue;
+                    const auto& h = tris[t].h;
+                    const double v = (dot(h.a, p) - h.b) / std::sqrt(dot(h.a, h.a));
+                    if (v > best) { best = v; farthest = static_cast<int>(t); }
+                }
             }
         }
         std::vector<int>& region = region_;  // scratch kept across calls, as horizon and next
@@ -310,6 +319,9 @@ private:
 
     const std::vector<V3<NT>>& p_;
     double scale_;
+    /// Float: a point within this many side() tolerances beyond the
+    /// triangle it was found through is marginal there (insert()).
+    static constexpr double kMarginal = 1e3;
     std::vector<char> visible_;
     std::vector<int> start_at_;
     struct Edge { int a, b, outside; };
