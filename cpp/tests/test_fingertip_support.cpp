@@ -12,6 +12,7 @@
 #include <cmath>
 #include <random>
 
+#include "hull_oracles.hpp"
 #include "stages/stages.hpp"
 #include "tgq/grasp_io.hpp"
 #include "tgq/errors.hpp"
@@ -237,19 +238,7 @@ TEST_CASE("exact set from float on the paper fingers: a split cluster is found b
 
 namespace {
 
-// Largest distance by which a vertex of `pts` lies beyond a facet of h,
-// relative to the unit normal.
-template <class NT>
-double worst_beyond(const Hull3<NT>& h, const std::vector<V3<double>>& pts) {
-    double worst = -INFINITY;
-    for (const auto& facet : h.halfspaces) {
-        const auto a = tgq::detail::to_double(facet.a);
-        const double n = std::sqrt(tgq::detail::dot(a, a));
-        const double b = tgq::detail::Num<NT>::to_double(facet.b);
-        for (const auto& v : pts) worst = std::max(worst, (tgq::detail::dot(a, v) - b) / n);
-    }
-    return worst;
-}
+using tgq_test::worst_beyond;
 
 template <class NT>
 std::vector<V3<double>> double_vertices(const Hull3<NT>& h) {

@@ -7,9 +7,6 @@
 // face-interior points), and the grid nudged by 1e-9..1e-5 of its step.
 #include <catch2/catch.hpp>
 
-#include <CGAL/Simple_cartesian.h>
-#include <CGAL/convex_hull_3.h>
-
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -17,6 +14,7 @@
 
 #include "geometry/growing_hull.hpp"
 #include "geometry/hull3.hpp"
+#include "hull_oracles.hpp"
 
 namespace {
 
@@ -24,34 +22,14 @@ using tgq::detail::Exact;
 using tgq::detail::Hull3;
 using tgq::detail::V3;
 
-std::set<V3<Exact>> extreme_oracle(const std::vector<V3<Exact>>& pts) {
-    using K = CGAL::Simple_cartesian<Exact>;
-    std::vector<K::Point_3> in, out;
-    for (const auto& p : pts) in.emplace_back(K::FT(p[0]), K::FT(p[1]), K::FT(p[2]));
-    CGAL::extreme_points_3(in, std::back_inserter(out));
-    std::set<V3<Exact>> r;
-    for (const auto& p : out) r.insert(V3<Exact>{p.x(), p.y(), p.z()});
-    return r;
-}
+using tgq_test::extreme_oracle;
+using tgq_test::worst_beyond;
 
 template <class NT>
 double size_of(const std::vector<V3<NT>>& pts) {
     double s = 0;
     for (const auto& p : pts) s = std::max(s, tgq::detail::magnitude(p));
     return s > 0 ? s : 1.0;
-}
-
-// Largest distance (relative to the unit normal) of a point of `pts` beyond a halfspace of h.
-template <class NT>
-double worst_beyond(const Hull3<NT>& h, const std::vector<V3<NT>>& pts) {
-    double worst = -INFINITY;
-    for (const auto& f : h.halfspaces) {
-        const auto a = tgq::detail::to_double(f.a);
-        const double n = std::sqrt(tgq::detail::dot(a, a));
-        for (const auto& p : pts)
-            worst = std::max(worst, (tgq::detail::dot(a, tgq::detail::to_double(p)) - tgq::detail::Num<NT>::to_double(f.b)) / n);
-    }
-    return worst;
 }
 
 // kind 0: random; 1: a grid of step 1/4 in [-1, 1]^3 (exact ties); 2: the grid nudged.

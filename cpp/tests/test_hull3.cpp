@@ -5,14 +5,12 @@
 // coplanar face loops, Euler's relation).
 #include <catch2/catch.hpp>
 
-#include <CGAL/Simple_cartesian.h>
-#include <CGAL/convex_hull_3.h>
-
 #include <algorithm>
 #include <random>
 #include <set>
 
 #include "geometry/hull3.hpp"
+#include "hull_oracles.hpp"
 
 namespace {
 
@@ -23,17 +21,7 @@ using tgq::detail::hull3;
 
 Exact ratio(long p, long q) { return Exact(p) / Exact(q); }
 
-// The extreme points of `pts` by CGAL on a plain rational kernel (no
-// filters, and a different algorithm from hull3's), as exact coordinates.
-std::set<V3<Exact>> extreme_oracle(const std::vector<V3<Exact>>& pts) {
-    using K = CGAL::Simple_cartesian<Exact>;
-    std::vector<K::Point_3> in, out;
-    for (const auto& p : pts) in.emplace_back(K::FT(p[0]), K::FT(p[1]), K::FT(p[2]));
-    CGAL::extreme_points_3(in, std::back_inserter(out));
-    std::set<V3<Exact>> r;
-    for (const auto& p : out) r.insert(V3<Exact>{p.x(), p.y(), p.z()});
-    return r;
-}
+using tgq_test::extreme_oracle;
 
 // Checks the hull's vertices against the oracle and its faces for exact
 // consistency: every point beneath every facet, every face loop on its
