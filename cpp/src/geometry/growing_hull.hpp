@@ -330,32 +330,42 @@ private:
     V3<double> centre_{};  // float: the first tetrahedron's centroid
 };
 
-// Four affinely independent points of pts (which span 3-D), as indices.
+/// Four affinely independent points of pts as indices: the first point,
+/// the one farthest from it, the one farthest from their line, the one
+/// farthest from their plane (measured in doubles, confirmed exactly).
+/// nullopt when pts do not span 3-D, or (cut > 0) when one of those three
+/// distances is not above `cut`.
 template <class NT>
-std::array<int, 4> tetrahedron(const std::vector<V3<NT>>& pts) {
+std::optional<std::array<int, 4>> tetrahedron(const std::vector<V3<NT>>& pts, double cut) {
     const int n = static_cast<int>(pts.size());
+    if (n < 4) return std::nullopt;
     auto nonzero = [](const V3<NT>& v) { return !(v[0] == NT(0) && v[1] == NT(0) && v[2] == NT(0)); };
-    // Largest spread in doubles first; the exact test only confirms.
     auto dd = [&](int i) { return to_double(pts[i]); };
     int b = 1;
     for (int i = 1; i < n; ++i) {
         const auto d = sub(dd(i), dd(0)), e = sub(dd(b), dd(0));
         if (dot(d, d) > dot(e, e)) b = i;
     }
+    const V3<double> eb = sub(dd(b), dd(0));
+    const double nb = std::sqrt(dot(eb, eb));
+    if (cut > 0 && !(nb > cut)) return std::nullopt;
     int c = -1;
     double best = -1;
     for (int i = 1; i < n; ++i) {
-        const auto x = cross(sub(dd(b), dd(0)), sub(dd(i), dd(0)));
+        const auto x = cross(eb, sub(dd(i), dd(0)));
         if (i != b && dot(x, x) > best && nonzero(cross(sub(pts[b], pts[0]), sub(pts[i], pts[0])))) { best = dot(x, x); c = i; }
     }
+    if (c < 0 || (cut > 0 && !(std::sqrt(best) > cut * nb))) return std::nullopt;
     int d = -1;
     best = -1;
     const V3<NT> nrm = cross(sub(pts[b], pts[0]), sub(pts[c], pts[0]));
+    const V3<double> nd = to_double(nrm);
     for (int i = 1; i < n; ++i) {
-        const double v = std::fabs(dot(to_double(nrm), sub(dd(i), dd(0))));
+        const double v = std::fabs(dot(nd, sub(dd(i), dd(0))));
         if (i != b && i != c && v > best && dot(nrm, sub(pts[i], pts[0])) != NT(0)) { best = v; d = i; }
     }
-    return {0, b, c, d};
+    if (d < 0 || (cut > 0 && !(best > cut * std::sqrt(dot(nd, nd))))) return std::nullopt;
+    return std::array<int, 4>{0, b, c, d};
 }
 
 /// The hull of `pts` (distinct points, as unique_points leaves them) grown
@@ -368,42 +378,16 @@ std::array<int, 4> tetrahedron(const std::vector<V3<NT>>& pts) {
 /// tries up to n^3 / 6 triples.
 template <class NT>
 std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale) {
+    // Each of the tetrahedron's heights well above the float tolerance (so
+    // an exact zero, whose double image is within 1e-15 of the size, is
+    // never taken for one).
+    const auto tet = tetrahedron(pts, 1e3 * Num<double>::eps * scale);
+    if (!tet) return std::nullopt;
     const int n = static_cast<int>(pts.size());
-    if (n < 4) return std::nullopt;
-    // The tetrahedron in doubles: farthest point from the first, then from
-    // their line, then from their plane; each height well above the float
-    // tolerance (so an exact zero, whose double image is within 1e-15 of
-    // the size, is never taken for one).
-    const double cut = 1e3 * Num<double>::eps * scale;
-    auto dd = [&](int i) { return to_double(pts[i]); };
-    const V3<double> p0 = dd(0);
-    int b = 0, c = 0, d = 0;
-    double best = -1;
-    for (int i = 1; i < n; ++i) {
-        const V3<double> e = sub(dd(i), p0);
-        if (dot(e, e) > best) { best = dot(e, e); b = i; }
-    }
-    const V3<double> eb = sub(dd(b), p0);
-    const double nb = std::sqrt(dot(eb, eb));
-    if (!(nb > cut)) return std::nullopt;
-    best = -1;
-    for (int i = 1; i < n; ++i) {
-        const V3<double> x = cross(eb, sub(dd(i), p0));
-        if (dot(x, x) > best) { best = dot(x, x); c = i; }
-    }
-    const V3<double> nrm = cross(eb, sub(dd(c), p0));
-    const double nn = std::sqrt(dot(nrm, nrm));
-    if (!(nn > cut * nb)) return std::nullopt;
-    best = -1;
-    for (int i = 1; i < n; ++i) {
-        const double v = std::fabs(dot(nrm, sub(dd(i), p0)));
-        if (v > best) { best = v; d = i; }
-    }
-    if (!(best > cut * nn)) return std::nullopt;
     GrowingHull<NT> grow(pts, scale);
-    grow.start(0, b, c, d);
+    grow.start((*tet)[0], (*tet)[1], (*tet)[2], (*tet)[3]);
     std::vector<char> in(pts.size(), 0);
-    in[0] = in[b] = in[c] = in[d] = 1;
+    for (int v : *tet) in[v] = 1;
     std::vector<int> fresh;
     for (int i = 0; i < n; ++i) {
         if (in[i]) continue;

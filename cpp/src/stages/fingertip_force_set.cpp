@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -508,7 +507,9 @@ Hull3<NT> support_hull(const Slice<NT>& slice) {
 
     const std::vector<V3<NT>>& pts = found.points();
     GrowingHull<NT> grow(pts, found.scale());
-    const std::array<int, 4> tet = tetrahedron(pts);
+    const std::optional<std::array<int, 4>> found_tet = tetrahedron(pts, 0.0);
+    if (!found_tet) return rounds(false);  // (not reached: the rounds above made S solid)
+    const std::array<int, 4> tet = *found_tet;
     grow.start(tet[0], tet[1], tet[2], tet[3]);
     std::vector<int> queue;
     std::vector<char> in_hull(pts.size(), 0);
