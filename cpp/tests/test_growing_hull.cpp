@@ -123,3 +123,27 @@ TEST_CASE("grown hull: flat and tiny sets are left to hull3", "[growing_hull]") 
     CHECK(h->faces.size() == 5);
     CHECK_FALSE(tgq::detail::grown_hull(std::vector<V3<double>>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 1.0));
 }
+
+TEST_CASE("growing hull (float): a fan that would fold is refused and nothing changes", "[growing_hull]") {
+    // q lies beneath the face it is inserted through (the folding the guard
+    // exists for, forced): each new triangle would have the first
+    // tetrahedron's centre above it, so insert() refuses.
+    const std::vector<V3<double>> pts{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.05, 0.05, 0.05}};
+    tgq::detail::GrowingHull<double> grow(pts, 1.0);
+    grow.start(0, 1, 2, 3);
+    int far_face = -1;  // the face x + y + z = 1, opposite point 0
+    for (std::size_t t = 0; t < grow.tris.size(); ++t) {
+        const auto& v = grow.tris[t].v;
+        if (std::find(v.begin(), v.end(), 0) == v.end()) far_face = static_cast<int>(t);
+    }
+    REQUIRE(far_face >= 0);
+    REQUIRE(grow.side(far_face, pts[4]) < 0);
+    std::vector<int> fresh;
+    CHECK_FALSE(grow.insert(4, far_face, fresh));
+    CHECK(fresh.empty());
+    CHECK(grow.tris.size() == 4);
+    for (const auto& t : grow.tris) CHECK(t.alive);
+    const Hull3<double> h = grow.merged();
+    CHECK(h.vertices.size() == 4);
+    CHECK(h.faces.size() == 4);
+}
