@@ -271,15 +271,18 @@ def _optimize_case(space, evaluations: int, store: str, workers, dask, progress)
 
 
 def _optimization(paper, studies, table1, store: str, *, evaluations: int, workers, dask, progress,
-                  processes: int = 1) -> dict:
+                  processes: int = 1, meanwhile: Optional[Callable[[], None]] = None) -> dict:
     """``tgq optimize`` on every case in the Monte Carlo box, beside the study's best design,
     and N+1 under the 2N tension budget beside the 2N baseline (the paper's question).
 
     The six runs are independent (each its own study in ``store``, each seeded), so with
     ``processes`` > 1 they run side by side in that many worker processes, with the same
     results: an optimisation is mostly Python (CMA-ES, SLSQP, the derivative programs), which
-    one process runs on one core."""
-    jobs = [(case_name(d, f), "cases", paper.PaperDesign(d, f)) for d, f in CASES]
+    one process runs on one core. ``meanwhile`` is called once, while the workers run (with
+    one process, before the runs): the parent would otherwise sit idle waiting for them."""
+    # The 2N runs take about three times the N+1 ones (their derivative points): submitted
+    # first, they do not leave one worker finishing alone.
+    jobs = [(case_name(d, f), "cases", paper.PaperDesign(d, f)) for d, f in sorted(CASES, key=lambda c: c[0] != "2N")]
     jobs += [(case_name("N+1", f), "budget", paper.PaperDesign("N+1", f, budget=paper.BASELINE_TENSION_SUM))
              for f in (2, 3)]
 
@@ -304,10 +307,14 @@ def _optimization(paper, studies, table1, store: str, *, evaluations: int, worke
             for key, part, space in jobs:
                 started(key, part)
                 futures[(key, part)] = pool.submit(_optimize_case, space, evaluations, store, None, None, False)
+            if meanwhile is not None:
+                meanwhile()
             for (key, part), fut in futures.items():
                 rows[(key, part)] = fut.result()
                 finished(key, part, rows[(key, part)])
     else:
+        if meanwhile is not None:
+            meanwhile()
         for key, part, space in jobs:
             started(key, part)
             rows[(key, part)] = _optimize_case(space, evaluations, store, workers, dask, progress)
@@ -761,6 +768,12 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
                "montecarlo": montecarlo, "simplification": simplification}
     if protocol is not None:
         results["simplified_protocol"] = protocol
+    figs: Dict[str, str] = {}
+
+    def draw():
+        _say("figures")
+        figs.update(_figures(out_dir, paper, studies, table1))
+
     if evaluator is None:
         # Optimisation and sensitivities need the real core (a test's stand-in evaluator
         # has neither derivatives nor grasps).
@@ -771,10 +784,12 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
             evaluations=OPTIMIZE_QUICK if quick else OPTIMIZE_EVALUATIONS, workers=workers, dask=dask,
             progress=progress,
             # A quick run's optimisations are shorter than a worker process takes to start.
-            processes=1 if quick else optimize_processes)
+            processes=1 if quick else optimize_processes,
+            # The figures but the optimisation's own need none of its results.
+            meanwhile=draw)
+    else:
+        draw()
     results = _jsonable(results)
-    _say("figures")
-    figs = _figures(out_dir, paper, studies, table1)
     if "optimization" in results:
         from . import figures
 
