@@ -1,6 +1,7 @@
 #include "geometry/hull3.hpp"
 
 #include "geometry/filtered.hpp"
+#include "tgq/errors.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/FPU.h>
@@ -546,11 +547,16 @@ std::vector<V3<NT>> extreme_points(const std::vector<V3<NT>>& pts) {
     return r;
 }
 
-// n . ((a - o) x (b - o)): the orientation of (o, a, b) about n.
-struct Orientation {
+// The orientation of (o, a, b) about n, for o, a, b on a plane with normal n:
+// (a - o) x (b - o) is then parallel to n, so n . ((a - o) x (b - o)) has
+// the sign of that cross product's component k times n_k's, for any k with
+// n_k != 0. Component k alone is a 2-D orientation: 2 products instead of 9.
+struct PlanarOrientation {
+    int k;
     template <class T>
-    T operator()(const V3<T>& n, const V3<T>& o, const V3<T>& a, const V3<T>& b) const {
-        return dot(n, cross(sub(a, o), sub(b, o)));
+    T operator()(const V3<T>& o, const V3<T>& a, const V3<T>& b) const {
+        const int i = (k + 1) % 3, j = (k + 2) % 3;
+        return (a[i] - o[i]) * (b[j] - o[j]) - (a[j] - o[j]) * (b[i] - o[i]);
     }
 };
 
@@ -558,18 +564,30 @@ struct Orientation {
 // exact arithmetic. Seen from its first vertex, the others of a strictly
 // convex polygon lie within a half-turn, so the orientation of (v0, a, b)
 // is a total order; it is decided in interval arithmetic and in rationals
-// only when the interval straddles zero. (Sorting about the centroid with
-// rationals was 40 % of the exact stages: the centroid's denominator is the
-// product of all the vertices'.)
+// only when the interval straddles zero (vertices of an exact cluster, 1e-31
+// apart, do). (Sorting about the centroid with rationals was 40 % of the
+// exact stages: the centroid's denominator is the product of all the
+// vertices'.) The loop's vertices lie on the face's plane exactly, so the
+// orientation is taken in the coordinate plane across n's largest component
+// (PlanarOrientation): the rational fallback was 8 % of an exact N+1 quality.
 void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vertices, const V3<Exact>& n) {
     if (loop.size() < 3) return;
+    const auto nd = to_double(n);
+    int k = 0;
+    for (int m = 1; m < 3; ++m)
+        if (std::fabs(nd[m]) > std::fabs(nd[k])) k = m;
+    // Any k with n_k != 0 exactly will do; the largest is the best conditioned.
+    for (int m = 0; m < 3 && CGAL::sign(n[k]) == 0; ++m) k = m;
+    const int nk = CGAL::sign(n[k]);
+    if (nk == 0) throw NumericalFailure("3-D hull: a face with a zero normal (internal error)");
+    const PlanarOrientation orientation{k};
     const V3<Exact>& r0 = vertices[loop[0]];
-    const std::array<Iv, 3> ni = to_iv(n), ri = to_iv(r0);
+    const std::array<Iv, 3> ri = to_iv(r0);
     std::vector<std::array<Iv, 3>> box(vertices.size());
     for (int v : loop) box[v] = to_iv(vertices[v]);
     auto orient = [&](int a, int b) {
-        return filtered_sign([&] { return Orientation{}(ni, ri, box[a], box[b]); },
-                             [&] { return CGAL::sign(Orientation{}(n, r0, vertices[a], vertices[b])); });
+        return nk * filtered_sign([&] { return orientation(ri, box[a], box[b]); },
+                                  [&] { return CGAL::sign(orientation(r0, vertices[a], vertices[b])); });
     };
     std::sort(loop.begin() + 1, loop.end(), [&](int a, int b) { return a != b && orient(a, b) > 0; });
 }
