@@ -147,3 +147,57 @@ TEST_CASE("growing hull (float): a fan that would fold is refused and nothing ch
     CHECK(h.vertices.size() == 4);
     CHECK(h.faces.size() == 4);
 }
+
+// Points on the six faces of a random parallelepiped (some on its edges),
+// each pushed off its face by up to `nudge` of the size, 1e-12..1e-8: the
+// big near-flat faces the paper's force sets are full of, at the float
+// tolerance's level (1e-10) and around it.
+std::vector<V3<double>> near_planes_set(std::mt19937& rng) {
+    std::uniform_real_distribution<double> u(-1, 1), unit(0, 1);
+    double e[3][3];
+    for (auto& row : e)
+        for (double& x : row) x = u(rng);
+    const int n = 8 + static_cast<int>(rng() % 30u);
+    const double nudge = std::pow(10.0, -12 + 4 * unit(rng));
+    std::vector<V3<double>> pts;
+    for (int i = 0; i < n; ++i) {
+        double c[3] = {u(rng), u(rng), u(rng)};
+        const int k = static_cast<int>(rng() % 3u);
+        c[k] = rng() & 1u ? 1 : -1;
+        if (rng() % 3u == 0) c[(k + 1) % 3] = rng() & 1u ? 1 : -1;
+        c[k] += nudge * u(rng);
+        V3<double> p{0, 0, 0};
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) p[b] += c[a] * e[a][b];
+        pts.push_back(p);
+    }
+    return tgq::detail::unique_points(pts);
+}
+
+TEST_CASE("grown hull (float): no point beyond a face on near-degenerate sets, grown or handed to hull3",
+          "[growing_hull]") {
+    // Oracle: the defining property of a float hull, every point beneath
+    // every face to the tolerance (hull3's triple test never leaves one
+    // beyond by more than its eps = 1e-10 of the size; 1e-9 allows for the
+    // face planes' own rounding). Grown without the final check, 0.7 % of
+    // such sets had a point up to 5e-7 of the size beyond a merged face.
+    std::mt19937 rng(2026121721);
+    int grown = 0, handed_back = 0;
+    for (int index = 0; index < 2000; ++index) {
+        const std::vector<V3<double>> pts = near_planes_set(rng);
+        const double size = size_of(pts);
+        INFO("case " << index << ", " << pts.size() << " points");
+        const auto h = tgq::detail::grown_hull(pts, size);
+        if (h) {
+            ++grown;
+            CHECK(worst_beyond(*h, pts) <= 1e-9 * size);
+        } else if (tgq::detail::tetrahedron(pts, 1e3 * tgq::detail::Num<double>::eps * size)) {
+            ++handed_back;  // spans 3-D clearly, yet refused: hull3_grown re-hulls it
+        }
+        const Hull3<double> r = tgq::detail::hull3_grown(pts);
+        REQUIRE(r.dimension == 3);
+        CHECK(worst_beyond(r, pts) <= 1e-9 * size);
+    }
+    CHECK(grown >= 1500);
+    CHECK(handed_back >= 50);  // the hand-back to hull3 is exercised, not only the growth
+}

@@ -296,6 +296,15 @@ public:
         return h;
     }
 
+    /// True when no point of the set lies beyond any facet of `h` (side()'s
+    /// tolerance): the one property a float hull owes, checked whole.
+    bool beneath_all(const Hull3<NT>& h) const {
+        for (const auto& f : h.facets)
+            for (const auto& q : p_)
+                if (side_of(f, q) > 0) return false;
+        return true;
+    }
+
     std::vector<Tri> tris;
 
 private:
@@ -371,10 +380,11 @@ std::optional<std::array<int, 4>> tetrahedron(const std::vector<V3<NT>>& pts, do
 /// The hull of `pts` (distinct points, as unique_points leaves them) grown
 /// from a tetrahedron, in hull3's form, when they clearly span 3-D: nullopt
 /// when some four of them are not more than 1e3 eps * scale from flat (hull3's
-/// own tests decide those), or when a float insertion refuses. Points on
-/// the boundary grown so far are not inserted; a vertex of the hull is never
-/// on it (exact), and float leaves out only points within side()'s tolerance
-/// of it. Costs about n times the boundary's size where hull3's triple test
+/// own tests decide those), when a float insertion refuses, or when (float)
+/// some point ends up beyond a face of the result. Points on the boundary
+/// grown so far are not inserted; a vertex of the hull is never on it
+/// (exact), and float leaves out only points within side()'s tolerance of
+/// it. Costs about n times the boundary's size where hull3's triple test
 /// tries up to n^3 / 6 triples.
 template <class NT>
 std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale) {
@@ -398,7 +408,18 @@ std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale
                 break;
             }
     }
-    return grow.merged();
+    Hull3<NT> h = grow.merged();
+    // Float: on near-degenerate sets (points within 1e-12..1e-8 of a few big
+    // planes) the planes of thin triangles are noisy, and a fan grown under
+    // them can leave a point beyond a merged face by far more than the
+    // tolerance: up to 5e-7 of the size in 0.7 % of 50 000 random such sets,
+    // where hull3 stays within its 1e-10. The faces are checked against every
+    // point (n times the faces' count, a few percent of the growth), and a
+    // failed check is re-hulled by hull3 (test_growing_hull: "near-degenerate
+    // sets"). Exact sides are exact: nothing to check.
+    if constexpr (!Num<NT>::exact)
+        if (!grow.beneath_all(h)) return std::nullopt;
+    return h;
 }
 
 /// hull3(points), grown where that is cheaper: float points that clearly
