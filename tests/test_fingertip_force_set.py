@@ -66,3 +66,48 @@ def test_faces_are_counter_clockwise_from_outside():
         p = s.vertices[face]
         area = sum(np.cross(p[i] - p[0], p[i + 1] - p[0]) for i in range(1, len(p) - 1))
         assert np.dot(area, n) > 0
+
+
+def nearly_planar_chain_grasp(delta):
+    """A 5-joint finger whose first three axes are parallel to within ``delta`` rad (a planar
+    flexion chain), the last two twisted out of its plane, 7 tendons: the Jacobian is well
+    conditioned (condition about 5), its first three columns are not (about 1 / delta)."""
+    d = {
+        "format": "tgq-grasp/1",
+        "grasp": {"torque_scale": 1.0},
+        "fingers": [{
+            "name": "f",
+            "base": np.eye(4).tolist(),
+            "dh": [[0.04, delta, 0, 0], [0.035, delta, 0, 0], [0.03, 1.2, 0, 0], [0.03, np.pi / 2, 0, 0],
+                   [0.02, 0.6, 0, 0]],
+            "posture": [0.3, 0.5, 0.4, -0.6, 0.2],
+            "moment_arms": [[0.010, -0.008, 0.006, 0.004, -0.005, 0.007, -0.003],
+                            [0.008, 0.006, -0.007, 0.005, 0.004, -0.006, 0.002],
+                            [0.006, -0.004, 0.005, -0.006, 0.003, 0.002, -0.005],
+                            [-0.004, 0.005, 0.003, 0.002, -0.006, 0.004, 0.006],
+                            [0.003, 0.002, -0.004, -0.003, 0.005, -0.002, 0.004]],
+            "max_tensions": [40.0, 35.0, 30.0, 45.0, 25.0, 50.0, 20.0],
+        }],
+        "contacts": [{"finger": "f", "normal": [0, 0, 1], "friction": 0.5}],
+    }
+    return d, tgq.parse_grasp(json.dumps(d), "json")
+
+
+def test_nearly_parallel_leading_axes_keep_the_float_set_accurate():
+    # Oracle: tests/oracle.py (numpy), whose balance rows come from an orthonormal null space
+    # of J (SVD). The float set took its null space from the first three independent columns
+    # of J, in order: with three nearly parallel axes first, its balance rows inherited their
+    # block's condition (1e8 here) and the vertices were off by 1e-8 of the set's size.
+    import oracle
+
+    for delta in (1e-6, 1e-8):
+        d, g = nearly_planar_chain_grasp(delta)
+        J = tgq.finger_kinematics(g.fingers[0]).joint_jacobian
+        assert np.linalg.cond(J) < 20 and np.linalg.cond(J[:, :3]) > 0.1 / delta
+        expected = oracle.fingertip_force_vertices(d["fingers"][0])
+        s = tgq.fingertip_force_set(g, 0)
+        size = np.abs(expected).max()
+        assert len(s.vertices) == len(expected)
+        worst = max(np.abs(s.vertices - v).max(axis=1).min() for v in expected)
+        assert worst <= 1e-12 * size, (delta, worst / size)
+

@@ -64,21 +64,69 @@ std::vector<int> rref(Matrix<NT>& m) {
     return pivots;
 }
 
-/// A basis of the null space {x : m x = 0}, one vector per free column.
+/// The null-space basis of a reduced matrix m whose row k has its pivot 1
+/// in column pivots[k] (and 0 in every other pivot column): one vector per
+/// free column f, x_f = 1 and x_{pivots[k]} = -m(k, f).
 template <class NT>
-std::vector<std::vector<NT>> null_space(Matrix<NT> m) {
-    const std::vector<int> piv = rref(m);
+std::vector<std::vector<NT>> null_basis(const Matrix<NT>& m, const std::vector<int>& pivots) {
     std::vector<bool> is_pivot(m.cols, false);
-    for (int c : piv) is_pivot[c] = true;
+    for (int c : pivots) is_pivot[c] = true;
     std::vector<std::vector<NT>> basis;
     for (int f = 0; f < m.cols; ++f) {
         if (is_pivot[f]) continue;
         std::vector<NT> x(m.cols, NT(0));
         x[f] = NT(1);
-        for (std::size_t k = 0; k < piv.size(); ++k) x[piv[k]] = -m(static_cast<int>(k), f);
+        for (std::size_t k = 0; k < pivots.size(); ++k) x[pivots[k]] = -m(static_cast<int>(k), f);
         basis.push_back(std::move(x));
     }
     return basis;
+}
+
+/// A basis of the null space {x : m x = 0}, one vector per free column.
+template <class NT>
+std::vector<std::vector<NT>> null_space(Matrix<NT> m) {
+    const std::vector<int> piv = rref(m);
+    return null_basis(m, piv);
+}
+
+/// A basis of the null space {x : m x = 0} by Gauss-Jordan elimination with
+/// complete pivoting: each pivot is the largest remaining entry of any free
+/// column, so the pivot columns form a well-conditioned block whenever m is
+/// well conditioned, and the basis vectors (one per free column, as
+/// null_space's) carry no more than that block's condition number. Taking
+/// the columns in order, as null_space does, can pick a nearly singular
+/// block out of a well-conditioned m: a 5-joint finger whose first three
+/// joint axes are nearly coplanar (Jacobian condition 5, its first three
+/// columns 6e8) gave balance rows with entries of 2.6e6 and a float
+/// fingertip set 2e-8 of its size off the exact one.
+template <class NT>
+std::vector<std::vector<NT>> null_space_pivoted(Matrix<NT> m) {
+    const double scale = max_magnitude(m);
+    std::vector<char> is_pivot(m.cols, 0);
+    std::vector<int> pivot_col;  // the pivot column of each reduced row
+    for (int r = 0; r < m.rows; ++r) {
+        int bi = -1, bc = -1;
+        double best = 0;
+        for (int i = r; i < m.rows; ++i)
+            for (int c = 0; c < m.cols; ++c) {
+                if (is_pivot[c] || Num<NT>::sign(m(i, c), scale) == 0) continue;
+                const double mag = Num<NT>::magnitude(m(i, c));
+                if (bi < 0 || mag > best) { bi = i; bc = c; best = mag; }
+            }
+        if (bi < 0) break;  // the remaining rows are zero (float: to eps * scale)
+        if (bi != r) for (int j = 0; j < m.cols; ++j) std::swap(m(r, j), m(bi, j));
+        const NT inv = NT(1) / m(r, bc);
+        for (int j = 0; j < m.cols; ++j) m(r, j) *= inv;
+        for (int i = 0; i < m.rows; ++i) {
+            if (i == r || m(i, bc) == NT(0)) continue;
+            const NT f = m(i, bc);
+            for (int j = 0; j < m.cols; ++j) m(i, j) -= f * m(r, j);
+            m(i, bc) = NT(0);
+        }
+        is_pivot[bc] = 1;
+        pivot_col.push_back(bc);
+    }
+    return null_basis(m, pivot_col);
 }
 
 template <class NT>

@@ -77,8 +77,10 @@ Slice<NT> slice_of(const Finger& finger, const FingerKinematics& kin, const std:
     }
     s.tscale = tscale == 0 ? 1 : tscale;
 
-    // Constraint rows A = N^T R, reduced to independent rows.
-    const auto null = null_space(jac);
+    // Constraint rows A = N^T R, reduced to independent rows; N well
+    // conditioned (null_space_pivoted), or float A inherits the condition of
+    // whichever three joint columns come first.
+    const auto null = null_space_pivoted(jac);
     Matrix<NT> a(static_cast<int>(null.size()), l);
     for (int r = 0; r < a.rows; ++r)
         for (int j = 0; j < l; ++j) {
