@@ -414,9 +414,10 @@ std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale
     // them can leave a point beyond a merged face by far more than the
     // tolerance: up to 5e-7 of the size in 0.7 % of 50 000 random such sets,
     // where hull3 stays within its 1e-10. The faces are checked against every
-    // point (n times the faces' count, a few percent of the growth), and a
-    // failed check is re-hulled by hull3 (test_growing_hull: "near-degenerate
-    // sets"). Exact sides are exact: nothing to check.
+    // point (n times the faces' count: 0.5-2 % more float instructions per
+    // Monte Carlo design), and a failed check is re-hulled by hull3
+    // (test_growing_hull, "near-degenerate sets"). Exact sides are exact:
+    // nothing to check.
     if constexpr (!Num<NT>::exact)
         if (!grow.beneath_all(h)) return std::nullopt;
     return h;

@@ -564,20 +564,21 @@ struct PlanarOrientation {
 // exact arithmetic. Seen from its first vertex, the others of a strictly
 // convex polygon lie within a half-turn, so the orientation of (v0, a, b)
 // is a total order; it is decided in interval arithmetic and in rationals
-// only when the interval straddles zero (vertices of an exact cluster, 1e-31
-// apart, do). (Sorting about the centroid with rationals was 40 % of the
-// exact stages: the centroid's denominator is the product of all the
-// vertices'.) The loop's vertices lie on the face's plane exactly, so the
+// only when the interval straddles zero. (Sorting about the centroid with
+// rationals was 40 % of the exact stages: the centroid's denominator is the
+// product of all the vertices'.) The loop's vertices lie on the face's plane exactly, so the
 // orientation is taken in the coordinate plane across n's largest component
 // (PlanarOrientation): the rational fallback was 8 % of an exact N+1 quality.
 void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vertices, const V3<Exact>& n) {
     if (loop.size() < 3) return;
+    // Any k with n_k != 0 exactly will do; the largest (in doubles) is the
+    // best conditioned, and a nonzero n_k has a nonzero double unless it
+    // underflows, when the first exactly nonzero one is taken.
     const auto nd = to_double(n);
     int k = 0;
     for (int m = 1; m < 3; ++m)
         if (std::fabs(nd[m]) > std::fabs(nd[k])) k = m;
-    // Any k with n_k != 0 exactly will do; the largest is the best conditioned.
-    for (int m = 0; m < 3 && CGAL::sign(n[k]) == 0; ++m) k = m;
+    if (nd[k] == 0) k = CGAL::sign(n[0]) != 0 ? 0 : CGAL::sign(n[1]) != 0 ? 1 : 2;
     const int nk = CGAL::sign(n[k]);
     if (nk == 0) throw NumericalFailure("3-D hull: a face with a zero normal (internal error)");
     const PlanarOrientation orientation{k};
