@@ -8,25 +8,28 @@ import tgq
 import tgq.paper as paper
 
 
+def one_finger_grasp(finger, normal):
+    """A grasp document of one finger (its base at the origin) touching with friction 0.5."""
+    return {
+        "format": "tgq-grasp/1",
+        "grasp": {"torque_scale": 1.0},
+        "fingers": [dict({"name": "f", "base": np.eye(4).tolist()}, **finger)],
+        "contacts": [{"finger": "f", "normal": list(normal), "friction": 0.5}],
+    }
+
+
 def box_finger_grasp(tmax=(10.0, 20.0, 30.0), tmin=(0.0, 0.0, 0.0)):
     """A 3-joint arm (base yaw, shoulder and elbow pitch) at a bent posture,
     one antagonistic tendon pair per joint with arm r. J is square and
     invertible, so the set is the parallelepiped J^-T r [+-tmax_i]."""
     L, r = 0.05, 0.01
-    d = {
-        "format": "tgq-grasp/1",
-        "grasp": {"torque_scale": 1.0},
-        "fingers": [{
-            "name": "f",
-            "base": np.eye(4).tolist(),
-            "dh": [[0, np.pi / 2, 0, 0], [L, 0, 0, 0], [L, 0, 0, 0]],
-            "posture": [0.3, 0.7, -1.2],
-            "moment_arms": [[r, -r, 0, 0, 0, 0], [0, 0, r, -r, 0, 0], [0, 0, 0, 0, r, -r]],
-            "max_tensions": [t for t in tmax for _ in (0, 1)],
-            "min_tensions": [t for t in tmin for _ in (0, 1)],
-        }],
-        "contacts": [{"finger": "f", "normal": [1, 0, 0], "friction": 0.5}],
-    }
+    d = one_finger_grasp({
+        "dh": [[0, np.pi / 2, 0, 0], [L, 0, 0, 0], [L, 0, 0, 0]],
+        "posture": [0.3, 0.7, -1.2],
+        "moment_arms": [[r, -r, 0, 0, 0, 0], [0, 0, r, -r, 0, 0], [0, 0, 0, 0, r, -r]],
+        "max_tensions": [t for t in tmax for _ in (0, 1)],
+        "min_tensions": [t for t in tmin for _ in (0, 1)],
+    }, normal=(1, 0, 0))
     return tgq.parse_grasp(json.dumps(d), "json"), L, r
 
 
@@ -72,24 +75,17 @@ def nearly_planar_chain_grasp(delta):
     """A 5-joint finger whose first three axes are parallel to within ``delta`` rad (a planar
     flexion chain), the last two twisted out of its plane, 7 tendons: the Jacobian is well
     conditioned (condition about 5), its first three columns are not (about 1 / delta)."""
-    d = {
-        "format": "tgq-grasp/1",
-        "grasp": {"torque_scale": 1.0},
-        "fingers": [{
-            "name": "f",
-            "base": np.eye(4).tolist(),
-            "dh": [[0.04, delta, 0, 0], [0.035, delta, 0, 0], [0.03, 1.2, 0, 0], [0.03, np.pi / 2, 0, 0],
-                   [0.02, 0.6, 0, 0]],
-            "posture": [0.3, 0.5, 0.4, -0.6, 0.2],
-            "moment_arms": [[0.010, -0.008, 0.006, 0.004, -0.005, 0.007, -0.003],
-                            [0.008, 0.006, -0.007, 0.005, 0.004, -0.006, 0.002],
-                            [0.006, -0.004, 0.005, -0.006, 0.003, 0.002, -0.005],
-                            [-0.004, 0.005, 0.003, 0.002, -0.006, 0.004, 0.006],
-                            [0.003, 0.002, -0.004, -0.003, 0.005, -0.002, 0.004]],
-            "max_tensions": [40.0, 35.0, 30.0, 45.0, 25.0, 50.0, 20.0],
-        }],
-        "contacts": [{"finger": "f", "normal": [0, 0, 1], "friction": 0.5}],
-    }
+    d = one_finger_grasp({
+        "dh": [[0.04, delta, 0, 0], [0.035, delta, 0, 0], [0.03, 1.2, 0, 0], [0.03, np.pi / 2, 0, 0],
+               [0.02, 0.6, 0, 0]],
+        "posture": [0.3, 0.5, 0.4, -0.6, 0.2],
+        "moment_arms": [[0.010, -0.008, 0.006, 0.004, -0.005, 0.007, -0.003],
+                        [0.008, 0.006, -0.007, 0.005, 0.004, -0.006, 0.002],
+                        [0.006, -0.004, 0.005, -0.006, 0.003, 0.002, -0.005],
+                        [-0.004, 0.005, 0.003, 0.002, -0.006, 0.004, 0.006],
+                        [0.003, 0.002, -0.004, -0.003, 0.005, -0.002, 0.004]],
+        "max_tensions": [40.0, 35.0, 30.0, 45.0, 25.0, 50.0, 20.0],
+    }, normal=(0, 0, 1))
     return d, tgq.parse_grasp(json.dumps(d), "json")
 
 
