@@ -89,6 +89,43 @@ def nearly_planar_chain_grasp(delta):
     return d, tgq.parse_grasp(json.dumps(d), "json")
 
 
+def near_straight_grasp(eps):
+    """An abduction joint and four parallel flexion joints, each flexion ``eps`` rad from
+    straight, 7 tendons: the Jacobian's condition is about 8 / eps (the finger can barely
+    move its tip along its own length)."""
+    return one_finger_grasp({
+        "dh": [[0, np.pi / 2, 0, 0], [0.045, 0, 0, 0], [0.03, 0, 0, 0], [0.025, 0, 0, 0], [0.02, 0, 0, 0]],
+        "posture": [0.2, eps, eps, -eps, eps],
+        "moment_arms": [[0.006, -0.006, 0.004, -0.004, 0.0, 0.0, 0.0],
+                        [0.010, 0.010, -0.008, -0.008, 0.006, -0.006, 0.005],
+                        [0.0, 0.0, 0.007, 0.007, -0.006, 0.006, 0.004],
+                        [0.0, 0.0, 0.0, 0.0, 0.005, 0.005, -0.004],
+                        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.004]],
+        "max_tensions": [40.0, 35.0, 30.0, 45.0, 25.0, 50.0, 20.0],
+    }, normal=(0, 0, 1))
+
+
+def test_near_straight_posture_keeps_the_float_set_accurate():
+    # Oracle: tests/oracle.py (numpy), which solves J^T f = tau by SVD least squares. The float
+    # force map was (J J^T)^-1 J R, whose normal equations square J's condition: the vertices
+    # were 3.6e-10 (eps = 1e-3) and 2e-8 (1e-4) of the set's size off, and at 1e-5 the support
+    # program did not converge. It now solves the pivot joints' rows of J^T f = R T
+    # (measured 4.5e-15 to 8.1e-15 at all three).
+    import oracle
+
+    for eps in (1e-3, 1e-4, 1e-5):
+        d = near_straight_grasp(eps)
+        g = tgq.parse_grasp(json.dumps(d), "json")
+        J = tgq.finger_kinematics(g.fingers[0]).joint_jacobian
+        assert np.linalg.cond(J) > 1 / eps
+        expected = oracle.fingertip_force_vertices(d["fingers"][0])
+        s = tgq.fingertip_force_set(g, 0)
+        size = np.abs(expected).max()
+        assert len(s.vertices) == len(expected)
+        worst = max(np.abs(s.vertices - v).max(axis=1).min() for v in expected)
+        assert worst <= 1e-12 * size, (eps, worst / size)
+
+
 def test_nearly_parallel_leading_axes_keep_the_float_set_accurate():
     # Oracle: tests/oracle.py (numpy), whose balance rows come from an orthonormal null space
     # of J (SVD). The float set took its null space from the first three independent columns

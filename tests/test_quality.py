@@ -5,6 +5,7 @@ which shares no code with tgq's C++ support-function iteration.
 """
 import copy
 import json
+import math
 from fractions import Fraction
 from pathlib import Path
 
@@ -172,19 +173,32 @@ def test_thin_binding_facet_float_is_accurate_or_refuses():
     # binding simplex has condition 7e10 (six points nearly in a 4-flat) and its tilted normal
     # put the distance at 1.721412786792 (-1.9e-8 relative) while Hull6's widened tolerance
     # still called it supporting; certified mode said "verified" because the facet is right.
-    # The float answer is now read off the plane fitted through the whole facet.
-    # Oracle: tgq's exact quality (its own exact path, certified against the exact sets; not
-    # an independent tool) -- and the value was confirmed in a numpy refit over the explicit sum.
+    # The float answer is now read off the plane fitted through the whole facet, or, where a
+    # simplex within float error of the thin facet may be nearer, refused (which of the two
+    # turns on the fingertip sets' last bits: at 1e-9 it refuses since the force map solves
+    # the pivot joints' rows). Oracle: tgq's exact quality (its own exact path, certified
+    # against the exact sets; not an independent tool) -- and the 1e-9 value was confirmed in
+    # a numpy refit over the explicit sum.
     d = json.loads((Path(__file__).parent / "data" / "grasps" / "paper" / "N+1_2finger.json").read_text())
-    d["fingers"][0]["dh"][2][1] = 1e-9
-    g = grasp_of(d)
-    x = tgq.quality(g, exact=True)
-    assert x.value == pytest.approx(1.721412819023, rel=1e-12)
-    r = tgq.quality(g)  # measured: 4e-13 relative (before: -1.9e-8)
-    assert r.force_closure
-    assert r.value == pytest.approx(x.value, rel=1e-12), (r.value, x.value)
-    assert r.binding_offset == r.value
-    c = tgq.quality(g, certified=True)
-    assert c.certificate == "verified"
-    assert c.value == x.value and c.value_squared == x.value_squared
-    assert c.float_value == pytest.approx(x.value, rel=1e-12)
+    answered = 0
+    for twist in (1e-7, 1e-8, 1e-9, 1e-10):
+        d["fingers"][0]["dh"][2][1] = twist
+        g = grasp_of(d)
+        x = tgq.quality(g, exact=True)
+        if twist == 1e-9:
+            assert x.value == pytest.approx(1.721412819023, rel=1e-12)
+        c = tgq.quality(g, certified=True)
+        assert c.value == x.value and c.value_squared == x.value_squared
+        try:
+            r = tgq.quality(g)
+        except tgq.NumericalError as e:
+            assert "certified=True" in str(e)
+            assert c.certificate == "corrected" and math.isnan(c.float_value)
+            continue
+        answered += 1
+        assert r.force_closure
+        assert r.value == pytest.approx(x.value, rel=1e-12), (twist, r.value, x.value)
+        assert r.binding_offset == r.value
+        assert c.certificate == "verified"
+        assert c.float_value == pytest.approx(x.value, rel=1e-12)
+    assert answered >= 3  # measured: all but 1e-9

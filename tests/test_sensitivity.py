@@ -514,8 +514,12 @@ def test_float_lp_reuses_bases_only_where_they_are_optimal():
 def test_boundary_grasp_without_force_closure_is_a_typed_error():
     """Drawn by Hypothesis (test_random_grasps_match_one_sided_differences, seed 169364): no
     force closure, the origin on the boundary of the wrench set to 1e-16, q = 0. At the
-    binding facet the first-order program of these inputs is infeasible; the answer is a
-    NumericalError that says the wrench set is degenerate there, not a derivative."""
+    binding facet the first-order program of these inputs can be infeasible; the answer is
+    then a NumericalError that says the wrench set is degenerate there, not a derivative.
+    Whether it is infeasible turns on the float sets' last bits (it was until the fingertip
+    force map solved the pivot joints' rows instead of the normal equations); where the
+    programs do answer, the derivatives must be the quality's one-sided differences (the
+    oracle; all 0 here, measured)."""
     path = DATA / "grasps" / "regression" / "sensitivity_boundary_no_closure.json"
     g = tgq.parse_grasp(path.read_text(), "json")
     q = tgq.quality(g)
@@ -524,5 +528,15 @@ def test_boundary_grasp_without_force_closure_is_a_typed_error():
     r = tgq.sensitivity(g, paths=[])
     assert not r.force_closure and r.quality == 0.0
     paths = random.Random(169364).sample(tgq.input_paths(g), 12)
-    with pytest.raises(tgq.NumericalError, match="degenerate"):
-        tgq.sensitivity(g, paths=paths)
+    try:
+        r = tgq.sensitivity(g, paths=paths)
+    except tgq.NumericalError as exc:
+        assert "degenerate" in str(exc)
+        return
+    data = json.loads(g.to_json())
+    for path in paths:
+        v, s = get_path(data, path), r.inputs[path]
+        h = 1e-6 * _size(g, path, v)
+        assert s.d_plus == pytest.approx(_one_sided(g, path, v, 1, h, 0.0, q=_q_exact), abs=1e-6), path
+        if not ("tensions" in path and v - h < 0):  # a tension below 0 is not an input
+            assert s.d_minus == pytest.approx(_one_sided(g, path, v, -1, h, 0.0, q=_q_exact), abs=1e-6), path

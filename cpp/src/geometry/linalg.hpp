@@ -98,9 +98,10 @@ std::vector<std::vector<NT>> null_space(Matrix<NT> m) {
 /// block out of a well-conditioned m: a 5-joint finger whose first three
 /// joint axes are nearly coplanar (Jacobian condition 5, its first three
 /// columns 6e8) gave balance rows with entries of 2.6e6 and a float
-/// fingertip set 2e-8 of its size off the exact one.
+/// fingertip set 2e-8 of its size off the exact one. `pivots`, when given,
+/// receives the pivot columns (as many as m's rank), in the order taken.
 template <class NT>
-std::vector<std::vector<NT>> null_space_pivoted(Matrix<NT> m) {
+std::vector<std::vector<NT>> null_space_pivoted(Matrix<NT> m, std::vector<int>* pivots = nullptr) {
     const double scale = max_magnitude(m);
     std::vector<char> is_pivot(m.cols, 0);
     std::vector<int> pivot_col;  // the pivot column of each reduced row
@@ -126,6 +127,7 @@ std::vector<std::vector<NT>> null_space_pivoted(Matrix<NT> m) {
         is_pivot[bc] = 1;
         pivot_col.push_back(bc);
     }
+    if (pivots) *pivots = pivot_col;
     return null_basis(m, pivot_col);
 }
 

@@ -29,8 +29,9 @@ double choose(int n, int k) {
     return r;
 }
 
-// The fingertip force set is the image under f = G T, G = (J J^T)^-1 J R,
-// of the tension polytope P = {T in [lo, hi] : A T = 0}, A = N^T R with N
+// The fingertip force set is the image under f = G T (the force whose joint
+// torques J^T f balance the tendons' R T; slice_of says how G is formed) of
+// the tension polytope P = {T in [lo, hi] : A T = 0}, A = N^T R with N
 // spanning null(J) (J the 3 x k Jacobian): those are exactly the tensions
 // whose joint torques a fingertip force can balance.
 template <class NT>
@@ -80,7 +81,8 @@ Slice<NT> slice_of(const Finger& finger, const FingerKinematics& kin, const std:
     // Constraint rows A = N^T R, reduced to independent rows; N well
     // conditioned (null_space_pivoted), or float A inherits the condition of
     // whichever three joint columns come first.
-    const auto null = null_space_pivoted(jac);
+    std::vector<int> pivot_joints;
+    const auto null = null_space_pivoted(jac, &pivot_joints);
     Matrix<NT> a(static_cast<int>(null.size()), l);
     for (int r = 0; r < a.rows; ++r)
         for (int j = 0; j < l; ++j) {
@@ -101,6 +103,14 @@ Slice<NT> slice_of(const Finger& finger, const FingerKinematics& kin, const std:
     for (int r = 0; r < rank_a; ++r)
         for (int j = 0; j < l; ++j) s.a(r, j) = a(r, j);
 
+    // The map itself: on the slice, J^T f = R T has exactly one solution f,
+    // and the three pivot joints' rows of it determine f, f = J_B^-T (R T)_B.
+    // J_B is the block complete pivoting chose, as well conditioned as J;
+    // the normal equations (J J^T)^-1 J R would square J's condition, and
+    // near a straight posture (condition 2e5) put the float set 2.6e-7 of its
+    // size off the exact one. Where J J^T is singular to the float tolerance
+    // the posture is refused as before: there the float set cannot be trusted
+    // whichever rows define it.
     Matrix<NT> jjt(3, 3);
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
@@ -108,15 +118,17 @@ Slice<NT> slice_of(const Finger& finger, const FingerKinematics& kin, const std:
             for (int q = 0; q < k; ++q) sum += jac(i, q) * jac(j, q);
             jjt(i, j) = sum;
         }
+    std::vector<NT> probe(3, NT(0));
+    if (pivot_joints.size() != 3 || !solve(jjt, probe))
+        throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
+    Matrix<NT> jbt(3, 3);  // J_B^T: row r is joint pivot_joints[r]'s column of J
+    for (int r = 0; r < 3; ++r)
+        for (int i = 0; i < 3; ++i) jbt(r, i) = jac(i, pivot_joints[r]);
     s.g = Matrix<NT>(3, l);
     for (int j = 0; j < l; ++j) {
         std::vector<NT> b(3);
-        for (int i = 0; i < 3; ++i) {
-            NT sum(0);
-            for (int q = 0; q < k; ++q) sum += jac(i, q) * arms(q, j);
-            b[i] = sum;
-        }
-        if (!solve(jjt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
+        for (int r = 0; r < 3; ++r) b[r] = arms(pivot_joints[r], j);
+        if (!solve(jbt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
         for (int i = 0; i < 3; ++i) s.g(i, j) = b[i];
     }
     return s;
