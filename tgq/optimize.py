@@ -403,6 +403,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
     """
     cma = _import_cma()
     from scipy.optimize import minimize
+    from threadpoolctl import threadpool_limits
 
     from .store import StudyStore, code_version
 
@@ -418,6 +419,12 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
     polish_budget = min(max(evaluations // 4, 20), evaluations // 2) if polish else 0
     cma_budget = evaluations - polish_budget - 2   # the start and the corner
 
+    # One BLAS thread for the search's own linear algebra (CMA-ES's eigendecompositions, the
+    # derivative programs' small solves): the answer's last bits then do not depend on the
+    # machine's BLAS threading (with OpenBLAS's 2 threads here, a 40-evaluation 2N/2 run
+    # ended 2.4e-15 away from one with 1), and a second thread only spins on matrices of
+    # 25 x 25 at most (7.8 CPU-s against 5.2 for a 2N/2 run, the same wall time).
+    blas = threadpool_limits(limits=1, user_api="blas")
     tmp = None
     if store is None:
         tmp = tempfile.TemporaryDirectory(prefix="tgq-optimize-")
@@ -511,8 +518,11 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                         pass  # out of evaluations, or a degenerate point: keep the best so far
                     q_best, x_best = best_feasible()
                     # SLSQP assumes a smooth objective and can stall at a kink short of a
-                    # bound the one-sided derivatives point to: try each such coordinate at
-                    # that bound, keeping what raises the quality.
+                    # bound the one-sided derivatives point to: move each such coordinate
+                    # towards that bound, the whole way first and then a quarter as far
+                    # each time (the slope holds only up to the next kink), keeping the
+                    # first step that raises the quality. (Only the whole way was tried
+                    # before: a 2N/2 run then ended with -arm4,7 still improving.)
                     for _ in range(6):
                         if run.count >= evaluations:
                             break
@@ -527,13 +537,17 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                             target = space.upper[i] if dp[i] > -dm[i] else space.lower[i]
                             if max(dp[i], -dm[i]) <= 1e-7 * q_best / span[i] or target == x_best[i]:
                                 continue
-                            x = np.array(x_best)
-                            x[i] = target
-                            if not _feasible(space, x):
-                                continue
-                            q = run([x])[0]
-                            if math.isfinite(q) and q > q_best:
-                                q_best, x_best, moved = q, x, True
+                            for step in (1.0, 0.25, 0.0625, 0.015625):
+                                if run.count >= evaluations:
+                                    break
+                                x = np.array(x_best)
+                                x[i] = target if step == 1.0 else x_best[i] + step * (target - x_best[i])
+                                if not _feasible(space, x):
+                                    continue
+                                q = run([x])[0]
+                                if math.isfinite(q) and q > q_best:
+                                    q_best, x_best, moved = q, x, True
+                                    break
                         if not moved:
                             break
             finally:
@@ -545,6 +559,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
                 history.append(best if best > -math.inf else math.nan)
             total = run.count
     finally:
+        blas.restore_original_limits()
         if tmp is not None:
             tmp.cleanup()
 
