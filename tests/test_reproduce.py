@@ -220,6 +220,39 @@ def test_quick_run_with_the_real_core_reproduces_table1(tmp_path):
     assert (tmp_path / "report.md").is_file()
 
 
+def test_optimisations_in_worker_processes_match_one_process(tmp_path):
+    """`tgq paper`'s six optimisations in two processes forked from the preloaded worker
+    server give the rows one process gives (oracle: the same runs in this process; each run
+    is seeded, so only the seconds may differ)."""
+    def rows(processes, store):
+        start = reproduce._start_worker_server() if processes > 1 else "spawn"
+        opt = reproduce._Optimizations(paper, str(store), evaluations=40, workers=None, dask=None,
+                                       progress=False, processes=processes, start_method=start)
+        assert (opt.pool is not None) == (processes > 1)
+        return opt.collect()
+
+    one, two = rows(1, tmp_path / "one.sqlite"), rows(2, tmp_path / "two.sqlite")
+    assert set(one) == set(two) and len(one) == 6
+    for key in one:
+        a, b = dict(one[key]), dict(two[key])
+        assert a.pop("seconds") > 0 and b.pop("seconds") > 0
+        assert a == b, key
+    assert {part for _, part in one} == {"cases", "budget"}
+
+
+def test_cancelled_optimisations_stop_their_workers(tmp_path):
+    opt = reproduce._Optimizations(paper, str(tmp_path / "o.sqlite"), evaluations=2000, workers=None,
+                                   dask=None, progress=False, processes=2,
+                                   start_method=reproduce._start_worker_server())
+    procs = list(opt.pool._processes.values())
+    assert procs
+    opt.cancel()
+    for p in procs:
+        p.join(timeout=10)
+        assert not p.is_alive()
+    assert opt.pool is None
+
+
 def _published_numbers():
     """Every number in tgq.paper.published as text, as a report would print it."""
     from tgq.paper import published

@@ -270,56 +270,97 @@ def _optimize_case(space, evaluations: int, store: str, workers, dask, progress)
             "history": r.history}
 
 
-def _optimization(paper, studies, table1, store: str, *, evaluations: int, workers, dask, progress,
-                  processes: int = 1, meanwhile: Optional[Callable[[], None]] = None) -> dict:
+def _start_worker_server() -> str:
+    """Start, in the background, the process that the optimisation workers are forked from,
+    with tgq's optimiser, the paper's designs and SciPy's optimisers already imported (0.6 s
+    per process, measured with warm caches; a spawned worker pays it again), and return the
+    start method to use ("forkserver"; "spawn" where there is none). The server is a fresh
+    interpreter, so its forks share none of this process's threads or HiGHS state, which a
+    plain fork would copy half-made. ``cma`` is not preloaded: imported directly it loads
+    matplotlib and scipy.stats (``tgq.optimize._import_cma`` says why it avoids that)."""
+    import multiprocessing
+    from multiprocessing import forkserver
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return "spawn"
+    forkserver.set_forkserver_preload(["tgq.optimize", "tgq.paper", "tgq.sensitivity", "scipy.optimize"])
+    forkserver.ensure_running()
+    return "forkserver"
+
+
+class _Optimizations:
     """``tgq optimize`` on every case in the Monte Carlo box, beside the study's best design,
     and N+1 under the 2N tension budget beside the 2N baseline (the paper's question).
 
-    The six runs are independent (each its own study in ``store``, each seeded), so with
-    ``processes`` > 1 they run side by side in that many worker processes, with the same
-    results: an optimisation is mostly Python (CMA-ES, SLSQP, the derivative programs), which
-    one process runs on one core. ``meanwhile`` is called once, while the workers run (with
-    one process, before the runs): the parent would otherwise sit idle waiting for them."""
-    # The 2N runs take about three times the N+1 ones (their derivative points): submitted
-    # first, they do not leave one worker finishing alone.
-    jobs = [(case_name(d, f), "cases", paper.PaperDesign(d, f)) for d, f in sorted(CASES, key=lambda c: c[0] != "2N")]
-    jobs += [(case_name("N+1", f), "budget", paper.PaperDesign("N+1", f, budget=paper.BASELINE_TENSION_SUM))
-             for f in (2, 3)]
+    The six runs are independent (each its own study in ``store``, each seeded). With
+    ``processes`` > 1 they start in that many worker processes when this object is made, and
+    run while the caller goes on; ``collect`` waits for them. With one process they run in
+    ``collect``. The results are the same either way."""
 
-    def started(key, part):
-        _say(f"optimising {key}" + (" under the 2N tension budget (1000 N)" if part == "budget" else "")
-             + f" ({evaluations} evaluations at most)")
+    def __init__(self, paper, store: str, *, evaluations: int, workers, dask, progress,
+                 processes: int = 1, start_method: str = "spawn"):
+        self.evaluations, self.store = evaluations, store
+        self.workers, self.dask, self.progress = workers, dask, progress
+        # The 2N runs take about three times the N+1 ones (their derivative points):
+        # submitted first, they do not leave one worker finishing alone.
+        self.jobs = [(case_name(d, f), "cases", paper.PaperDesign(d, f))
+                     for d, f in sorted(CASES, key=lambda c: c[0] != "2N")]
+        self.jobs += [(case_name("N+1", f), "budget",
+                       paper.PaperDesign("N+1", f, budget=paper.BASELINE_TENSION_SUM)) for f in (2, 3)]
+        self.pool, self.futures = None, {}
+        self.pending = {(key, part) for key, part, _ in self.jobs}
+        processes = max(1, min(int(processes), len(self.jobs)))
+        if processes > 1 and dask is None:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
 
-    def finished(key, part, row):
-        _say(f"optimised {key}{' under the budget' if part == 'budget' else ''}: {row['quality']:.5g} N after "
-             f"{row['evaluations']} evaluations and {row['gradients']} derivative points")
+            self.pool = ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context(start_method))
+            for key, part, space in self.jobs:
+                self._said("optimising", key, part)
+                self.futures[(key, part)] = self.pool.submit(_optimize_case, space, evaluations, store, None,
+                                                             None, False)
 
-    rows = {}
-    processes = max(1, min(int(processes), len(jobs)))
-    if processes > 1 and dask is None:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
+    def _said(self, what, key, part, row=None) -> None:
+        budget = " under the 2N tension budget (1000 N)" if part == "budget" else ""
+        if row is None:
+            _say(f"{what} {key}{budget} ({self.evaluations} evaluations at most)")
+        else:
+            _say(f"{what} {key}{budget}: {row['quality']:.5g} N after {row['evaluations']} evaluations and "
+                 f"{row['gradients']} derivative points")
 
-        # Spawned, not forked: the parent has run HiGHS and the core's threads, whose state a
-        # fork would copy half-made.
-        with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {}
-            for key, part, space in jobs:
-                started(key, part)
-                futures[(key, part)] = pool.submit(_optimize_case, space, evaluations, store, None, None, False)
-            if meanwhile is not None:
-                meanwhile()
-            for (key, part), fut in futures.items():
-                rows[(key, part)] = fut.result()
-                finished(key, part, rows[(key, part)])
-    else:
-        if meanwhile is not None:
-            meanwhile()
-        for key, part, space in jobs:
-            started(key, part)
-            rows[(key, part)] = _optimize_case(space, evaluations, store, workers, dask, progress)
-            finished(key, part, rows[(key, part)])
+    def cancel(self) -> None:
+        """Stop the workers without waiting for their runs (each run's evaluations are in
+        the store already, so a rerun resumes them)."""
+        if self.pool is not None:
+            for proc in list((getattr(self.pool, "_processes", None) or {}).values()):
+                proc.terminate()
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            self.pool = None
 
+    def collect(self, part: Optional[str] = None) -> Dict[tuple, dict]:
+        """(case, "cases" or "budget") -> the run's row, for the runs of ``part`` (every run
+        when None), waiting for the workers (or, with one process, running them now)."""
+        rows = {}
+        for key, p, space in self.jobs:
+            if part is not None and p != part:
+                continue
+            self.pending.discard((key, p))
+            if self.pool is not None:
+                rows[(key, p)] = self.futures[(key, p)].result()
+            else:
+                self._said("optimising", key, p)
+                rows[(key, p)] = _optimize_case(space, self.evaluations, self.store, self.workers, self.dask,
+                                                self.progress)
+            self._said("optimised", key, p, rows[(key, p)])
+        if self.pool is not None and not self.pending:
+            self.pool.shutdown()
+            self.pool = None
+        return rows
+
+
+def _optimization(rows, evaluations: int, studies, table1) -> dict:
+    """The report's optimisation section: each case's run beside the study's best design,
+    and N+1 under the budget beside the 2N baseline."""
     out = {"evaluations": evaluations, "cases": {}, "budget": {}}
     for design, fingers in CASES:
         key = case_name(design, fingers)
@@ -327,7 +368,6 @@ def _optimization(paper, studies, table1, store: str, *, evaluations: int, worke
         res = studies[(design, fingers)]
         mc_best = mc.best_design(res)
         row["montecarlo_best"] = {"quality": mc_best["quality"], "index": mc_best["index"], "n": int(res.ok.sum())}
-        row["montecarlo_quality"] = res.quality.tolist()
         out["cases"][key] = row
     for fingers in (2, 3):
         key = case_name("N+1", fingers)
@@ -699,9 +739,10 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
 
     ``n`` designs per case (``quick`` caps it at 40 and shortens the timing samples);
     ``workers``/``dask`` as in :func:`tgq.paper.montecarlo.run_study`; ``optimize_processes``
-    runs the six optimisations side by side in that many spawned processes (``tgq paper``
-    uses every core; a script that asks for more than 1 needs the ``if __name__ ==
-    "__main__":`` guard that spawned processes require); ``resume=False`` discards
+    runs the six optimisations side by side in that many worker processes, started once the
+    timed work is done and running while the regressions and figures are made (``tgq
+    paper`` uses every core; a script that asks for more than 1 needs the ``if __name__ ==
+    "__main__":`` guard that such processes require); ``resume=False`` discards
     the stored designs of ``out_dir/study.sqlite``. ``evaluator`` is a factory with
     :class:`tgq.paper.montecarlo.TgqEvaluator`'s signature, ``(design, fingers, *, exact=False,
     simplify=None, gamma=0.0025) -> picklable callable params -> quality`` (default
@@ -755,49 +796,57 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
         if client is not None:
             client.close()
 
-    _say("regressions (Table III)")
-    table3 = _table3(paper, studies)
-    _say("one-at-a-time checks (Table IV)")
-    table4 = _table4(make, paper, table3)
+    # The timed work (the study's per-design seconds above, Table II's exact runs and the
+    # simplification below) runs before the optimisation workers start, on an otherwise
+    # idle machine; the worker server's imports (one process) overlap the single-threaded
+    # timings.
+    optimizing = evaluator is None  # a test's stand-in evaluator has no derivatives nor grasps
+    processes = 1 if quick else max(1, int(optimize_processes))  # a quick run's are shorter than a start
+    parallel = optimizing and processes > 1 and dask is None
+    start_method = _start_worker_server() if parallel else "spawn"
     _say("timings (Table II) and simplification")
     table2 = _table2(make, paper, studies, 3 if quick else 20, 2 if quick else 5)
     simplification = _simplification(make, paper, 2 if quick else 5)
-    montecarlo = _montecarlo(paper, studies, table1)
+    opt = None
+    if optimizing:
+        opt = _Optimizations(paper, os.path.join(out_dir, "optimize.sqlite"),
+                             evaluations=OPTIMIZE_QUICK if quick else OPTIMIZE_EVALUATIONS, workers=workers,
+                             dask=dask, progress=progress, processes=processes if parallel else 1,
+                             start_method=start_method)
+    try:
+        _say("regressions (Table III)")
+        table3 = _table3(paper, studies)
+        _say("one-at-a-time checks (Table IV)")
+        table4 = _table4(make, paper, table3)
+        montecarlo = _montecarlo(paper, studies, table1)
 
-    results = {"table1": table1, "table2": table2, "table3": table3, "table4": table4,
-               "montecarlo": montecarlo, "simplification": simplification}
-    if protocol is not None:
-        results["simplified_protocol"] = protocol
-    figs: Dict[str, str] = {}
-
-    def draw():
+        results = {"table1": table1, "table2": table2, "table3": table3, "table4": table4,
+                   "montecarlo": montecarlo, "simplification": simplification}
+        if protocol is not None:
+            results["simplified_protocol"] = protocol
+        if optimizing:
+            _say("sensitivities (exact one-sided elasticities)")
+            results["sensitivity"] = _sensitivities(paper, table3, table4)
         _say("figures")
-        figs.update(_figures(out_dir, paper, studies, table1))
+        # These figures need none of the optimisations' results: drawn while the workers run.
+        figs: Dict[str, str] = _figures(out_dir, paper, studies, table1)
+        if opt is not None:
+            # The cases' runs are submitted first; their figure is drawn while the budget
+            # runs finish.
+            rows = opt.collect("cases")
+            from . import figures
 
-    if evaluator is None:
-        # Optimisation and sensitivities need the real core (a test's stand-in evaluator
-        # has neither derivatives nor grasps).
-        _say("sensitivities (exact one-sided elasticities)")
-        results["sensitivity"] = _sensitivities(paper, table3, table4)
-        results["optimization"] = _optimization(
-            paper, studies, table1, os.path.join(out_dir, "optimize.sqlite"),
-            evaluations=OPTIMIZE_QUICK if quick else OPTIMIZE_EVALUATIONS, workers=workers, dask=dask,
-            progress=progress,
-            # A quick run's optimisations are shorter than a worker process takes to start.
-            processes=1 if quick else optimize_processes,
-            # The figures but the optimisation's own need none of its results.
-            meanwhile=draw)
-    else:
-        draw()
+            curves = {key: (rows[(key, "cases")]["history"], studies[(d, f)].quality)
+                      for d, f in CASES for key in [case_name(d, f)]}
+            figs["optimization"] = os.path.basename(figures.fig_optimization(
+                curves, os.path.join(out_dir, "optimization.png")))
+            rows.update(opt.collect("budget"))
+            results["optimization"] = _optimization(rows, opt.evaluations, studies, table1)
+    except BaseException:
+        if opt is not None:
+            opt.cancel()  # or the interpreter's exit would wait for the workers' runs
+        raise
     results = _jsonable(results)
-    if "optimization" in results:
-        from . import figures
-
-        curves = {k: (v["history"], v["montecarlo_quality"]) for k, v in results["optimization"]["cases"].items()}
-        figs["optimization"] = os.path.basename(figures.fig_optimization(
-            curves, os.path.join(out_dir, "optimization.png")))
-        for v in results["optimization"]["cases"].values():
-            del v["montecarlo_quality"]  # the study's qualities are in the store already
     with open(os.path.join(out_dir, "results.json"), "w") as fh:
         json.dump(results, fh, indent=2)
         fh.write("\n")
