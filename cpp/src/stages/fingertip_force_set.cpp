@@ -180,6 +180,7 @@ public:
             has_hi_[l_ + i] = 0;
         }
         update_basics();
+        if constexpr (!Num<NT>::exact) m0_ = tab_;
         if (r_ == 0) { feasible_ = true; return; }
         std::vector<std::vector<NT>> phase1(1, std::vector<NT>(nv_, NT(0)));
         for (int i = 0; i < r_; ++i) phase1[0][l_ + i] = NT(-1);
@@ -196,6 +197,7 @@ public:
             if (row_of_[l_ + i] < 0) { upper_[l_ + i] = 0; x_[l_ + i] = NT(0); }
         }
         update_basics();
+        if constexpr (!Num<NT>::exact) refactor();
     }
 
     bool feasible() const { return feasible_; }
@@ -207,7 +209,11 @@ public:
     /// entries, artificials at 0; a level is asked for only when the ones
     /// before it tie, so a lazy source never forms most tie-breakers).
     template <class Levels>
-    void maximise(Levels& levels) { run(levels); }
+    void maximise(Levels& levels) {
+        run(levels);
+        if constexpr (!Num<NT>::exact)
+            if (drifted()) refactor();  // the point's tensions, and the next query's start
+    }
 
     /// Pivots and bound flips so far (all queries).
     int pivots() const { return pivots_; }
@@ -222,6 +228,64 @@ private:
     NT& at(int i, int j) { return tab_[static_cast<std::size_t>(i) * nv_ + j]; }
     const NT& at(int i, int j) const { return tab_[static_cast<std::size_t>(i) * nv_ + j]; }
     bool fixed(int j) const { return has_hi_[j] && !(lo_[j] < hi_[j]); }
+
+    // Float: whether the current point misses the balance rows by more than
+    // 1e-13 of the tensions' and rows' scales: far above the rounding of one
+    // pivot's update (so sets that do not drift keep their bits), far below
+    // the 3-D stages' eps = 1e-10.
+    bool drifted() const {
+        double worst = 0;
+        for (int i = 0; i < r_; ++i) {
+            double s = 0;
+            for (int j = 0; j < nv_; ++j) s += m0_[static_cast<std::size_t>(i) * nv_ + j] * x_[j];
+            worst = std::max(worst, std::fabs(s));
+        }
+        return worst > 1e-13 * tscale_ * a_scale_;
+    }
+
+    // Float: the tableau afresh, B^-1 [A | D] from the initial one and the
+    // current basis, by elimination with partial pivoting; done after phase
+    // 1 and after each query whose point drifted(). Only updated pivot by pivot, over
+    // the few hundred pivots of a set's queries, its rounding drifted: a
+    // random finger's support points missed the balance rows by 2.6e-8 of
+    // the tension scale, and its set was 2e-8 of its size off the exact one
+    // (now 2e-15 and 1.4e-15). A basis singular to rounding keeps the
+    // updated tableau.
+    void refactor() {
+        if (r_ == 0) return;
+        std::vector<double>& b = scratch_b_;
+        std::vector<double>& x = scratch_x_;
+        b.resize(static_cast<std::size_t>(r_) * r_);
+        x = m0_;
+        for (int i = 0; i < r_; ++i)
+            for (int k = 0; k < r_; ++k) b[i * r_ + k] = m0_[static_cast<std::size_t>(i) * nv_ + basic_[k]];
+        for (int c = 0; c < r_; ++c) {
+            int p = c;
+            for (int i = c + 1; i < r_; ++i)
+                if (std::fabs(b[i * r_ + c]) > std::fabs(b[p * r_ + c])) p = i;
+            if (!(std::fabs(b[p * r_ + c]) > 0)) return;
+            if (p != c) {
+                for (int k = 0; k < r_; ++k) std::swap(b[c * r_ + k], b[p * r_ + k]);
+                for (int j = 0; j < nv_; ++j) std::swap(x[static_cast<std::size_t>(c) * nv_ + j], x[static_cast<std::size_t>(p) * nv_ + j]);
+            }
+            for (int i = 0; i < r_; ++i) {
+                if (i == c || b[i * r_ + c] == 0) continue;
+                const double f = b[i * r_ + c] / b[c * r_ + c];
+                for (int k = c; k < r_; ++k) b[i * r_ + k] -= f * b[c * r_ + k];
+                for (int j = 0; j < nv_; ++j) x[static_cast<std::size_t>(i) * nv_ + j] -= f * x[static_cast<std::size_t>(c) * nv_ + j];
+            }
+        }
+        for (int i = 0; i < r_; ++i) {
+            const double d = b[i * r_ + i];
+            for (int j = 0; j < nv_; ++j) x[static_cast<std::size_t>(i) * nv_ + j] /= d;
+        }
+        // Row k of B^-1 [A | D] belongs to basic_[k]; the elimination above
+        // kept B's column order, so row k is already basic_[k]'s.
+        for (int i = 0; i < r_; ++i)
+            for (int k = 0; k < r_; ++k) x[static_cast<std::size_t>(i) * nv_ + basic_[k]] = i == k ? 1.0 : 0.0;
+        tab_.swap(x);
+        update_basics();
+    }
 
     // x_B = -B^-1 N x_N, from the nonbasic values (no drift on doubles).
     void update_basics() {
@@ -328,6 +392,8 @@ private:
     int r_, l_, nv_;
     double tscale_, a_scale_;
     std::vector<NT> tab_;       // r x nv: B^-1 [A | D]
+    std::vector<NT> m0_;        // float: the initial tableau [A | D] (rows signed as in phase 1)
+    std::vector<double> scratch_b_, scratch_x_;  // refactor()'s, kept to avoid reallocation
     std::vector<int> basic_;    // row -> variable
     std::vector<int> row_of_;   // variable -> row, -1 when nonbasic
     std::vector<char> upper_;   // nonbasic at its upper bound
@@ -558,8 +624,16 @@ Hull3<NT> support_hull(const Slice<NT>& slice) {
         in_hull[i] = 1;
     }
     // Every triangle of a closed convex triangulation of conv(S) supports F
-    // (float: to within its tolerance), so S holds F's vertices.
-    if (intact) return grow.merged();
+    // (float: to within its tolerance), so S holds F's vertices. A float
+    // merge of nearly coplanar triangles can tilt a face's plane past that
+    // tolerance (a random grasp's set had its own vertices 8.2e-9 of its size
+    // beyond one, against eps = 1e-10): such a hull goes to the rounds, as
+    // grown_hull hands its sets to hull3.
+    if (intact) {
+        Hull3<NT> h = grow.merged();
+        if constexpr (Num<NT>::exact) return h;
+        else if (grow.beneath_all(h)) return h;
+    }
     return rounds(false);
 }
 
