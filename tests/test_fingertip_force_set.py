@@ -127,19 +127,24 @@ def test_near_straight_posture_keeps_the_float_set_accurate():
         assert worst <= 1e-12 * size, (eps, worst / size)
 
 
+def regression_finger_set(name):
+    """tests/data/grasps/regression/<name>.json's one finger: tgq's float fingertip set, the
+    oracle's vertices (tests/oracle.py) and their size."""
+    import oracle
+
+    d = json.loads((Path(__file__).parent / "data" / "grasps" / "regression" / f"{name}.json").read_text())
+    s = tgq.fingertip_force_set(tgq.parse_grasp(json.dumps(d), "json"), 0)
+    expected = oracle.fingertip_force_vertices(d["fingers"][0])
+    return s, expected, np.abs(expected).max()
+
+
 def test_support_hull_does_not_keep_a_tilted_merged_face():
     # Found by a hunt (random grasps from tests/strategies.py, inputs nudged by 1e-10..1e-4):
     # the support hull's grown triangles, merged, left a face whose plane its own vertices
     # were 8.2e-9 of the set's size beyond, against the 3-D tolerance eps = 1e-10; the set
     # now goes to the hull3 rounds in that case (measured after: 6.7e-11). Oracle:
     # tests/oracle.py's vertices (numpy; 1.5e-15 from tgq's exact ones here).
-    import oracle
-
-    d = json.loads((Path(__file__).parent / "data" / "grasps" / "regression" /
-                    "support_hull_tilted_face.json").read_text())
-    s = tgq.fingertip_force_set(tgq.parse_grasp(json.dumps(d), "json"), 0)
-    expected = oracle.fingertip_force_vertices(d["fingers"][0])
-    size = np.abs(expected).max()
+    s, expected, size = regression_finger_set("support_hull_tilted_face")
     n = np.asarray(s.normals)
     unit = n / np.linalg.norm(n, axis=1)[:, None]
     b = np.asarray(s.offsets) / np.linalg.norm(n, axis=1)
@@ -156,13 +161,7 @@ def test_support_program_does_not_drift_off_the_balance_rows():
     # rows by 2.6e-8 of the tension scale; the float set had 68 vertices for the exact 40,
     # 2e-8 of its size off them. A point that drifts is now recomputed from a fresh
     # factorization (measured after: 40 vertices, 2.3e-15 off). Oracle: tests/oracle.py.
-    import oracle
-
-    d = json.loads((Path(__file__).parent / "data" / "grasps" / "regression" /
-                    "support_lp_tiny_min_tension.json").read_text())
-    s = tgq.fingertip_force_set(tgq.parse_grasp(json.dumps(d), "json"), 0)
-    expected = oracle.fingertip_force_vertices(d["fingers"][0])
-    size = np.abs(expected).max()
+    s, expected, size = regression_finger_set("support_lp_tiny_min_tension")
     assert len(s.vertices) == len(expected) == 40
     assert max(np.abs(s.vertices - v).max(axis=1).min() for v in expected) <= 1e-12 * size
     assert max(np.abs(expected - v).max(axis=1).min() for v in s.vertices) <= 1e-12 * size
