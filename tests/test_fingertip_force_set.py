@@ -106,36 +106,41 @@ def near_straight_grasp(eps):
     }, normal=(0, 0, 1))
 
 
+def set_and_oracle(d):
+    """A one-finger grasp document's float fingertip set, the oracle's vertices
+    (tests/oracle.py) and their size."""
+    import oracle
+
+    s = tgq.fingertip_force_set(tgq.parse_grasp(json.dumps(d), "json"), 0)
+    expected = oracle.fingertip_force_vertices(d["fingers"][0])
+    return s, expected, np.abs(expected).max()
+
+
+def miss(points, targets):
+    """The largest distance (max norm) from a target to its nearest point."""
+    return max(np.abs(points - v).max(axis=1).min() for v in targets)
+
+
 def test_near_straight_posture_keeps_the_float_set_accurate():
     # Oracle: tests/oracle.py (numpy), which solves J^T f = tau by SVD least squares. The float
     # force map was (J J^T)^-1 J R, whose normal equations square J's condition: the vertices
     # were 3.6e-10 (eps = 1e-3) and 2e-8 (1e-4) of the set's size off, and at 1e-5 the support
     # program did not converge. It now solves the pivot joints' rows of J^T f = R T
     # (measured 4.5e-15 to 8.1e-15 at all three).
-    import oracle
-
     for eps in (1e-3, 1e-4, 1e-5):
         d = near_straight_grasp(eps)
-        g = tgq.parse_grasp(json.dumps(d), "json")
-        J = tgq.finger_kinematics(g.fingers[0]).joint_jacobian
+        J = tgq.finger_kinematics(tgq.parse_grasp(json.dumps(d), "json").fingers[0]).joint_jacobian
         assert np.linalg.cond(J) > 1 / eps
-        expected = oracle.fingertip_force_vertices(d["fingers"][0])
-        s = tgq.fingertip_force_set(g, 0)
-        size = np.abs(expected).max()
+        s, expected, size = set_and_oracle(d)
         assert len(s.vertices) == len(expected)
-        worst = max(np.abs(s.vertices - v).max(axis=1).min() for v in expected)
+        worst = miss(s.vertices, expected)
         assert worst <= 1e-12 * size, (eps, worst / size)
 
 
 def regression_finger_set(name):
-    """tests/data/grasps/regression/<name>.json's one finger: tgq's float fingertip set, the
-    oracle's vertices (tests/oracle.py) and their size."""
-    import oracle
-
-    d = json.loads((Path(__file__).parent / "data" / "grasps" / "regression" / f"{name}.json").read_text())
-    s = tgq.fingertip_force_set(tgq.parse_grasp(json.dumps(d), "json"), 0)
-    expected = oracle.fingertip_force_vertices(d["fingers"][0])
-    return s, expected, np.abs(expected).max()
+    """set_and_oracle of tests/data/grasps/regression/<name>.json (one finger)."""
+    return set_and_oracle(json.loads((Path(__file__).parent / "data" / "grasps" / "regression" /
+                                      f"{name}.json").read_text()))
 
 
 def test_support_hull_does_not_keep_a_tilted_merged_face():
@@ -151,7 +156,7 @@ def test_support_hull_does_not_keep_a_tilted_merged_face():
     assert (s.vertices @ unit.T - b).max() <= 1e-10 * size
     assert (expected @ unit.T - b).max() <= 1e-10 * size
     # and every vertex is one of the oracle's
-    assert max(np.abs(expected - v).max(axis=1).min() for v in s.vertices) <= 1e-12 * size
+    assert miss(expected, s.vertices) <= 1e-12 * size
 
 
 def test_support_program_does_not_drift_off_the_balance_rows():
@@ -163,8 +168,8 @@ def test_support_program_does_not_drift_off_the_balance_rows():
     # factorization (measured after: 40 vertices, 2.3e-15 off). Oracle: tests/oracle.py.
     s, expected, size = regression_finger_set("support_lp_tiny_min_tension")
     assert len(s.vertices) == len(expected) == 40
-    assert max(np.abs(s.vertices - v).max(axis=1).min() for v in expected) <= 1e-12 * size
-    assert max(np.abs(expected - v).max(axis=1).min() for v in s.vertices) <= 1e-12 * size
+    assert miss(s.vertices, expected) <= 1e-12 * size
+    assert miss(expected, s.vertices) <= 1e-12 * size
 
 
 def test_nearly_parallel_leading_axes_keep_the_float_set_accurate():
@@ -172,16 +177,12 @@ def test_nearly_parallel_leading_axes_keep_the_float_set_accurate():
     # of J (SVD). The float set took its null space from the first three independent columns
     # of J, in order: with three nearly parallel axes first, its balance rows inherited their
     # block's condition (1e8 here) and the vertices were off by 1e-8 of the set's size.
-    import oracle
-
     for delta in (1e-6, 1e-8):
         d, g = nearly_planar_chain_grasp(delta)
         J = tgq.finger_kinematics(g.fingers[0]).joint_jacobian
         assert np.linalg.cond(J) < 20 and np.linalg.cond(J[:, :3]) > 0.1 / delta
-        expected = oracle.fingertip_force_vertices(d["fingers"][0])
-        s = tgq.fingertip_force_set(g, 0)
-        size = np.abs(expected).max()
+        s, expected, size = set_and_oracle(d)
         assert len(s.vertices) == len(expected)
-        worst = max(np.abs(s.vertices - v).max(axis=1).min() for v in expected)
+        worst = miss(s.vertices, expected)
         assert worst <= 1e-12 * size, (delta, worst / size)
 
