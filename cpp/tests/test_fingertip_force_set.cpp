@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 #include "tgq/fingertip_force_set.hpp"
 #include "tgq/grasp_io.hpp"
@@ -143,4 +144,47 @@ TEST_CASE("a finger index out of range is an InvalidInput", "[fingertip_force_se
     const tgq::Grasp g = arm_grasp(Eigen::Vector3d(1, 1, 1));
     CHECK_THROWS_AS(tgq::fingertip_force_set(g, 1), tgq::InvalidInput);
     CHECK_THROWS_AS(tgq::fingertip_force_set(g, -1), tgq::InvalidInput);
+}
+
+// A finger of another's design gets its set by the map between the bases
+// (rebased_fingertip_set) instead of a hull; the oracle is the direct build
+// of the same finger. The third finger's base is orthonormal only to 4e-10,
+// which the file format allows: a map that took the bases for rotations
+// (A A_like^T) is off by that much, 1000 times the tolerance here.
+TEST_CASE("a finger of another's design maps that one's set by the bases", "[fingertip_force_set][paper]") {
+    tgq::Grasp g = paper("2N_3finger.json");
+    g.fingers[2].base.topLeftCorner<3, 3>() *= Eigen::Vector3d(1 + 4e-10, 1 - 3e-10, 1 + 2e-10).asDiagonal();
+    tgq::validate(g);
+    tgq::FingerKinematics kin0, kin, kin_direct;
+    tgq::detail::Hull3<double> tip0, tip, direct;
+    const int k0 = tgq::detail::unit_scaled_fingertip_set(g.fingers[0], "fingers[0]", kin0, tip0);
+    for (int i : {1, 2}) {
+        REQUIRE(tgq::detail::same_design_but_base(g.fingers[i], g.fingers[0]));
+        const std::string field = "fingers[" + std::to_string(i) + "]";
+        const int k = tgq::detail::rebased_fingertip_set(g.fingers[i], field, g.fingers[0], tip0, kin, tip);
+        CHECK(k == tgq::detail::unit_scaled_fingertip_set(g.fingers[i], field, kin_direct, direct));
+        CHECK(k == k0);
+        CHECK((kin.fingertip - kin_direct.fingertip).norm() == 0.0);
+        const auto a = tgq::detail::to_public(tip), b = tgq::detail::to_public(direct);
+        const double scale = b.vertices.cwiseAbs().maxCoeff();
+        REQUIRE(a.vertices.rows() == b.vertices.rows());
+        CHECK(a.faces.size() == b.faces.size());
+        CHECK(one_sided_distance(a.vertices, b.vertices) < 1e-13 * scale);
+        CHECK(one_sided_distance(b.vertices, a.vertices) < 1e-13 * scale);
+        check_faces(a, 1e-13 * scale);  // mapped planes still hold their faces' vertices
+        for (const auto& h : tip.halfspaces)
+            for (const auto& v : tip.vertices)
+                CHECK(h.a[0] * v[0] + h.a[1] * v[1] + h.a[2] * v[2] - h.b <=
+                      1e-13 * scale * std::sqrt(h.a[0] * h.a[0] + h.a[1] * h.a[1] + h.a[2] * h.a[2]));
+    }
+    // Any other difference than the base is another design.
+    tgq::Finger other = g.fingers[1];
+    other.max_tensions(3) *= 1 + 1e-15;
+    CHECK_FALSE(tgq::detail::same_design_but_base(other, g.fingers[0]));
+    other = g.fingers[1];
+    other.coupling = Eigen::MatrixXd::Identity(other.joints(), other.joints());
+    CHECK_FALSE(tgq::detail::same_design_but_base(other, g.fingers[0]));
+    other = g.fingers[1];
+    other.posture(1) = -other.posture(1);
+    CHECK_FALSE(tgq::detail::same_design_but_base(other, g.fingers[0]));
 }

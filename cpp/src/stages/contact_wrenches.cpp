@@ -57,7 +57,15 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
                 kin[fi] = finger_kinematics(grasp.fingers[fi], field);
                 tips[fi] = fingertip_set<NT>(grasp.fingers[fi], kin[fi], field);
             } else {
-                shift[fi] = unit_scaled_fingertip_set(grasp.fingers[fi], field, kin[fi], tips[fi]);
+                // Exact sets are built per finger: there the Jacobian is the
+                // rational value of the float kinematics, which a base map
+                // reproduces only to rounding.
+                int like = -1;
+                for (int fj = 0; fj < nf && like < 0; ++fj)
+                    if (done[fj] && same_design_but_base(grasp.fingers[fi], grasp.fingers[fj])) like = fj;
+                shift[fi] = like < 0 ? unit_scaled_fingertip_set(grasp.fingers[fi], field, kin[fi], tips[fi])
+                                     : rebased_fingertip_set(grasp.fingers[fi], field, grasp.fingers[like],
+                                                             tips[like], kin[fi], tips[fi]);
             }
             done[fi] = true;
         }

@@ -1065,21 +1065,69 @@ std::optional<Hull3<Exact>> fingertip_set_proved(const Finger& finger, const Fin
 template Hull3<double> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
 template Hull3<Exact> fingertip_set_support(const Finger&, const FingerKinematics&, const std::string&);
 
-int unit_scaled_fingertip_set(const Finger& finger, const std::string& field, FingerKinematics& kin,
-                              Hull3<double>& tip) {
+namespace {
+
+// Kinematics of the finger at the unit scale (unit_scale.hpp) with the
+// fingertip position in the finger's own units; `unit` receives the scaled
+// finger. Returns the tension exponent k.
+int unit_scaled_kinematics(const Finger& finger, const std::string& field, FingerKinematics& kin, Finger& unit) {
     // Only the tension scale reaches the forces; the length scale only the
     // fingertip position, which is brought back exactly.
     const int k = tension_exponent(finger);
     const int m = length_exponent(finger);
-    const Finger unit = scale_lengths(scale_tensions(finger, -k), -m);
+    unit = scale_lengths(scale_tensions(finger, -k), -m);
     try {
         kin = finger_kinematics(unit, field);
     } catch (const DegenerateInput&) {
         finger_kinematics(finger, field);  // the message in the file's units
         throw;
     }
+    return k;
+}
+
+bool same_matrix(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
+}
+
+}  // namespace
+
+int unit_scaled_fingertip_set(const Finger& finger, const std::string& field, FingerKinematics& kin,
+                              Hull3<double>& tip) {
+    Finger unit;
+    const int k = unit_scaled_kinematics(finger, field, kin, unit);
     tip = fingertip_set<double>(unit, kin, field);
-    kin.fingertip = kin.fingertip.unaryExpr([m](double x) { return std::ldexp(x, m); });
+    kin.fingertip = kin.fingertip.unaryExpr([m = length_exponent(finger)](double x) { return std::ldexp(x, m); });
+    return k;
+}
+
+bool same_design_but_base(const Finger& a, const Finger& b) {
+    return same_matrix(a.dh, b.dh) && same_matrix(a.posture, b.posture) && same_matrix(a.moment_arms, b.moment_arms) &&
+           same_matrix(a.max_tensions, b.max_tensions) && same_matrix(a.min_tensions, b.min_tensions) &&
+           same_matrix(a.coupling, b.coupling);
+}
+
+int rebased_fingertip_set(const Finger& finger, const std::string& field, const Finger& like,
+                          const Hull3<double>& like_tip, FingerKinematics& kin, Hull3<double>& tip) {
+    Finger unit;
+    const int k = unit_scaled_kinematics(finger, field, kin, unit);  // its fingertip and rank check
+    kin.fingertip = kin.fingertip.unaryExpr([m = length_exponent(finger)](double x) { return std::ldexp(x, m); });
+    // With A the base rotation, every Jacobian column is (A a) x (A d) =
+    // cof(A) (a x d), cof(A) = det(A) A^-T, so J = cof(A) J_own (J_own in
+    // the base frame) and J^T f = R T gives f = A / det(A) times the
+    // base-frame force: F = A / det(A) F_own for each finger, hence
+    // F = M F_like with M = (det A_like / det A) A A_like^-1 (A A_like^T
+    // for exact rotations; the bases are orthonormal only to 1e-9).
+    const Eigen::Matrix3d a = finger.base.topLeftCorner<3, 3>(), b = like.base.topLeftCorner<3, 3>();
+    const Eigen::Matrix3d m = (b.determinant() / a.determinant()) * a * b.inverse();
+    const Eigen::Matrix3d mt_inv = m.inverse().transpose();  // normals: a'.(M x) = a.x
+    auto map = [](const Eigen::Matrix3d& t, const V3<double>& v) {
+        const Eigen::Vector3d r = t * Eigen::Vector3d(v[0], v[1], v[2]);
+        return V3<double>{r(0), r(1), r(2)};
+    };
+    tip = like_tip;
+    for (auto& v : tip.vertices) v = map(m, v);
+    for (auto& h : tip.facets) h.a = map(mt_inv, h.a);   // offsets unchanged; det M > 0 keeps
+    for (auto& h : tip.halfspaces) h.a = map(mt_inv, h.a);  // the faces counter-clockwise
     return k;
 }
 

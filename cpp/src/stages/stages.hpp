@@ -46,6 +46,20 @@ std::optional<Hull3<Exact>> fingertip_set_proved(const Finger& finger, const Fin
 int unit_scaled_fingertip_set(const Finger& finger, const std::string& field, FingerKinematics& kin,
                               Hull3<double>& tip);
 
+/// True when the fingers differ at most in name and base pose: joints,
+/// posture, routing, coupling and tension limits all equal.
+bool same_design_but_base(const Finger& a, const Finger& b);
+
+/// unit_scaled_fingertip_set for a finger of `like`'s design (same_design_but_base)
+/// from like's unit-scaled set `like_tip`, by the linear map between their
+/// bases: a force set is the base-frame set mapped by the base (the paper's
+/// hands repeat one finger design, so 2 of 3 fingertip sets cost a 3 x 3
+/// map instead of a hull). Same contract and exponent as
+/// unit_scaled_fingertip_set; the vertices differ from a direct build by
+/// the rounding of the map.
+int rebased_fingertip_set(const Finger& finger, const std::string& field, const Finger& like,
+                          const Hull3<double>& like_tip, FingerKinematics& kin, Hull3<double>& tip);
+
 /// friction_cone.cpp: unit normal and the k edge directions (doubles: they
 /// need a square root and trigonometry, so they are rounded once).
 struct Cone {
