@@ -282,6 +282,24 @@ def test_summary_threshold_and_best(tmp_path):
     assert best["relative"]["tension1"] == pytest.approx(best["params"]["tension1"] / BASE["tension1"])
 
 
+def test_welch_p_value_matches_scipy_stats():
+    # Oracle: scipy.stats.ttest_ind(equal_var=False), which tgq paper no longer imports.
+    from scipy import stats
+
+    rng = np.random.default_rng(7)
+    for n1, n2, shift, scale in ((1000, 1000, 0.0, 1.0), (1000, 1000, 0.05, 1.3), (30, 400, 0.4, 0.2),
+                                 (5, 7, 2.0, 5.0), (1000, 1000, 0.5, 1.0)):
+        a = rng.normal(1.0, 1.0, n1)
+        b = rng.normal(1.0 + shift, scale, n2)
+        want = stats.ttest_ind(a, b, equal_var=False).pvalue
+        assert mc.welch_p_value(a, b) == pytest.approx(want, rel=1e-9, abs=1e-300)
+    # Failed designs (NaN) are left out, as the study's summaries do.
+    a, b = rng.normal(0, 1, 50), rng.normal(0.3, 1, 60)
+    with_nan = np.concatenate([a, [np.nan, np.inf]])
+    assert mc.welch_p_value(with_nan, b) == pytest.approx(stats.ttest_ind(a, b, equal_var=False).pvalue, rel=1e-9)
+    assert math.isnan(mc.welch_p_value([1.0], b)) and math.isnan(mc.welch_p_value(np.ones(5), np.ones(5)))
+
+
 def test_default_evaluator_settings_identify_the_study():
     ev = mc.TgqEvaluator("2N", 3, simplify=12)
     assert ev.settings == {"evaluator": "tgq.quality", "exact": False, "simplify": 12,

@@ -31,7 +31,7 @@ from ..store import StudyStore, code_version
 __all__ = [
     "LOW", "HIGH", "case_name", "case_code", "sample_design", "sample_designs",
     "TgqEvaluator", "StudyResults", "run_study", "convergence",
-    "summarize", "count_above", "best_design", "code_version",
+    "summarize", "count_above", "welch_p_value", "best_design", "code_version",
 ]
 
 LOW, HIGH = 0.8, 1.2
@@ -357,6 +357,25 @@ def summarize(qualities) -> dict:
 def count_above(qualities, threshold: float) -> int:
     """How many designs have a quality strictly greater than ``threshold``."""
     return int(np.sum(_finite(qualities) > threshold))
+
+
+def welch_p_value(a, b) -> float:
+    """Two-sided p-value of Welch's t-test that the finite qualities ``a`` and ``b`` have
+    equal means (unequal variances; scipy.stats.ttest_ind(equal_var=False) gives the same).
+    Written out with scipy.special because importing scipy.stats costs ``tgq paper`` about a
+    second of CPU for this one number."""
+    from scipy import special
+
+    x, y = _finite(a), _finite(b)
+    if x.size < 2 or y.size < 2:
+        return math.nan
+    vx, vy = x.var(ddof=1) / x.size, y.var(ddof=1) / y.size
+    se2 = vx + vy
+    if se2 == 0:
+        return math.nan
+    t = (x.mean() - y.mean()) / math.sqrt(se2)
+    df = se2 * se2 / (vx * vx / (x.size - 1) + vy * vy / (y.size - 1))  # Welch-Satterthwaite
+    return float(2 * special.stdtr(df, -abs(t)))
 
 
 def best_design(results: StudyResults) -> dict:

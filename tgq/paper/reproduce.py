@@ -136,8 +136,6 @@ def _table2(make, paper, studies, m_float: int, m_exact: int) -> dict:
 
 
 def _montecarlo(paper, studies, table1) -> dict:
-    from scipy import stats
-
     out = {}
     for design, fingers in CASES:
         res = studies[(design, fingers)]
@@ -159,8 +157,7 @@ def _montecarlo(paper, studies, table1) -> dict:
                  "relative": best["relative"]},
         "paper": {"beats_2N": paper.PAPER_NP1_BEATING_2N, "best_quality": paper.PAPER_NP1_BEST_QUALITY},
         # The paper: the two-finger means differ at p < 0.00001.
-        "p_mean_differs_from_2N": float(stats.ttest_ind(q2n[np.isfinite(q2n)], qn1[np.isfinite(qn1)],
-                                                        equal_var=False).pvalue),
+        "p_mean_differs_from_2N": mc.welch_p_value(q2n, qn1),
     })
     return out
 
