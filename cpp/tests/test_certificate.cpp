@@ -138,3 +138,47 @@ TEST_CASE("match_wrenches pairs each float wrench with its exact twin or none", 
     REQUIRE(m.size() == 1);
     CHECK(m[0] == std::vector<int>{1, -1});
 }
+
+// The boundary of a 6-simplex, facet k (without vertex k) with sign (-1)^k,
+// is a cycle (the boundary of a boundary is zero); any one sign flipped, or
+// a facet left out, is not. Both paths of ridges_cancel: point ids packed
+// into 64-bit keys (below 2^12) and the general one (ids up to 10^6), and
+// ids straddling 2^12.
+TEST_CASE("ridges_cancel accepts the boundary of a simplex and nothing less", "[certificate]") {
+    for (const std::array<int, 7>& ids : {std::array<int, 7>{0, 1, 2, 3, 4, 5, 6},
+                                          std::array<int, 7>{3, 17, 40, 41, 900, 2000, 4095},
+                                          std::array<int, 7>{4090, 4093, 4094, 4095, 4096, 4097, 9000},
+                                          std::array<int, 7>{5000, 5001, 70000, 123456, 200000, 999998, 999999}}) {
+        std::vector<std::array<int, 6>> facets(7);
+        std::vector<int> signs(7);
+        for (int k = 0; k < 7; ++k) {
+            for (int i = 0, t = 0; i < 7; ++i)
+                if (i != k) facets[k][t++] = ids[i];
+            signs[k] = k % 2 ? -1 : 1;
+        }
+        // Vertex order inside a facet is a permutation: swapping two ids
+        // flips the orientation, which the sign must then undo.
+        std::swap(facets[2][0], facets[2][3]);
+        signs[2] = -signs[2];
+        std::vector<const std::array<int, 6>*> simplices;
+        for (const auto& f : facets) simplices.push_back(&f);
+        CHECK(ridges_cancel(simplices, signs));
+        for (int k = 0; k < 7; ++k) {
+            std::vector<int> flipped = signs;
+            flipped[k] = -flipped[k];
+            CHECK_FALSE(ridges_cancel(simplices, flipped));
+            std::vector<const std::array<int, 6>*> fewer = simplices;
+            std::vector<int> fewer_signs = signs;
+            fewer.erase(fewer.begin() + k);
+            fewer_signs.erase(fewer_signs.begin() + k);
+            CHECK_FALSE(ridges_cancel(fewer, fewer_signs));
+        }
+        // Two copies cancel whatever their signs: each is a cycle on its own.
+        std::vector<const std::array<int, 6>*> twice = simplices;
+        twice.insert(twice.end(), simplices.begin(), simplices.end());
+        std::vector<int> opposite = signs, same = signs;
+        for (int s : signs) opposite.push_back(-s), same.push_back(s);
+        CHECK(ridges_cancel(twice, opposite));
+        CHECK(ridges_cancel(twice, same));
+    }
+}
