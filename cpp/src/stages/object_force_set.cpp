@@ -109,6 +109,38 @@ private:
     int k_ = 0;
 };
 
+// Float: the ray t e's exit (a . e > 0) or entry through merged face hi of
+// `set`, from the supporting planes through three of the face's points
+// (object_set says why); t, the hit on the face's own plane, when none is
+// found.
+double hit_on_face_points(const Hull3<double>& set, std::size_t hi, const V3<double>& a, const V3<double>& e,
+                          double t, double vscale) {
+    const auto& f = set.faces[hi];
+    const bool exit = dot(a, e) > 0;
+    bool found = false;
+    double best = t;
+    for (std::size_t x = 0; x < f.size(); ++x)
+        for (std::size_t y = x + 1; y < f.size(); ++y)
+            for (std::size_t z = y + 1; z < f.size(); ++z) {
+                const V3<double>& p = set.vertices[f[x]];
+                const V3<double> d1 = sub(set.vertices[f[y]], p), d2 = sub(set.vertices[f[z]], p);
+                V3<double> n = cross(d1, d2);
+                const double nn = std::sqrt(dot(n, n));
+                if (!(nn > 1e-8 * std::sqrt(dot(d1, d1) * dot(d2, d2)))) continue;  // a thin triple
+                if (dot(n, a) < 0) n = {-n[0], -n[1], -n[2]};
+                const double b = dot(n, p);
+                const double ne = dot(n, e);
+                if (exit ? ne <= 0 : ne >= 0) continue;
+                if (!std::all_of(set.vertices.begin(), set.vertices.end(),
+                                 [&](const V3<double>& v) { return dot(n, v) - b <= 1e-12 * nn * vscale; }))
+                    continue;  // not a supporting plane
+                const double tt = b / ne;
+                if (!found || (exit ? tt < best : tt > best)) best = tt;
+                found = true;
+            }
+    return best;
+}
+
 }  // namespace
 
 template <class NT>
@@ -184,6 +216,21 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
         hb[hi] = Num<NT>::to_double(fingertip.halfspaces[hi].b);
         hnorm[hi] = std::sqrt(ha[hi][0] * ha[hi][0] + ha[hi][1] * ha[hi][1] + ha[hi][2] * ha[hi][2]);
     }
+    // Float: a fingertip face merged from points coplanar only to side()'s
+    // tolerance (1e-10 of the set's size) has a plane that its own points
+    // miss by up to that much, and a cone edge's hit on that plane inherits
+    // the error: against a small cut it is large (a 0.07 N cut of a 23 N
+    // fingertip set came out 3.5e-8 of its size inside the exact cut). On
+    // such a face the hit is taken on the supporting planes through three of
+    // its points instead: every supporting plane bounds the ray's exit (or
+    // entry), and the facet the ray crosses is one of them.
+    std::vector<double> dev(nh, 0.0);  // largest distance of a face's points from its plane
+    if constexpr (!Num<NT>::exact) {
+        if (fingertip.dimension == 3 && fingertip.faces.size() == nh)
+            for (std::size_t hi = 0; hi < nh; ++hi)
+                for (int v : fingertip.faces[hi])
+                    dev[hi] = std::max(dev[hi], std::fabs(dot(ha[hi], fingertip.vertices[v]) - hb[hi]) / hnorm[hi]);
+    }
     auto outside = [&](int hi, const V3<NT>& p) {  // as contains() decides halfspace hi
         double s = std::max(magnitude(p), vscale);
         if (s == 0) s = 1;
@@ -206,7 +253,9 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
             const auto& h = fingertip.halfspaces[hi];
             const NT ae = dot(h.a, e);
             if (ae == NT(0)) continue;
-            const NT t = h.b / ae;
+            NT t = h.b / ae;
+            if constexpr (!Num<NT>::exact)
+                if (dev[hi] > 1e-13 * vscale) t = hit_on_face_points(fingertip, hi, ha[hi], e, t, vscale);
             if (t < NT(0)) continue;
             const V3<NT> p = scale_v(e, t);
             if ((leave >= 0 && static_cast<int>(hi) != leave && outside(leave, p)) ||
