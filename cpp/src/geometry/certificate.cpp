@@ -70,40 +70,14 @@ const char* exact_support_indices(const Hull6<double>& hull, const std::vector<s
     return nullptr;
 }
 
-bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, const std::vector<int>& signs) {
-    // Point ids below 2^12 pack a sorted ridge into one 64-bit key, which
-    // sorts several times faster than the five ints (this sort was 5 % of an
-    // exact 2N three-finger quality); larger hulls take the general path.
-    constexpr int kBits = 12;
-    bool small = true;
-    for (const auto* v : simplices)
-        for (int x : *v) small = small && x >= 0 && x < (1 << kBits);
-    if (small) {
-        std::vector<std::pair<std::uint64_t, int>> keyed;
-        keyed.reserve(simplices.size() * 6);
-        for (std::size_t a = 0; a < simplices.size(); ++a) {
-            const auto& v = *simplices[a];
-            for (int k = 0; k < 6; ++k) {
-                std::array<int, 5> r{};
-                for (int i = 0, t = 0; i < 6; ++i)
-                    if (i != k) r[t++] = v[i];
-                const int par = sort_parity(r);
-                std::uint64_t key = 0;
-                for (int x : r) key = key << kBits | static_cast<std::uint64_t>(x);
-                keyed.emplace_back(key, signs[a] * par * (k % 2 ? -1 : 1));
-            }
-        }
-        std::sort(keyed.begin(), keyed.end());
-        for (std::size_t i = 0; i < keyed.size();) {
-            std::size_t j = i;
-            int sum = 0;
-            while (j < keyed.size() && keyed[j].first == keyed[i].first) sum += keyed[j++].second;
-            if (sum != 0) return false;
-            i = j;
-        }
-        return true;
-    }
-    std::vector<std::pair<std::array<int, 5>, int>> ridges;
+namespace {
+
+// Every ridge of the simplices with its boundary sign, keyed by make_key of
+// its five sorted ids; true when each ridge's signs sum to zero.
+template <class Key, class MakeKey>
+bool keyed_ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, const std::vector<int>& signs,
+                         MakeKey make_key) {
+    std::vector<std::pair<Key, int>> ridges;
     ridges.reserve(simplices.size() * 6);
     for (std::size_t a = 0; a < simplices.size(); ++a) {
         const auto& v = *simplices[a];
@@ -112,7 +86,7 @@ bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, cons
             for (int i = 0, t = 0; i < 6; ++i)
                 if (i != k) r[t++] = v[i];
             const int par = sort_parity(r);
-            ridges.emplace_back(r, signs[a] * par * (k % 2 ? -1 : 1));
+            ridges.emplace_back(make_key(r), signs[a] * par * (k % 2 ? -1 : 1));
         }
     }
     std::sort(ridges.begin(), ridges.end());
@@ -124,6 +98,25 @@ bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, cons
         i = j;
     }
     return true;
+}
+
+}  // namespace
+
+bool ridges_cancel(const std::vector<const std::array<int, 6>*>& simplices, const std::vector<int>& signs) {
+    // Point ids below 2^12 pack a sorted ridge into one 64-bit key, which
+    // sorts several times faster than the five ints (this sort was 5 % of an
+    // exact 2N three-finger quality); larger hulls take the five ints.
+    constexpr int kBits = 12;
+    bool small = true;
+    for (const auto* v : simplices)
+        for (int x : *v) small = small && x >= 0 && x < (1 << kBits);
+    if (small)
+        return keyed_ridges_cancel<std::uint64_t>(simplices, signs, [](const std::array<int, 5>& r) {
+            std::uint64_t key = 0;
+            for (int x : r) key = key << kBits | static_cast<std::uint64_t>(x);
+            return key;
+        });
+    return keyed_ridges_cancel<std::array<int, 5>>(simplices, signs, [](const std::array<int, 5>& r) { return r; });
 }
 
 namespace {
