@@ -4,6 +4,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import tgq
 import tgq.paper as paper
@@ -186,3 +187,25 @@ def test_nearly_parallel_leading_axes_keep_the_float_set_accurate():
         worst = miss(s.vertices, expected)
         assert worst <= 1e-12 * size, (delta, worst / size)
 
+
+
+def test_bases_through_nearly_parallel_tendons_fall_back_to_the_exact_set():
+    # Found by a hunt (random grasps from tests/strategies.py, inputs nudged by 1e-10..1e-4).
+    # In the first finger tendons 0 and 1 are nearly parallel in the slice (their 2x2 minor of
+    # A = N^T R is 2.5e-10 of the largest): bases through both carried an error of about 2^-52
+    # over that, and the float set missed an exact vertex by 1.6e-7 of its size (47 of 48
+    # vertices); the second missed by 4.8e-10 (23 of 31). A float set whose program (or
+    # enumeration) pivots below 1e-6 of its row is now the exact set rounded (measured after:
+    # 6.1e-12, a cluster of two exact vertices merged, and 1.4e-16). Oracle: tests/cdd_exact.py
+    # (pycddlib's exact double description).
+    pytest.importorskip("cdd.gmp")
+    import cdd_exact
+
+    for name in ("slice_parallel_tendons", "slice_small_pivot"):
+        text = (Path(__file__).parent / "data" / "grasps" / "regression" / f"{name}.json").read_text()
+        g = tgq.parse_grasp(text, "json")
+        want = np.array([[float(x) for x in v] for v in cdd_exact.fingertip_vertices(g.fingers[0])])
+        got = np.asarray(tgq.fingertip_force_set(g, 0).vertices)
+        size = np.abs(want).max()
+        assert miss(got, want) <= 1e-11 * size, name
+        assert miss(want, got) <= 1e-11 * size, name

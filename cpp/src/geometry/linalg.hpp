@@ -140,8 +140,9 @@ int rank(Matrix<NT> m) {
 /// Float path: a pivot within eps * scale of zero counts as zero; `scale`
 /// defaults to max|a|, but a caller solving a sub-block must pass the scale
 /// of the whole matrix, or rounding residue would pass for a pivot.
+/// `smallest_pivot`, when given, is lowered to the smallest pivot over scale.
 template <class NT>
-bool solve(Matrix<NT> a, std::vector<NT>& b, double scale = -1) {
+bool solve(Matrix<NT> a, std::vector<NT>& b, double scale = -1, double* smallest_pivot = nullptr) {
     const int n = a.rows;
     if (scale < 0) scale = max_magnitude(a);
     for (int c = 0; c < n; ++c) {
@@ -153,6 +154,7 @@ bool solve(Matrix<NT> a, std::vector<NT>& b, double scale = -1) {
             if (best < 0 || mag > best_mag) { best = i; best_mag = mag; }
         }
         if (best < 0) return false;
+        if (smallest_pivot) *smallest_pivot = std::min(*smallest_pivot, best_mag / scale);
         if (best != c) {
             for (int j = 0; j < n; ++j) std::swap(a(c, j), a(best, j));
             std::swap(b[c], b[best]);

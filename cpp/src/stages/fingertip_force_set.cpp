@@ -217,6 +217,8 @@ public:
 
     /// Pivots and bound flips so far (all queries).
     int pivots() const { return pivots_; }
+    /// Float: the smallest pivot so far, over the largest entry of its row.
+    double smallest_pivot() const { return smallest_pivot_; }
 
 private:
     struct Given {  // levels held in full
@@ -336,16 +338,19 @@ private:
             // variable index (Bland), the entering one's own bound flip included.
             int leave = -1;  // row; -1: bound flip of q
             bool leave_up = false;
+            double leave_rel = 1;  // float: |pivot| over its row's largest entry
             NT theta(0);
             bool bounded = false;
             if (has_hi_[q]) { theta = hi_[q] - lo_[q]; bounded = true; }
             for (int i = 0; i < r_; ++i) {
                 const NT& t = at(i, q);
                 if (t == NT(0)) continue;
+                double row_rel = 1;
                 if constexpr (!Num<NT>::exact) {
                     double rs = 0;
                     for (int j = 0; j < nv_; ++j) rs = std::max(rs, std::fabs(at(i, j)));
                     if (Num<NT>::sign(t, rs) == 0) continue;
+                    row_rel = std::fabs(t) / rs;
                 }
                 const int b = basic_[i];
                 const bool up = (t < NT(0)) == (dir > 0);  // basic b increases
@@ -357,6 +362,7 @@ private:
                     theta = th;
                     leave = i;
                     leave_up = up;
+                    leave_rel = row_rel;
                     bounded = true;
                 }
             }
@@ -368,6 +374,7 @@ private:
                 continue;
             }
             // Pivot: q enters at row `leave`, its basic variable leaves at the bound it reached.
+            smallest_pivot_ = std::min(smallest_pivot_, leave_rel);
             const int b = basic_[leave];
             const NT piv = at(leave, q);
             for (int j = 0; j < nv_; ++j)
@@ -402,6 +409,7 @@ private:
     std::vector<NT> x_;
     bool feasible_ = false;
     int pivots_ = 0;
+    double smallest_pivot_ = 1;
 };
 
 // Fingertip forces of lexicographic support queries: lexmax(u0, u1, u2) is
@@ -423,6 +431,7 @@ public:
     }
     int queries() const { return queries_; }
     int pivots() const { return lp_.pivots(); }
+    double smallest_pivot() const { return lp_.smallest_pivot(); }
     /// The tensions of the last query's point.
     const NT* tensions() const { return lp_.tensions(); }
 
@@ -533,8 +542,15 @@ private:
 // float runs whose tolerances upset the incremental hull, take rounds of
 // hull3 (query every face of hull3(S), add what is beyond, repeat).
 template <class NT>
-Hull3<NT> support_hull(const Slice<NT>& slice) {
+Hull3<NT> support_hull(const Slice<NT>& slice, double* smallest_pivot = nullptr) {
     ForceOracle<NT> oracle(slice);
+    struct Report {  // the program's smallest pivot, on every way out
+        const ForceOracle<NT>& o;
+        double* out;
+        ~Report() {
+            if (out) *out = std::min(*out, o.smallest_pivot());
+        }
+    } report{oracle, smallest_pivot};
     if (!oracle.feasible()) return hull3(std::vector<V3<NT>>{});
     PointSet<NT> found;
     for (int k = 0; k < 3; ++k)
@@ -650,7 +666,7 @@ struct Basis {
 
 template <class NT>
 std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string& field,
-                                      std::vector<Basis>* bases = nullptr) {
+                                      std::vector<Basis>* bases = nullptr, double* smallest_pivot = nullptr) {
     const int l = slice.l;
     const int rank_a = slice.a.rows;
     const Matrix<NT>& a = slice.a;
@@ -696,10 +712,11 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
         for (int i = 0; i < rank_a; ++i)
             for (int c = 0; c < rank_a; ++c) as(i, c) = a(i, subset[c]);
         bool singular = false;
+        double pivot = 1;  // the subset's smallest pivot, kept only where it gives a point
         for (std::size_t c = 0; c < rest.size() && !singular; ++c) {
             std::vector<NT>& b = coef[c];
             for (int i = 0; i < rank_a; ++i) b[i] = -a(i, rest[c]);
-            singular = !solve(as, b, a_scale);
+            singular = !solve(as, b, a_scale, &pivot);
         }
         if (!singular) {
             // The free tensions' bound patterns, depth first: partial[d] is
@@ -722,6 +739,7 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
                                    Num<NT>::compare(hi[subset[i]], s, tscale) >= 0;
                     }
                     if (feasible) {
+                        if (smallest_pivot) *smallest_pivot = std::min(*smallest_pivot, pivot);
                         tensions.insert(tensions.end(), t.begin(), t.end());
                         if (bases) {
                             Basis b{subset, 0};
@@ -776,8 +794,8 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
 
 
 template <class NT>
-Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field) {
-    return hull3_grown(enumerated_points(slice, field));
+Hull3<NT> enumerated_hull(const Slice<NT>& slice, const std::string& field, double* smallest_pivot = nullptr) {
+    return hull3_grown(enumerated_points(slice, field, nullptr, smallest_pivot));
 }
 
 // The exact set from the float enumeration's combinatorics, proved exact.
@@ -1029,6 +1047,7 @@ std::optional<Hull3<Exact>> proved_from_float(const Finger& finger, const Finger
 // 80 bases, whose split cluster costs the proof two rounds of hull3).
 constexpr double kEnumerateFloat = 256;
 constexpr double kEnumerateExact = 8192;
+constexpr double kIllConditionedPivot = 1e-6;
 
 template <class NT>
 Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const std::string& field) {
@@ -1039,8 +1058,24 @@ Hull3<NT> fingertip_set(const Finger& finger, const FingerKinematics& kin, const
             if (auto h = proved_from_float(finger, kin, field, slice)) return std::move(*h);
         if (work <= kEnumerateExact) return enumerated_hull(slice, field);
     }
-    if (work <= kEnumerateFloat) return enumerated_hull(slice, field);
-    return support_hull(slice);
+    if constexpr (Num<NT>::exact) {
+        return support_hull(slice);
+    } else {
+        // A basis whose pivot is below kIllConditionedPivot of its row (or of
+        // the balance rows, enumerating) carries an error of about 2^-52 over
+        // that pivot, past the 3-D stages' eps: two tendons nearly parallel in
+        // the slice (a 2x2 minor 2.5e-10 of the largest) put a random
+        // finger's float set 1.6e-7 of its size off the exact one. Such a
+        // finger gets its exact set, rounded, instead.
+        double pivot = 1;
+        Hull3<NT> h = work <= kEnumerateFloat ? enumerated_hull(slice, field, &pivot) : support_hull(slice, &pivot);
+        if (pivot >= kIllConditionedPivot) return h;
+        const Hull3<Exact> e = fingertip_set<Exact>(finger, kin, field);
+        std::vector<V3<double>> rounded;
+        rounded.reserve(e.vertices.size());
+        for (const auto& v : e.vertices) rounded.push_back(to_double(v));
+        return hull3(rounded);
+    }
 }
 
 template <class NT>
