@@ -1117,6 +1117,7 @@ int unit_scaled_kinematics(const Finger& finger, const std::string& field, Finge
         finger_kinematics(finger, field);  // the message in the file's units
         throw;
     }
+    kin.fingertip = kin.fingertip.unaryExpr([m](double x) { return std::ldexp(x, m); });  // exact
     return k;
 }
 
@@ -1130,8 +1131,7 @@ int unit_scaled_fingertip_set(const Finger& finger, const std::string& field, Fi
                               Hull3<double>& tip) {
     Finger unit;
     const int k = unit_scaled_kinematics(finger, field, kin, unit);
-    tip = fingertip_set<double>(unit, kin, field);
-    kin.fingertip = kin.fingertip.unaryExpr([m = length_exponent(finger)](double x) { return std::ldexp(x, m); });
+    tip = fingertip_set<double>(unit, kin, field);  // (the set does not use the fingertip position)
     return k;
 }
 
@@ -1145,7 +1145,6 @@ int rebased_fingertip_set(const Finger& finger, const std::string& field, const 
                           const Hull3<double>& like_tip, FingerKinematics& kin, Hull3<double>& tip) {
     Finger unit;
     const int k = unit_scaled_kinematics(finger, field, kin, unit);  // its fingertip and rank check
-    kin.fingertip = kin.fingertip.unaryExpr([m = length_exponent(finger)](double x) { return std::ldexp(x, m); });
     // With A the base rotation, every Jacobian column is (A a) x (A d) =
     // cof(A) (a x d), cof(A) = det(A) A^-T, so J = cof(A) J_own (J_own in
     // the base frame) and J^T f = R T gives f = A / det(A) times the
