@@ -190,8 +190,9 @@ def test_nearly_parallel_leading_axes_keep_the_float_set_accurate():
 
 
 def test_bases_through_nearly_parallel_tendons_fall_back_to_the_exact_set():
-    # Found by a hunt (random grasps from tests/strategies.py, inputs nudged by 1e-10..1e-4).
-    # In the first finger tendons 0 and 1 are nearly parallel in the slice (their 2x2 minor of
+    # The first two were found by a hunt (random grasps from tests/strategies.py, inputs nudged by
+    # 1e-10..1e-4).
+    # In the first, tendons 0 and 1 are nearly parallel in the slice (their 2x2 minor of
     # A = N^T R is 2.5e-10 of the largest): bases through both carried an error of about 2^-52
     # over that, and the float set missed an exact vertex by 1.6e-7 of its size (47 of 48
     # vertices); the second missed by 4.8e-10 (23 of 31). A float set whose program (or
@@ -201,7 +202,10 @@ def test_bases_through_nearly_parallel_tendons_fall_back_to_the_exact_set():
     pytest.importorskip("cdd.gmp")
     import cdd_exact
 
-    for name in ("slice_parallel_tendons", "slice_small_pivot"):
+    # The third is made for the enumeration branch (five tendons, 80 candidate bases): tendon
+    # 1 is -0.7 times tendon 0 plus 1e-7 of another routing, and the float enumeration's
+    # points were 2.2e-9 of the set's size off (measured after: 2.1e-16).
+    for name in ("slice_parallel_tendons", "slice_small_pivot", "enumeration_small_pivot"):
         text = (Path(__file__).parent / "data" / "grasps" / "regression" / f"{name}.json").read_text()
         g = tgq.parse_grasp(text, "json")
         want = np.array([[float(x) for x in v] for v in cdd_exact.fingertip_vertices(g.fingers[0])])
