@@ -526,6 +526,74 @@ def test_float_lp_reuses_bases_only_where_they_are_optimal():
     assert lp.solve("a test program", reuse=True)[0] == pytest.approx(0.5, rel=1e-12)
 
 
+def test_float_lp_solves_many_costs_as_one_at_a_time():
+    # Oracle: a fresh HiGHS solve per cost (no stored bases), on the degenerate corner of
+    # test_float_lp_reuses_bases_only_where_they_are_optimal. solve_costs must give each
+    # cost HiGHS's optimum, run HiGHS for fewer costs than it is given (the stored bases
+    # serve the rest), and serve a later call from the bases this one stored.
+    from tgq import _lp
+
+    rng = np.random.default_rng(11)
+    n = 3
+    A = np.vstack([np.eye(n), [[1, 1, 0], [0, 1, 1], [1, 0, 1]]])
+    upper, lower = [1.0] * n + [2.0] * 3, [-1.0] * n + [None] * 3
+    lp = _lp.FloatLP(A, np.zeros(n), lower, upper, maximize=True)
+    costs = rng.normal(size=(60, n)) * (rng.random((60, n)) < 0.8)
+    runs = []
+    solve = _lp.solve
+    try:
+        _lp.solve = lambda h, what: runs.append(what) or solve(h, what)
+        values = lp.solve_costs(costs, "a test program")
+        first = len(runs)
+        again = lp.solve_costs(costs[:10], "a test program")
+    finally:
+        _lp.solve = solve
+    for c, v in zip(costs, values):
+        fresh = _lp.FloatLP(A, c, lower, upper, maximize=True).solve("a test program")[0]
+        assert v == pytest.approx(fresh, rel=1e-12, abs=1e-12)
+    assert 0 < first < len(costs)
+    assert len(runs) == first and np.array_equal(again, values[:10])
+    assert lp.solve_costs(np.zeros((0, n)), "a test program").shape == (0,)
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=list(HealthCheck))
+@given(strategies.grasp_dicts(max_fingers=2, max_sum_points=None), strategies.st.integers(0, 2**31 - 1))
+def test_derivatives_of_many_directions_equal_one_at_a_time(d, seed):
+    # Oracle: derivative() per direction, each facet's program solved cost by cost (tgq
+    # against tgq: the batch changes only which stored basis serves a cost, so the two
+    # agree to rounding, 1e-12 of the derivatives' scale). The finite-difference tests
+    # above go through the batch too (sensitivity() uses it). A direction that moves no
+    # input gives (0, 0) in both.
+    g = tgq.parse_grasp(json.dumps(d), "json")
+    try:
+        r = tgq.sensitivity(g, paths=[])
+    except (tgq.DegenerateInputError, tgq.NumericalError):
+        return
+    rng = np.random.default_rng(seed)
+    model = r._model
+    directions = [_random_direction(model, rng) for _ in range(6)] + [{next(iter(model.inputs)): 0.0}]
+    try:
+        batch = r.derivatives(directions)
+        single = np.array([tgq.sensitivity(g, paths=[]).derivative(dv) for dv in directions])
+    except tgq.NumericalError:
+        return   # a degenerate first-order program (documented); either route raises it
+    scale = max(float(np.abs(single).max()), r.quality, 1e-300)
+    assert batch.shape == (len(directions), 2)
+    assert np.abs(batch - single).max() <= 1e-12 * scale, (batch, single)
+    assert np.array_equal(batch[-1], [0.0, 0.0])
+
+
+def test_derivatives_name_an_unknown_input_and_run_exact_one_by_one():
+    r = tgq.sensitivity(paper.baseline("N+1", 2), paths=[])
+    with pytest.raises(tgq.InvalidInputError, match="fingers\\[9\\]"):
+        r.derivatives([{"fingers[9].max_tensions[0]": 1.0}])
+    assert r.derivatives([]).shape == (0, 2)
+    # In rationals the batch is the loop: the same floats.
+    e = tgq.sensitivity(_perturbed_np1(), paths=[], exact=True)
+    dirs = [{"fingers[0].max_tensions[0]": 1.0}, {"grasp.torque_scale": -1.0}]
+    assert np.array_equal(e.derivatives(dirs), np.array([e.derivative(dv) for dv in dirs]))
+
+
 def test_boundary_grasp_without_force_closure_is_a_typed_error():
     """Drawn by Hypothesis (test_random_grasps_match_one_sided_differences, seed 169364): no
     force closure, the origin on the boundary of the wrench set to 1e-16, q = 0. At the

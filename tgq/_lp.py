@@ -153,6 +153,69 @@ class FloatLP:
             got = self._reused()
             if got is not None:
                 return got
+        return self._solve_highs(what, keep=reuse)
+
+    def solve_costs(self, costs, what: str) -> np.ndarray:
+        """The optima for each row of ``costs`` (R x n) as the objective, in that order, as
+        ``solve(reuse=True)`` gives them one by one, the stored bases checked for all rows at
+        once: each row takes an optimal stored basis where one is (the latest stored before
+        the call, or the first stored during it), and HiGHS runs only for a row that none
+        fits, its basis then checked against the rows after it. The row-at-a-time checks
+        were most of the time of the paper optimisations' derivative points. The costs are
+        left at the last row's."""
+        costs = np.asarray(costs, dtype=float).reshape(-1, self.n)
+        values = np.full(costs.shape[0], np.nan)
+        pending = np.ones(costs.shape[0], dtype=bool)
+        for k in self._newest_first():
+            self._fit(k, costs, values, pending)
+        for i in range(costs.shape[0]):
+            if not pending[i]:
+                continue
+            self.c[:] = costs[i]
+            self._costs_sent = False
+            kept = len(self._bases), self._next
+            values[i] = self._solve_highs(what, keep=True)[0]
+            pending[i] = False
+            if (len(self._bases), self._next) != kept:   # a basis was stored: the newest
+                self._fit(next(self._newest_first()), costs, values, pending)
+        if costs.shape[0]:
+            self.c[:] = costs[-1]
+            self._costs_sent = False
+        return values
+
+    def _newest_first(self):
+        K = len(self._bases)
+        newest = (self._next - 1) % K if K == self.kept_bases else K - 1
+        return ((newest - j) % K for j in range(K))
+
+    def _optimal(self, w: np.ndarray, k: int) -> np.ndarray:
+        """Per row of w (the multipliers of stored basis k, w = rows[tight]^-T c, for
+        several costs c), whether basis k is optimal for that cost. A stored basis's vertex
+        is feasible (the bounds and the matrix are those it was found with), so it is
+        optimal exactly when its multipliers have the signs of an optimum: w >= 0 on a row
+        at its upper bound and w <= 0 at its lower one (for a maximum; the reverse for a
+        minimum), free on an equality, and 0 on an artificial row x_j = 0 (a free column,
+        which could move either way). Signs are decided to 1e-12 of the largest multiplier,
+        or of the largest one any stored basis had when HiGHS found it: a multiplier that
+        far off its sign moves the value by at most 1e-12 of the program's own scale over
+        the row's range, so costs that are rounding noise (a derivative that is 0 up to
+        rounding), whose multipliers have any signs, take a stored basis as HiGHS would
+        (its dual tolerance is 1e-10, absolute)."""
+        _, sign, artificial = self._stacked
+        tol = 1e-12 * np.maximum(np.abs(w).max(axis=1, keepdims=True), self._scale)
+        return ~np.any((sign[k] * w < -tol) | (artificial[k] & (np.abs(w) > tol)), axis=1)
+
+    def _fit(self, k: int, costs: np.ndarray, values: np.ndarray, pending: np.ndarray) -> None:
+        rows = np.flatnonzero(pending)
+        if not rows.size:
+            return
+        inverse = self._stacked[0]
+        ok = rows[self._optimal(costs[rows] @ inverse[k].T, k)]
+        xb = self._bases[k][1]
+        values[ok] = costs[ok] @ xb
+        pending[ok] = False
+
+    def _solve_highs(self, what: str, keep: bool):
         if not self._costs_sent:
             self.h.changeColsCost(self.n, np.arange(self.n, dtype=np.int32), self.c)
             self._costs_sent = True
@@ -178,7 +241,7 @@ class FloatLP:
                 # Kept only when it is the same optimum, not a basis gone singular.
                 if abs(refined - value) <= 1e-7 * max(abs(value), float(np.abs(self.c).max()) * float(np.abs(xb).max()), 1e-300):
                     value, x = refined, xb
-                    if reuse:
+                    if keep:
                         self._keep(tight, side, xb)
         return value, x, np.asarray(solution.row_dual, dtype=float)
 
@@ -209,33 +272,17 @@ class FloatLP:
 
     def _reused(self):
         """(value, x, row multipliers) from a stored basis that is optimal for the current
-        costs (the latest such), else None. A stored basis's vertex is feasible (the bounds
-        and the matrix are those it was found with), so it is optimal exactly when its
-        multipliers w (rows[tight]^T w = c) have the signs of an optimum: w >= 0 on a row at
-        its upper bound and w <= 0 at its lower one (for a maximum; the reverse for a
-        minimum), free on an equality, and 0 on an artificial row x_j = 0 (a free column,
-        which could move either way). Signs are decided to 1e-12 of the largest multiplier,
-        or of the largest one any stored basis had when HiGHS found it: a multiplier that
-        far off its sign moves the value by at most 1e-12 of the program's own scale over
-        the row's range, so costs that are rounding noise (a derivative that is 0 up to
-        rounding), whose multipliers have any signs, take a stored basis as HiGHS would
-        (its dual tolerance is 1e-10, absolute)."""
-        K = len(self._bases)
-        if not K:
-            return None
-        inverse, sign, artificial = (a[:K] for a in self._stacked)
-        w = inverse @ self.c
-        tol = 1e-12 * np.maximum(np.abs(w).max(axis=1, keepdims=True), self._scale)
-        ok = np.flatnonzero(~np.any((sign * w < -tol) | (artificial & (np.abs(w) > tol)), axis=1))
-        if not ok.size:
-            return None
-        newest = (self._next - 1) % K if K == self.kept_bases else K - 1
-        k = int(ok[np.argmin((newest - ok) % K)])
-        tight, xb = self._bases[k]
-        y = np.zeros(self.m)
-        real = tight < self.m
-        y[tight[real]] = w[k][real]
-        return float(self.c @ xb), xb, y
+        costs (the latest such, ``_optimal``), else None."""
+        inverse = self._stacked[0] if self._bases else None
+        for k in self._newest_first():
+            w = inverse[k] @ self.c
+            if self._optimal(w.reshape(1, -1), k)[0]:
+                tight, xb = self._bases[k]
+                y = np.zeros(self.m)
+                real = tight < self.m
+                y[tight[real]] = w[real]
+                return float(self.c @ xb), xb, y
+        return None
 
 
 # HighsBasisStatus codes (kLower, kBasic, kUpper, kZero; kNonbasic is neither bound), and

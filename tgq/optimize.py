@@ -300,7 +300,7 @@ def _one_sided(space, x):
 
     r = sensitivity(space.grasp(x), paths=[])
     dirs = space.directions(r._model)
-    d = np.array([r.derivative(dv) for dv in dirs], dtype=float).reshape(len(dirs), 2)
+    d = r.derivatives(dirs).reshape(len(dirs), 2)
     return r, d[:, 0], d[:, 1]
 
 

@@ -350,6 +350,13 @@ class _Delta:
     Eq: np.ndarray
 
 
+def _negated(deltas: Sequence[_Delta]) -> List[_Delta]:
+    """The data derivatives along -direction. They are linear in the direction, and negating
+    every term of a sum of products negates it exactly (rounding is symmetric), so these
+    are -direction's, bit for bit."""
+    return [_Delta(-d.W, -d.A, -d.b, -d.Eq) for d in deltas]
+
+
 def _contact_delta(lp: _ContactLP, jets: _FingerJets, coef_finger: Mapping[int, float],
                    d_mu, d_gamma, d_lam, d_arms: np.ndarray,
                    d_tmin: np.ndarray, d_tmax: np.ndarray, T) -> _Delta:
@@ -634,11 +641,24 @@ class _FacetProgram:
             return self._reduced_value(deltas)
         return self._joint_value(deltas)
 
-    def _reduced_value(self, deltas: Sequence[_Delta]):
-        """sum_c y_c . b_I' + max over the x part of sum_c (W_c'^T a - A_I'^T y_c - Eq'^T z_c) . x_c
-        (module docstring): only the costs depend on the direction."""
+    def values(self, directions: Sequence[Sequence[_Delta]]) -> np.ndarray:
+        """``value`` of each direction (float), the reduced program's costs solved together
+        (FloatLP.solve_costs)."""
+        if self.reduced is None or self.T.exact:
+            return np.array([float(self.value(d)) for d in directions], dtype=float)
+        lp, _ = self.reduced
+        terms = [self._reduced_costs(d) for d in directions]
+        costs = np.zeros((len(terms), lp.n))
+        costs[:, self.columns] = [c for _, c in terms]
+        return np.array([k for k, _ in terms], dtype=float) + lp.solve_costs(
+            costs, "the first-order program at a binding facet")
+
+    def _reduced_costs(self, deltas: Sequence[_Delta]):
+        """The reduced program's constant sum_c y_c . b_I' and its costs on the x part,
+        W_c'^T a - A_I'^T y_c - Eq'^T z_c per contact (module docstring): only the costs
+        depend on the direction."""
         T = self.T
-        lp, slots = self.reduced
+        _, slots = self.reduced
         constant = T.num(0)
         costs = []
         for dl, (x, _, _, active), (y, z) in zip(deltas, slots, self.duals):
@@ -647,7 +667,12 @@ class _FacetProgram:
                 cost = cost - dl.A[active].T @ y
                 constant = constant + dl.b[active] @ y
             costs.append(cost)
-        lp.set_costs(self.columns, np.concatenate(costs))
+        return constant, np.concatenate(costs)
+
+    def _reduced_value(self, deltas: Sequence[_Delta]):
+        lp, _ = self.reduced
+        constant, costs = self._reduced_costs(deltas)
+        lp.set_costs(self.columns, costs)
         return constant + lp.solve("the first-order program at a binding facet", reuse=True)[0]
 
     def _joint_value(self, deltas: Sequence[_Delta]):
@@ -747,6 +772,14 @@ class SensitivityResult:
         if self._model is None:
             raise _core.InvalidInputError("direction: this result has no local model")
         return self._model.derivative(direction)
+
+    def derivatives(self, directions: Sequence[Mapping[str, float]]) -> np.ndarray:
+        """``derivative`` of each direction, as a k x 2 array of (d_plus, d_minus); in float
+        the first-order programs of all of them are solved together, which is several times
+        faster than one call per direction."""
+        if self._model is None:
+            raise _core.InvalidInputError("directions: this result has no local model")
+        return self._model.derivatives(list(directions))
 
     def exact_relative_derivative(self, direction: Mapping[str, float]) -> Optional[Tuple[Fraction, Fraction]]:
         """Exact one-sided relative derivatives ``(dq/q along +direction, -(dq/q) along
@@ -1064,11 +1097,12 @@ class _LocalModel:
                 self._peers[key] = max(self._peers.get(key, 0.0), abs(_input_value(self.grasp, y)))
         return self._peers[(kind(x), x.owner)]
 
-    def _one_sided(self, direction: Mapping[str, float]):
-        """(up, down) from the programs: float offset derivatives, or exact relative ones."""
-        # The programs are solved along the direction scaled so that its largest move of an
-        # input is that input's own size (the programs are positively homogeneous in the
-        # direction, and this keeps their coefficients near the data's), then scaled back.
+    def _scaled(self, direction: Mapping[str, float]):
+        """(the data derivatives along the direction scaled, the scale), or None for a
+        direction that moves no input. The programs are solved along the direction scaled
+        so that its largest move of an input is that input's own size (the programs are
+        positively homogeneous in the direction, and this keeps their coefficients near the
+        data's), then scaled back."""
         scale = max((abs(float(w)) / self._size(p) for p, w in direction.items() if p in self.inputs), default=0.0)
         if scale == 0.0:
             unknown = [p for p in direction if p not in self.inputs]
@@ -1079,13 +1113,39 @@ class _LocalModel:
         if T.exact:
             scale = math.ldexp(1.0, math.frexp(scale)[1])
         unit = {p: T.num(w) / T.num(scale) for p, w in direction.items()}
-        # The data derivatives are linear in the direction, and negating every term of a
-        # sum of products negates it exactly (rounding is symmetric), so -direction's are
-        # these negated, bit for bit.
-        deltas = self._deltas(unit)
-        up = self._offset_derivative(deltas) * T.num(scale)
-        down = -self._offset_derivative([_Delta(-d.W, -d.A, -d.b, -d.Eq) for d in deltas]) * T.num(scale)
+        return self._deltas(unit), T.num(scale)
+
+    def _one_sided(self, direction: Mapping[str, float]):
+        """(up, down) from the programs: float offset derivatives, or exact relative ones."""
+        got = self._scaled(direction)
+        if got is None:
+            return None
+        deltas, scale = got
+        up = self._offset_derivative(deltas) * scale
+        down = -self._offset_derivative(_negated(deltas)) * scale
         return up, down
+
+    def derivatives(self, directions: Sequence[Mapping[str, float]]) -> np.ndarray:
+        """``derivative`` of each direction, as a k x 2 array (d_plus, d_minus). In float
+        the first-order programs of all the directions are solved together, each facet's
+        reduced program once for all its costs (FloatLP.solve_costs); in rationals one by
+        one."""
+        out = np.zeros((len(directions), 2))
+        if self.T.exact:
+            for k, direction in enumerate(directions):
+                out[k] = self.derivative(direction)
+            return out
+        scaled = [self._scaled(d) for d in directions]
+        live = [k for k, got in enumerate(scaled) if got is not None]
+        if not live:
+            return out
+        sets = [scaled[k][0] for k in live] + [_negated(scaled[k][0]) for k in live]
+        values = np.min([p.values(sets) for p in self._programs()], axis=0)
+        n = len(live)
+        for j, k in enumerate(live):
+            scale = scaled[k][1]
+            out[k] = self._clamped(float(values[j] * scale), float(-values[n + j] * scale))
+        return out
 
     def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
         got = self._one_sided(direction)
@@ -1094,7 +1154,10 @@ class _LocalModel:
         up, down = got
         if self.T.exact and self.offset > 0:
             up, down = self.quality * float(up), self.quality * float(down)
-        up, down = float(up), float(down)
+        return self._clamped(float(up), float(down))
+
+    def _clamped(self, up: float, down: float) -> Tuple[float, float]:
+        """The quality's one-sided derivatives from the binding offset's."""
         if self.force_closure:
             return up, down
         # q = max(0, offset): flat at 0 below the boundary, and a one-sided kink on it.
@@ -1156,17 +1219,17 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
     for path in chosen:
         if path not in model.inputs:
             raise _core.InvalidInputError(f"paths: expected input paths of this grasp (see tgq.input_paths), got {path!r}")
+    # The float derivatives, all at once (_LocalModel.derivatives).
+    by_float = [p for p in chosen if not exact or not model.rational(p)]
+    floating = model if not exact else floats
+    float_d = dict(zip(by_float, floating.derivatives([{p: 1.0} for p in by_float]))) if by_float else {}
+    for path in chosen:
         x = model.inputs[path]
         value = _input_value(grasp, x)
-        if not exact:
-            up, down = model.derivative({path: 1.0})
-            result.inputs[path] = InputSensitivity(path, value, up, down, _elasticity(value, model.quality, up),
-                                                   _elasticity(value, model.quality, down))
-            continue
-        if not model.rational(path):
-            up, down = floats.derivative({path: 1.0})
-            result.inputs[path] = InputSensitivity(path, value, up, down, _elasticity(value, floats.quality, up),
-                                                   _elasticity(value, floats.quality, down))
+        if path in float_d:
+            up, down = (float(v) for v in float_d[path])
+            result.inputs[path] = InputSensitivity(path, value, up, down, _elasticity(value, floating.quality, up),
+                                                   _elasticity(value, floating.quality, down))
             continue
         rel = model.relative_derivative_exact({path: 1.0})
         if rel is None:
