@@ -128,9 +128,12 @@ def plot_contact(grasp, contact: int, path, *, quality=None, title: Optional[str
     return save_png(fig, path)
 
 
-def save_png(fig, path, rect=None) -> str:
+def save_png(fig, path, rect=None, tight: bool = True) -> str:
+    """Write ``fig`` to the PNG ``path`` (directories made as needed), laid out tightly
+    within ``rect`` unless ``tight`` is False (the figure's own margins then stand)."""
     path = os.fspath(path)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    fig.tight_layout(rect=rect)
+    if tight:
+        fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=110)
     return path

@@ -115,6 +115,8 @@ def fig_optimization(curves, path, *, title="tgq optimize against the Monte Carl
     """Best quality against evaluations, one panel per case: the optimiser's best so far and
     the Monte Carlo study's best so far over its designs, with the study's best of all as a
     line. ``curves``: case -> (optimizer history, Monte Carlo qualities in index order)."""
+    from matplotlib.ticker import NullLocator
+
     n = len(curves)
     cols = 2 if n > 1 else 1
     rows = (n + cols - 1) // cols
@@ -132,10 +134,21 @@ def fig_optimization(curves, path, *, title="tgq optimize against the Monte Carl
             ax.axhline(np.nanmax(q), color="k", linestyle="--", linewidth=1,
                        label=f"Monte Carlo best ({np.nanmax(q):.3g} N)")
         ax.set_xscale("log")
+        # Minor ticks on a log axis were half the figure's drawing time, and the grid and
+        # the decades say enough.
+        ax.xaxis.set_minor_locator(NullLocator())
         ax.set_xlabel("quality evaluations (designs)")
         ax.set_ylabel("best grasp quality (N)")
         ax.set_title(case)
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8, framealpha=0.9)
     fig.suptitle(title)
-    return save_png(fig, path, rect=(0, 0, 1, 0.96))
+    # Margins in inches, fixed: tight_layout drew the figure once more to measure it (40 %
+    # of the drawing time); the panels here all have the same labels.
+    w, h = fig.get_size_inches()
+    left, right, bottom, top, gap_w, gap_h = 0.85, 0.15, 0.6, 0.85, 1.05, 1.0
+    panel_w = (w - left - right - (cols - 1) * gap_w) / cols
+    panel_h = (h - bottom - top - (rows - 1) * gap_h) / rows
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        wspace=gap_w / panel_w, hspace=gap_h / panel_h)
+    return save_png(fig, path, tight=False)
