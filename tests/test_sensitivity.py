@@ -587,6 +587,8 @@ def test_derivatives_name_an_unknown_input_and_run_exact_one_by_one():
     r = tgq.sensitivity(paper.baseline("N+1", 2), paths=[])
     with pytest.raises(tgq.InvalidInputError, match="fingers\\[9\\]"):
         r.derivatives([{"fingers[9].max_tensions[0]": 1.0}])
+    with pytest.raises(tgq.InvalidInputError, match="directions\\[1\\].*str"):
+        r.derivatives([{"grasp.torque_scale": 1.0}, "grasp.torque_scale"])
     assert r.derivatives([]).shape == (0, 2)
     # In rationals the batch is the loop: the same floats.
     e = tgq.sensitivity(_perturbed_np1(), paths=[], exact=True)

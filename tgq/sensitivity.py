@@ -779,7 +779,12 @@ class SensitivityResult:
         faster than one call per direction."""
         if self._model is None:
             raise _core.InvalidInputError("directions: this result has no local model")
-        return self._model.derivatives(list(directions))
+        directions = list(directions)
+        for k, d in enumerate(directions):
+            if not isinstance(d, Mapping):
+                raise _core.InvalidInputError(f"directions[{k}]: expected a mapping of input path to coefficient, "
+                                              f"got {type(d).__name__}")
+        return self._model.derivatives(directions)
 
     def exact_relative_derivative(self, direction: Mapping[str, float]) -> Optional[Tuple[Fraction, Fraction]]:
         """Exact one-sided relative derivatives ``(dq/q along +direction, -(dq/q) along
