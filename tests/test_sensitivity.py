@@ -583,6 +583,19 @@ def test_derivatives_of_many_directions_equal_one_at_a_time(d, seed):
     assert np.array_equal(batch[-1], [0.0, 0.0])
 
 
+def test_derivatives_of_the_paper_directions_equal_one_at_a_time():
+    # As above (oracle: derivative() per direction, tgq against tgq), on a grasp that
+    # always gets here: the 2N three-finger baseline, whose mirror-tied facets share
+    # bases across directions, along every paper parameter's direction.
+    g = paper.baseline("2N", 3)
+    r = tgq.sensitivity(g, paths=[])
+    directions = [baselines._parameter_direction("2N", 3, name, r._model) for name in paper.parameter_names("2N")]
+    batch = r.derivatives(directions)
+    single = np.array([tgq.sensitivity(g, paths=[]).derivative(dv) for dv in directions])
+    assert np.abs(batch - single).max() <= 1e-12 * max(float(np.abs(single).max()), r.quality)
+    assert np.count_nonzero(single) > len(directions)   # not a comparison of zeros
+
+
 def test_derivatives_name_an_unknown_input_and_run_exact_one_by_one():
     r = tgq.sensitivity(paper.baseline("N+1", 2), paths=[])
     with pytest.raises(tgq.InvalidInputError, match="fingers\\[9\\]"):

@@ -160,9 +160,9 @@ class FloatLP:
         ``solve(reuse=True)`` gives them one by one, the stored bases checked for all rows at
         once: each row takes an optimal stored basis where one is (the latest stored before
         the call, or the first stored during it), and HiGHS runs only for a row that none
-        fits, its basis then checked against the rows after it. The row-at-a-time checks
-        were most of the time of the paper optimisations' derivative points. The costs are
-        left at the last row's."""
+        fits, its basis then checked against the rows after it. (The row-at-a-time checks
+        were about a third of a derivative point's time in the paper optimisations.) The
+        costs are left at the last row's."""
         costs = np.asarray(costs, dtype=float).reshape(-1, self.n)
         values = np.full(costs.shape[0], np.nan)
         pending = np.ones(costs.shape[0], dtype=bool)

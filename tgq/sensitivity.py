@@ -775,8 +775,9 @@ class SensitivityResult:
 
     def derivatives(self, directions: Sequence[Mapping[str, float]]) -> np.ndarray:
         """``derivative`` of each direction, as a k x 2 array of (d_plus, d_minus); in float
-        the first-order programs of all of them are solved together, which is several times
-        faster than one call per direction."""
+        the first-order programs of all of them are solved together (a derivative point of
+        the paper's optimisations, every parameter's direction, in 1.4-1.8 times less time
+        than one call per direction: benchmarks/optimize.py)."""
         if self._model is None:
             raise _core.InvalidInputError("directions: this result has no local model")
         directions = list(directions)
