@@ -864,8 +864,9 @@ private:
     /// pending_side's band below 1e-6 of K's size (most side tests it meets
     /// are far clear of that) and the key's lowering below 2e-7. Measured
     /// against 1e-10: 5-27 % fewer QRs on the paper baselines, and float
-    /// instructions per quality fell 3-6 % on Monte Carlo designs and 6-7 % on
-    /// the designs late in an optimisation, where the hulls are largest.
+    /// instructions per quality fell 3-5 % on Monte Carlo designs and 4-8 % on
+    /// the designs late in an optimisation, where the hulls are largest
+    /// (benchmarks/instructions.py, --store for the latter).
     /// Larger limits cost more (1e-4: the bands are then wide enough that
     /// side tests finalize most facets anyway).
     static constexpr double kLazyMaxErr = 1e-8;
