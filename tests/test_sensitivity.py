@@ -554,6 +554,8 @@ def test_float_lp_solves_many_costs_as_one_at_a_time():
     assert 0 < first < len(costs)
     assert len(runs) == first and np.array_equal(again, values[:10])
     assert lp.solve_costs(np.zeros((0, n)), "a test program").shape == (0,)
+    with pytest.raises(ValueError, match="R x 3"):
+        lp.solve_costs(np.zeros((2, n + 1)), "a test program")
 
 
 @settings(max_examples=4, deadline=None, suppress_health_check=list(HealthCheck))

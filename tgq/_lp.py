@@ -160,10 +160,11 @@ class FloatLP:
         ``solve(reuse=True)`` gives them one by one, the stored bases checked for all rows at
         once: each row takes an optimal stored basis where one is (the latest stored before
         the call, or the first stored during it), and HiGHS runs only for a row that none
-        fits, its basis then checked against the rows after it. (The row-at-a-time checks
-        were about a third of a derivative point's time in the paper optimisations.) The
-        costs are left at the last row's."""
-        costs = np.asarray(costs, dtype=float).reshape(-1, self.n)
+        fits, its basis then checked against the rows after it. The costs are left at the
+        last row's."""
+        costs = np.asarray(costs, dtype=float)
+        if costs.ndim != 2 or costs.shape[1] != self.n:
+            raise ValueError(f"costs: expected an R x {self.n} array, got shape {costs.shape}")
         values = np.full(costs.shape[0], np.nan)
         pending = np.ones(costs.shape[0], dtype=bool)
         for k in self._newest_first():

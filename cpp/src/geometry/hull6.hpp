@@ -862,13 +862,12 @@ private:
     /// The estimate grows about tenfold per generation of pending facets, so
     /// this sets how long a chain runs before a QR resets it. 1e-8 keeps
     /// pending_side's band below 1e-6 of K's size (most side tests it meets
-    /// are far clear of that) and the key's lowering below 2e-7. Measured
-    /// against 1e-10: 5-27 % fewer QRs on the paper baselines, and float
-    /// instructions per quality fell 3-5 % on Monte Carlo designs and 4-8 % on
-    /// the designs late in an optimisation, where the hulls are largest
-    /// (benchmarks/instructions.py, --store for the latter).
-    /// Larger limits cost more (1e-4: the bands are then wide enough that
-    /// side tests finalize most facets anyway).
+    /// are far clear of that) and the key's lowering below 2e-7. Against
+    /// 1e-10, float instructions per quality fell 3-5 % on Monte Carlo designs
+    /// and 4-8 % on the designs late in an optimisation, where the hulls are
+    /// largest (benchmarks/instructions.py, --store for the latter). A scan
+    /// by hand (benchmarks/README) found larger limits no better: at 1e-4 the
+    /// bands are wide enough that side tests finalize most facets anyway.
     static constexpr double kLazyMaxErr = 1e-8;
 
     V6<NT> normal_of(const std::array<int, 6>& v, double& kappa) const {
