@@ -20,30 +20,52 @@ Gz big(std::mt19937_64& rng, int zero_percent) {
     return x;
 }
 
+// The oracle: w_j = (-1)^j times the minor without column j, six Bareiss
+// determinants.
+std::array<Gz, 6> cofactors_by_minors(const Rows& m) {
+    std::array<Gz, 6> w;
+    for (int j = 0; j < 6; ++j) {
+        std::array<std::array<Gz, 5>, 5> minor;
+        for (int i = 0; i < 5; ++i)
+            for (int c = 0, k = 0; c < 6; ++c)
+                if (c != j) minor[i][k++] = m[i][c];
+        w[j] = tgq::detail::bareiss_det(minor);
+        if (j % 2) w[j] = -w[j];
+    }
+    return w;
+}
+
 }  // namespace
 
 TEST_CASE("cofactors by one elimination equal the six minors", "[hull6][exact]") {
     std::mt19937_64 rng(17);
-    int eliminated = 0;
+    int eliminated = 0, free_before_last = 0;
     for (int trial = 0; trial < 300; ++trial) {
         Rows m;
-        // Sparse draws put zeros on the pivots (row swaps) and make the
-        // leading 5x5 block singular now and then (the fallback).
+        // Sparse draws put zeros on the pivots (row swaps) and make some
+        // 5x5 blocks singular now and then.
         const int zeros = trial % 3 == 0 ? 60 : (trial % 3 == 1 ? 20 : 0);
         for (auto& row : m)
             for (auto& x : row) x = big(rng, zeros);
+        // A zero column j leaves one nonzero cofactor, w_j: the free column
+        // is then j, at every position (the symmetric baselines' w_5 = 0 is
+        // the case j < 5).
+        if (trial % 5 == 1)
+            for (auto& row : m) row[(trial / 5) % 6] = 0;
         if (trial % 10 == 0) m[4] = m[1];  // rank 4: every minor is zero
-        const std::array<Gz, 6> oracle = tgq::detail::cofactors_by_minors(m);
+        const std::array<Gz, 6> oracle = cofactors_by_minors(m);
         std::array<Gz, 6> w;
         if (tgq::detail::cofactors_by_elimination(m, w)) {
             ++eliminated;
+            free_before_last += oracle[5] == 0;
             for (int j = 0; j < 6; ++j) CHECK(w[j] == oracle[j]);
         } else {
-            // only when the leading block is singular
-            CHECK(oracle[5] == 0);
+            // only when m has rank below 5
+            for (int j = 0; j < 6; ++j) CHECK(oracle[j] == 0);
         }
     }
-    CHECK(eliminated > 150);
+    CHECK(eliminated > 200);
+    CHECK(free_before_last > 40);
 }
 
 #include "geometry/expanding_polytope.hpp"

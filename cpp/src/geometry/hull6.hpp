@@ -130,49 +130,54 @@ NT det6(const std::array<V6<NT>, 6>& rows) {
     }
 }
 
-/// The cofactor vector w of a 5x6 integer matrix m (w_j = (-1)^j times
-/// the minor without column j, so that det[x; m] = x . w), minor by minor.
-inline std::array<CGAL::Gmpz, 6> cofactors_by_minors(const std::array<std::array<CGAL::Gmpz, 6>, 5>& m) {
-    std::array<CGAL::Gmpz, 6> w;
-    for (int j = 0; j < 6; ++j) {
-        std::array<std::array<CGAL::Gmpz, 5>, 5> minor;
-        for (int i = 0; i < 5; ++i)
-            for (int c = 0, k = 0; c < 6; ++c)
-                if (c != j) minor[i][k++] = m[i][c];
-        w[j] = bareiss_det(minor);
-        if (j % 2) w[j] = -w[j];
-    }
-    return w;
-}
-
-/// The same vector by one fraction-free elimination and a back
-/// substitution, about a third of the work: w spans the null space of m,
-/// and the null vector whose last entry is w_5 = -det(m[:, 0..4]) is w
-/// itself, an integer vector, so every division is exact. False when the
-/// leading 5x5 block is singular.
+/// The cofactor vector w of a 5x6 integer matrix m (w_j = (-1)^j times the
+/// minor without column j, so that det[x; m] = x . w), by one fraction-free
+/// elimination and a back substitution, a third of the work of six minors:
+/// w spans the null space of m, and the null vector whose entry at a free
+/// column f is w_f = (-1)^f det(m without column f) is w itself, an integer
+/// vector, so every division is exact. Pivot columns are taken in order,
+/// passing over a column with no nonzero entry left; f is the column passed
+/// over (the last one when none is). With f fixed at 5, a normal with w_5 =
+/// 0 (the leading 5x5 block singular, frequent on the paper's symmetric
+/// baselines) needed the six minors instead: 17 % of the instructions of an
+/// exact 2N two-finger quality. False when m has rank below 5.
 inline bool cofactors_by_elimination(std::array<std::array<CGAL::Gmpz, 6>, 5> a, std::array<CGAL::Gmpz, 6>& w) {
-    int sgn = 1;
+    std::array<int, 6> col{};  // col[k]: pivot column of step k (k < 5); col[5]: the free column
+    int sgn = 1, free_col = -1;
     CGAL::Gmpz prev(1);
-    for (int k = 0; k < 5; ++k) {
-        if (a[k][k] == 0) {
-            int r = k + 1;
-            while (r < 5 && a[r][k] == 0) ++r;
-            if (r == 5) return false;
+    for (int k = 0, c = 0; k < 5; ++k, ++c) {
+        int r = -1;
+        for (; c < 6; ++c) {
+            for (r = k; r < 5 && a[r][c] == 0; ++r) {}
+            if (r < 5) break;
+            if (free_col >= 0) return false;  // a second column without a pivot: rank < 5
+            free_col = c;
+        }
+        if (c == 6) return false;
+        if (r != k) {
             std::swap(a[k], a[r]);
             sgn = -sgn;
         }
+        col[k] = c;
         for (int i = k + 1; i < 5; ++i) {
-            for (int j = k + 1; j < 6; ++j) a[i][j] = CGAL::integral_division(a[i][j] * a[k][k] - a[i][k] * a[k][j], prev);
-            a[i][k] = 0;
+            for (int j = c + 1; j < 6; ++j) a[i][j] = CGAL::integral_division(a[i][j] * a[k][c] - a[i][c] * a[k][j], prev);
+            a[i][c] = 0;
         }
-        prev = a[k][k];
+        prev = a[k][c];
     }
-    // Now a is upper triangular, a[4][4] = sgn det(m[:, 0..4]), same null space.
-    w[5] = sgn > 0 ? CGAL::Gmpz(-a[4][4]) : a[4][4];
+    if (free_col < 0) free_col = 5;
+    col[5] = free_col;
+    // The pivot columns, in increasing order, are m without free_col, and
+    // Bareiss' last pivot is sgn times their determinant. The free column
+    // is zero from the row where it was passed over on (later steps combine
+    // only those rows), so the steps that skip it change nothing there.
+    const CGAL::Gmpz minor = sgn > 0 ? a[4][col[4]] : CGAL::Gmpz(-a[4][col[4]]);
+    for (auto& x : w) x = 0;
+    w[free_col] = free_col % 2 ? CGAL::Gmpz(-minor) : minor;
     for (int i = 4; i >= 0; --i) {
-        CGAL::Gmpz s = a[i][5] * w[5];
-        for (int j = i + 1; j < 5; ++j) s += a[i][j] * w[j];
-        w[i] = -CGAL::integral_division(s, a[i][i]);
+        CGAL::Gmpz s = a[i][free_col] * w[free_col];
+        for (int j = i + 1; j < 5; ++j) s += a[i][col[j]] * w[col[j]];
+        w[col[i]] = -CGAL::integral_division(s, a[i][col[i]]);
     }
     return true;
 }
@@ -182,7 +187,8 @@ inline V6<Exact> exact_normal(const std::array<const V6<Exact>*, 6>& p) {
     CGAL::Gmpz l;
     for (int i = 0; i < 5; ++i) m[i] = integral_row(sub(*p[i + 1], *p[0]), l);
     std::array<CGAL::Gmpz, 6> w;
-    if (!cofactors_by_elimination(m, w)) w = cofactors_by_minors(m);
+    if (!cofactors_by_elimination(m, w))
+        throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
     CGAL::Gmpz g(0);
     for (int j = 0; j < 6; ++j) g = CGAL::gcd(g, w[j]);
     if (g == 0) throw NumericalFailure("degenerate 6-D simplex in exact hull (internal error)");
