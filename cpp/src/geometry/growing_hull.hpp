@@ -377,38 +377,47 @@ std::optional<std::array<int, 4>> tetrahedron(const std::vector<V3<NT>>& pts, do
     return std::array<int, 4>{0, b, c, d};
 }
 
-/// The hull of `pts` (distinct points, as unique_points leaves them) grown
-/// from a tetrahedron, in hull3's form, when they clearly span 3-D: nullopt
-/// when some four of them are not more than 1e3 eps * scale from flat (hull3's
-/// own tests decide those), when a float insertion refuses, or when (float)
-/// some point ends up beyond a face of the result. Points on the boundary
-/// grown so far are not inserted; a vertex of the hull is never on it
-/// (exact), and float leaves out only points within side()'s tolerance of
-/// it. Costs about n times the boundary's size where hull3's triple test
-/// tries up to n^3 / 6 triples.
+/// The boundary of the hull of `pts` (distinct points, as unique_points
+/// leaves them) grown from a tetrahedron, when they clearly span 3-D:
+/// nullopt when some four of them are not more than 1e3 eps * scale from
+/// flat (hull3's own tests decide those) or when a float insertion refuses.
+/// Points on the boundary grown so far are not inserted; a vertex of the
+/// hull is never on it (exact), and float leaves out only points within
+/// side()'s tolerance of it. Costs about n times the boundary's size where
+/// hull3's triple test tries up to n^3 / 6 triples. The result refers to
+/// `pts`, which must outlive it.
 template <class NT>
-std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale) {
+std::optional<GrowingHull<NT>> grown(const std::vector<V3<NT>>& pts, double scale) {
     // Each of the tetrahedron's heights well above the float tolerance (so
     // an exact zero, whose double image is within 1e-15 of the size, is
     // never taken for one).
     const auto tet = tetrahedron(pts, 1e3 * Num<double>::eps * scale);
     if (!tet) return std::nullopt;
     const int n = static_cast<int>(pts.size());
-    GrowingHull<NT> grow(pts, scale);
-    grow.start((*tet)[0], (*tet)[1], (*tet)[2], (*tet)[3]);
+    std::optional<GrowingHull<NT>> grow(std::in_place, pts, scale);
+    grow->start((*tet)[0], (*tet)[1], (*tet)[2], (*tet)[3]);
     std::vector<char> in(pts.size(), 0);
     for (int v : *tet) in[v] = 1;
     std::vector<int> fresh;
     for (int i = 0; i < n; ++i) {
         if (in[i]) continue;
-        for (std::size_t t = 0; t < grow.tris.size(); ++t)
-            if (grow.tris[t].alive && grow.side(static_cast<int>(t), pts[i]) > 0) {
-                if (!grow.insert(i, static_cast<int>(t), fresh)) return std::nullopt;
+        for (std::size_t t = 0; t < grow->tris.size(); ++t)
+            if (grow->tris[t].alive && grow->side(static_cast<int>(t), pts[i]) > 0) {
+                if (!grow->insert(i, static_cast<int>(t), fresh)) return std::nullopt;
                 fresh.clear();
                 break;
             }
     }
-    Hull3<NT> h = grow.merged();
+    return grow;
+}
+
+/// grown(pts, scale)'s boundary in hull3's form (faces merged), or nullopt
+/// as there, or when (float) some point ends up beyond a face of it.
+template <class NT>
+std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale) {
+    const auto grow = grown(pts, scale);
+    if (!grow) return std::nullopt;
+    Hull3<NT> h = grow->merged();
     // Float: on near-degenerate sets (points within 1e-12..1e-8 of a few big
     // planes) the planes of thin triangles are noisy, and a fan grown under
     // them can leave a point beyond a merged face by far more than the
@@ -419,7 +428,7 @@ std::optional<Hull3<NT>> grown_hull(const std::vector<V3<NT>>& pts, double scale
     // (test_growing_hull, "near-degenerate sets"). Exact sides are exact:
     // nothing to check.
     if constexpr (!Num<NT>::exact)
-        if (!grow.beneath_all(h)) return std::nullopt;
+        if (!grow->beneath_all(h)) return std::nullopt;
     return h;
 }
 

@@ -1,6 +1,7 @@
 #include "geometry/hull3.hpp"
 
 #include "geometry/filtered.hpp"
+#include "geometry/growing_hull.hpp"
 #include "tgq/errors.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -450,8 +451,16 @@ struct TripleFaces {
 // farthest from the centroid first (hull vertices, mostly), all triples
 // among the first m before the (m+1)-th, and the search stops once the
 // faces found close up.
+//
+// `hints` (indices into `all`) are tried first, each as one triple: the
+// exact hull passes three points of each face of the float hull of its
+// rounded points (float_face_hints), and when those give every face the
+// search ends there. A hint is only an order: a triple that is not a face
+// is dismissed as any other, and the faces found and the stopping test are
+// the exact ones either way.
 template <class NT>
-TripleFaces<NT> planes_from_triples(const std::vector<V3<NT>>& all, double scale) {
+TripleFaces<NT> planes_from_triples(const std::vector<V3<NT>>& all, double scale,
+                                    const std::vector<std::array<std::size_t, 3>>& hints = {}) {
     TripleFaces<NT> out;
     const std::size_t n = all.size();
     std::vector<V3<NT>> pts(n);
@@ -482,6 +491,57 @@ TripleFaces<NT> planes_from_triples(const std::vector<V3<NT>>& all, double scale
     // triples are dismissed after two or three side tests.
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), 0);
+    // The plane through i, j and the k of the last test.pair(i, k): true
+    // when it is a face not found before (then recorded).
+    auto try_triple = [&](std::size_t j) {
+        if (!test.triple(j)) return false;
+        int above = 0, below = 0;
+        std::size_t t = 0;
+        for (; t < n && !(above && below); ++t) {
+            const int sd = test.quick_side(order[t]);
+            above += sd == 1;
+            below += sd == -1;
+        }
+        if (above && below) {
+            if (t - 1 > 0) std::swap(order[t - 1], order[(t - 1) / 2]);
+            return false;
+        }
+        if (!test.confirm()) return false;
+        above = below = 0;
+        for (std::size_t q = 0; q < n; ++q) {
+            const int sd = test.side(q);
+            on[q] = sd == 0;
+            above += sd == 1;
+            below += sd == -1;
+        }
+        if (above && below) return false;
+        if (std::find(seen.begin(), seen.end(), on) != seen.end()) return false;
+        // (Float tolerances could in principle find more on-sets than
+        // faces; those go unmarked and only cost time.)
+        if (seen.size() < faces_of[0].size())
+            for (std::size_t q = 0; q < n; ++q)
+                if (on[q]) faces_of[q].set(seen.size());
+        seen.push_back(on);
+        out.planes.push_back(test.halfspace(above > 0));
+        std::vector<int> here;
+        for (std::size_t q = 0; q < n; ++q)
+            if (on[q]) here.push_back(static_cast<int>(input[q]));
+        std::sort(here.begin(), here.end());
+        out.on.push_back(std::move(here));
+        return true;
+    };
+    auto complete = [&] { return seen.size() <= faces_of[0].size() && faces_complete(faces_of, seen.size()); };
+    if (!hints.empty()) {
+        std::vector<std::size_t> position(n);  // position[input[i]] = i
+        for (std::size_t i = 0; i < n; ++i) position[input[i]] = i;
+        for (const auto& h : hints) {
+            const std::size_t i = position[h[0]], j = position[h[1]], k = position[h[2]];
+            if ((faces_of[i] & faces_of[j] & faces_of[k]).any()) continue;
+            test.pair(i, k);
+            try_triple(j);
+        }
+        if (!seen.empty() && complete()) return out;
+    }
     for (std::size_t k = 2; k < n; ++k) {
         const std::size_t found = seen.size();
         for (std::size_t i = 0; i < k; ++i) {
@@ -490,44 +550,10 @@ TripleFaces<NT> planes_from_triples(const std::vector<V3<NT>>& all, double scale
             for (std::size_t j = i + 1; j < k; ++j) {
                 // Three points of a face already found span that same face.
                 if ((fik & faces_of[j]).any()) continue;
-                if (!test.triple(j)) continue;
-                int above = 0, below = 0;
-                std::size_t t = 0;
-                for (; t < n && !(above && below); ++t) {
-                    const int sd = test.quick_side(order[t]);
-                    above += sd == 1;
-                    below += sd == -1;
-                }
-                if (above && below) {
-                    if (t - 1 > 0) std::swap(order[t - 1], order[(t - 1) / 2]);
-                    continue;
-                }
-                if (!test.confirm()) continue;
-                above = below = 0;
-                for (std::size_t q = 0; q < n; ++q) {
-                    const int sd = test.side(q);
-                    on[q] = sd == 0;
-                    above += sd == 1;
-                    below += sd == -1;
-                }
-                if (above && below) continue;
-                if (std::find(seen.begin(), seen.end(), on) != seen.end()) continue;
-                // (Float tolerances could in principle find more on-sets than
-                // faces; those go unmarked and only cost time.)
-                if (seen.size() < faces_of[0].size())
-                    for (std::size_t q = 0; q < n; ++q)
-                        if (on[q]) faces_of[q].set(seen.size());
-                fik = faces_of[i] & faces_of[k];
-                seen.push_back(on);
-                out.planes.push_back(test.halfspace(above > 0));
-                std::vector<int> here;
-                for (std::size_t q = 0; q < n; ++q)
-                    if (on[q]) here.push_back(static_cast<int>(input[q]));
-                std::sort(here.begin(), here.end());
-                out.on.push_back(std::move(here));
+                if (try_triple(j)) fik = faces_of[i] & faces_of[k];
             }
         }
-        if (seen.size() > found && seen.size() <= faces_of[0].size() && faces_complete(faces_of, seen.size())) break;
+        if (seen.size() > found && complete()) break;
     }
     return out;
 }
@@ -593,6 +619,35 @@ void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vert
     std::sort(loop.begin() + 1, loop.end(), [&](int a, int b) { return a != b && orient(a, b) > 0; });
 }
 
+// The triangles of the float hull of the points rounded, grown point by
+// point (growing_hull.hpp, much cheaper than the float triple test), as
+// indices into `pts`: the order in which the exact triple test tries planes
+// first. The rounding moves the points by about 1e-16 of their size, so the
+// float faces are the exact ones except where exact points split what float
+// merges; the triple test finds those itself. Where float has no solid hull
+// (or refuses one) there are no hints.
+std::vector<std::array<std::size_t, 3>> float_face_hints(const std::vector<V3<Exact>>& pts) {
+    std::vector<std::array<std::size_t, 3>> hints;
+    std::vector<V3<double>> rounded(pts.size());
+    std::map<V3<double>, std::size_t> index;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        rounded[i] = to_double(pts[i]);
+        index.emplace(rounded[i], i);
+    }
+    const std::vector<V3<double>> u = unique_points(rounded);
+    double size = 0;
+    for (const auto& p : u) size = std::max(size, magnitude(p));
+    const auto grow = grown(u, size > 0 ? size : 1.0);
+    if (!grow) return hints;
+    for (const auto& t : grow->tris) {
+        if (!t.alive) continue;
+        std::array<std::size_t, 3> h{};
+        for (int c = 0; c < 3; ++c) h[c] = index.find(u[t.v[c]])->second;  // u holds points of `rounded`
+        hints.push_back(h);
+    }
+    return hints;
+}
+
 template <class NT>
 void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
     // Float: small sets go to the triple test whole; CGAL's extreme points
@@ -607,7 +662,9 @@ void solid_hull(Hull3<NT>& h, const std::vector<V3<NT>>& all, double scale) {
     std::vector<Halfspace3<NT>> planes;
     std::vector<std::vector<int>> on;
     if (pts.size() <= kMaxTriplePoints) {
-        TripleFaces<NT> faces = planes_from_triples(pts, scale);
+        std::vector<std::array<std::size_t, 3>> hints;
+        if constexpr (Num<NT>::exact) hints = float_face_hints(pts);
+        TripleFaces<NT> faces = planes_from_triples(pts, scale, hints);
         planes = std::move(faces.planes);
         on = std::move(faces.on);
     } else {
