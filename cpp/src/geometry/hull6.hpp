@@ -545,6 +545,7 @@ public:
 
     /// Builds the first simplex from 7 affinely independent point ids.
     void init_simplex(const std::array<int, 7>& ids) {
+        facets.reserve(1024);  // see expand() in quality.cpp
         interior.fill(NT(0));
         for (int id : ids) interior = add(interior, points[id].p);
         interior = scale_v(interior, NT(1) / NT(7));
@@ -601,35 +602,116 @@ public:
         }
         std::vector<int>& created = created_;
         created.clear();
-        // New facets meet each other across ridges through q; each such
-        // ridge is listed once per side (this is the hot loop of the float
-        // path). Every such ridge contains q, so its other four ids, sorted
-        // and packed into two words, identify it.
-        // Pair them through a hash table, in creation order: the first two
-        // with a key pair up, then the next two, so that a ridge listed more
-        // than twice (a pinched horizon, possible under float tolerances)
-        // pairs deterministically and an odd one out is counted. The table
-        // keeps its size across calls and marks its live slots with a stamp
-        // per call, so no call clears it; the pairing does not depend on its
-        // size or layout.
+        // Ridge keys pack the four ids other than q: into one word while
+        // every id fits in 16 bits (the quality's hulls hold tens of
+        // points), else into two.
+        const std::size_t unmatched = points.size() <= 0xFFFF ? cone_from(q, visible, table1_)
+                                                              : cone_from(q, visible, table2_);
+        for (int f : visible) {
+            facets[f].alive = false;
+            free_.push_back(f);
+        }
+        epoch_ += 2;
+        if (unmatched)
+            throw NumericalFailure("6-D hull update left " + std::to_string(unmatched) +
+                                   " unmatched ridges (inconsistent float visibility); use exact=True");
+        return created;
+    }
+
+    /// Float: "barely beyond" a facet is within this many of its tolerances
+    /// (see insert); a held point farther beyond means Q lost convexity.
+    /// The band it spans, from tol() to kBarely * tol() = Num<double>::eps,
+    /// reaches the resolution of the 3-D stages that built K: a point that
+    /// far beyond a facet is off by more than any tolerance the float path
+    /// uses anywhere, not by a 6-D side test's rounding.
+    static constexpr double kBarely = 1e3;
+    /// Relative tolerance of the float path's 6-D sign decisions, derived
+    /// from the 3-D one (Num<double>::eps = 1e-10, so this is 1e-13 to the
+    /// bit). It must lie between two bounds. Below: the rounding of a side
+    /// test u.q - b, with b = u.p_0 itself rounded and |p| <= sqrt(6) scale
+    /// on K, is at most 2 gamma_6 |u| |p| <= 2 * 6 * 2^-53 * 2.45 |u| scale
+    /// = 3.3e-15 |u| scale (Higham, ch. 3): tol() is 30 times that. Above:
+    /// distinct vertices of the contact sets are at least eps * scale apart
+    /// (unique_points merges closer ones), so 6-D decisions at that level
+    /// would merge distinct support points: tol() is kBarely times finer.
+    /// Pinned by test_hull6's force-closure case (the origin 3e-13 and
+    /// 3e-14 of the size from a facet).
+    static constexpr double kRelTol = Num<double>::eps / kBarely;
+    static constexpr double tol() { return kRelTol; }
+
+private:
+    // A ridge of a new facet through the new point, keyed by its other four
+    // ids, sorted and packed (Key: one word of 16-bit ids, or two of 32):
+    // live in this insert() when stamp is the current one, then either
+    // paired or waiting in (facet, slot).
+    using Key2 = std::pair<std::uint64_t, std::uint64_t>;
+    template <class Key>
+    struct Slot {
+        Key key{};
+        unsigned stamp = 0;
+        bool paired = false;
+        int facet = -1, slot = -1;
+    };
+    std::vector<int> visible_, stack_, created_;  // scratch of insert(), kept to avoid reallocation
+    template <class Key>
+    struct Table {
+        std::vector<Slot<Key>> slots;
+        unsigned stamp = 0;
+    };
+    Table<std::uint64_t> table1_;
+    Table<Key2> table2_;
+
+    // The product's high half folded in: the low bits of k * C alone
+    // depend only on the low bits of k (the largest id's).
+    static std::size_t hash(std::uint64_t k) {
+        const std::uint64_t h = k * 0x9E3779B97F4A7C15ull;
+        return static_cast<std::size_t>(h ^ (h >> 32));
+    }
+    static std::size_t hash(const Key2& k) {
+        return static_cast<std::size_t>((k.first * 0x9E3779B97F4A7C15ull) ^ (k.second * 0xC2B2AE3D27D4EB4Full) ^
+                                        (k.second >> 29));
+    }
+    // The key of the ridge of sorted ids a < b < c < d.
+    static std::uint64_t key_of(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d, std::uint64_t*) {
+        return a << 48 | b << 32 | c << 16 | d;
+    }
+    static Key2 key_of(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d, Key2*) {
+        return {a << 32 | b, c << 32 | d};
+    }
+
+    // The cone of new facets from point q over the horizon of `visible`
+    // (insert()'s second half): each new facet replaces a visible one next
+    // to a facet that stays, and the new facets meet each other across
+    // ridges through q, each listed once per side (the hot loop of the
+    // float path), which are paired through a hash table in creation
+    // order: the first two with a key pair up, then the next two, so that a
+    // ridge listed more than twice (a pinched horizon, possible under float
+    // tolerances) pairs deterministically and an odd one out is counted.
+    // The table keeps its size across calls and marks its live slots with a
+    // stamp per call, so no call clears it; the pairing does not depend on
+    // its size, layout or key width. Returns the count of unmatched ridges.
+    template <class Key>
+    std::size_t cone_from(int q, const std::vector<int>& visible, Table<Key>& t) {
+        std::vector<int>& created = created_;
         std::size_t ridges = 0;  // new facets, 5 open ridges each
         for (int f : visible)
             for (int g : facets[f].nb) ridges += facets[g].mark != epoch_;
-        std::size_t cap = std::max<std::size_t>(table_.size(), 16);
+        std::vector<Slot<Key>>& table = t.slots;
+        std::size_t cap = std::max<std::size_t>(table.size(), 16);
         while (cap < 10 * ridges) cap <<= 1;
-        if (cap != table_.size() || ++stamp_ == 0) {
-            table_.assign(cap, Slot{});
-            stamp_ = 1;
+        if (cap != table.size() || ++t.stamp == 0) {
+            table.assign(cap, Slot<Key>{});
+            t.stamp = 1;
         }
+        const unsigned stamp = t.stamp;
         std::size_t unmatched = 0;
-        auto open_ridge = [&](const std::pair<std::uint64_t, std::uint64_t>& key, int facet, int slot) {
-            std::size_t h = static_cast<std::size_t>((key.first * 0x9E3779B97F4A7C15ull) ^ (key.second * 0xC2B2AE3D27D4EB4Full) ^
-                                                     (key.second >> 29)) & (cap - 1);
-            while (table_[h].stamp == stamp_ && table_[h].key != key) h = (h + 1) & (cap - 1);
-            Slot& sl = table_[h];
-            if (sl.stamp != stamp_ || sl.paired) {
+        auto open_ridge = [&](const Key& key, int facet, int slot) {
+            std::size_t h = hash(key) & (cap - 1);
+            while (table[h].stamp == stamp && table[h].key != key) h = (h + 1) & (cap - 1);
+            Slot<Key>& sl = table[h];
+            if (sl.stamp != stamp || sl.paired) {
                 sl.key = key;
-                sl.stamp = stamp_;
+                sl.stamp = stamp;
                 sl.paired = false;
                 sl.facet = facet;
                 sl.slot = slot;
@@ -670,64 +752,17 @@ public:
                 }
                 std::array<std::uint64_t, 5> id{};
                 for (int i = 0; i < 5; ++i) id[i] = sorted[i] >> 3;
-                const std::uint64_t lo01 = id[0] << 32 | id[1], lo02 = id[0] << 32 | id[2], lo12 = id[1] << 32 | id[2];
-                const std::uint64_t hi23 = id[2] << 32 | id[3], hi24 = id[2] << 32 | id[4], hi34 = id[3] << 32 | id[4];
-                const int slot_of[5] = {static_cast<int>(sorted[0] & 7), static_cast<int>(sorted[1] & 7),
-                                        static_cast<int>(sorted[2] & 7), static_cast<int>(sorted[3] & 7),
-                                        static_cast<int>(sorted[4] & 7)};
-                open_ridge({lo12, hi34}, nf, slot_of[0]);
-                open_ridge({lo02, hi34}, nf, slot_of[1]);
-                open_ridge({lo01, hi34}, nf, slot_of[2]);
-                open_ridge({lo01, hi24}, nf, slot_of[3]);
-                open_ridge({lo01, hi23}, nf, slot_of[4]);
+                Key* tag = nullptr;
+                open_ridge(key_of(id[1], id[2], id[3], id[4], tag), nf, static_cast<int>(sorted[0] & 7));
+                open_ridge(key_of(id[0], id[2], id[3], id[4], tag), nf, static_cast<int>(sorted[1] & 7));
+                open_ridge(key_of(id[0], id[1], id[3], id[4], tag), nf, static_cast<int>(sorted[2] & 7));
+                open_ridge(key_of(id[0], id[1], id[2], id[4], tag), nf, static_cast<int>(sorted[3] & 7));
+                open_ridge(key_of(id[0], id[1], id[2], id[3], tag), nf, static_cast<int>(sorted[4] & 7));
                 created.push_back(nf);
             }
         }
-        for (int f : visible) {
-            facets[f].alive = false;
-            free_.push_back(f);
-        }
-        epoch_ += 2;
-        if (unmatched)
-            throw NumericalFailure("6-D hull update left " + std::to_string(unmatched) +
-                                   " unmatched ridges (inconsistent float visibility); use exact=True");
-        return created;
+        return unmatched;
     }
-
-    /// Float: "barely beyond" a facet is within this many of its tolerances
-    /// (see insert); a held point farther beyond means Q lost convexity.
-    /// The band it spans, from tol() to kBarely * tol() = Num<double>::eps,
-    /// reaches the resolution of the 3-D stages that built K: a point that
-    /// far beyond a facet is off by more than any tolerance the float path
-    /// uses anywhere, not by a 6-D side test's rounding.
-    static constexpr double kBarely = 1e3;
-    /// Relative tolerance of the float path's 6-D sign decisions, derived
-    /// from the 3-D one (Num<double>::eps = 1e-10, so this is 1e-13 to the
-    /// bit). It must lie between two bounds. Below: the rounding of a side
-    /// test u.q - b, with b = u.p_0 itself rounded and |p| <= sqrt(6) scale
-    /// on K, is at most 2 gamma_6 |u| |p| <= 2 * 6 * 2^-53 * 2.45 |u| scale
-    /// = 3.3e-15 |u| scale (Higham, ch. 3): tol() is 30 times that. Above:
-    /// distinct vertices of the contact sets are at least eps * scale apart
-    /// (unique_points merges closer ones), so 6-D decisions at that level
-    /// would merge distinct support points: tol() is kBarely times finer.
-    /// Pinned by test_hull6's force-closure case (the origin 3e-13 and
-    /// 3e-14 of the size from a facet).
-    static constexpr double kRelTol = Num<double>::eps / kBarely;
-    static constexpr double tol() { return kRelTol; }
-
-private:
-    // A ridge of a new facet through the new point, keyed by its other four
-    // ids, sorted and packed into two words: live in this insert() when
-    // stamp is the current one, then either paired or waiting in (facet, slot).
-    struct Slot {
-        std::pair<std::uint64_t, std::uint64_t> key{};
-        unsigned stamp = 0;
-        bool paired = false;
-        int facet = -1, slot = -1;
-    };
-    std::vector<int> visible_, stack_, created_;  // scratch of insert(), kept to avoid reallocation
-    std::vector<Slot> table_;
-    unsigned stamp_ = 0;
     unsigned epoch_ = 1;
     std::vector<int> free_;
     std::map<std::vector<int>, int> known_;
