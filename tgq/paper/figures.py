@@ -46,7 +46,10 @@ def fig3_force_sets(fingertip, cut, path, *, cone_edges: Optional[np.ndarray] = 
     set_equal_limits(ax, v_tip, np.zeros((1, 3)))
     ax.set_title(title)
     ax.legend(handles=handles, loc="upper left")
-    return save_png(fig, path)
+    # Fixed margins: tight_layout measured the 3-D axes by drawing them (a third of this
+    # figure's CPU), and the figures are drawn while the optimisation workers run.
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.03, top=0.94)
+    return save_png(fig, path, tight=False)
 
 
 def fig4b_simplification(before, after, path, *,
@@ -63,8 +66,10 @@ def fig4b_simplification(before, after, path, *,
         set_equal_limits(ax, v_before, v_after)
         ax.set_title(f"{name}: {len(v)} vertices")
     fig.suptitle(title)
-    # Leave the top strip to the suptitle, or it runs into the panel titles.
-    return save_png(fig, path, rect=(0, 0, 1, 0.95))
+    # Fixed margins (as in fig3_force_sets), with the top strip left to the suptitle, or
+    # it runs into the panel titles.
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.06, top=0.86, wspace=0.08)
+    return save_png(fig, path, tight=False)
 
 
 def fig8_histograms(q_2n: Sequence[float], q_np1: Sequence[float], baseline_2n: float, path, *,
@@ -108,7 +113,11 @@ def fig8_histograms(q_2n: Sequence[float], q_np1: Sequence[float], baseline_2n: 
     ax_b.set_xlabel("grasp quality (N)")
     ax_a.tick_params(labelbottom=False)
     ax_a.set_title(title)
-    return save_png(fig, path)
+    # Margins in inches, fixed (as in fig_optimization): tight_layout drew the figure once
+    # more to measure it.
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=0.8 / w, right=1 - 0.2 / w, bottom=0.6 / h, top=1 - 0.45 / h, hspace=0.08)
+    return save_png(fig, path, tight=False)
 
 
 def fig_optimization(curves, path, *, title="tgq optimize against the Monte Carlo study") -> str:
