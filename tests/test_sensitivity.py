@@ -558,14 +558,34 @@ def test_float_lp_solves_many_costs_as_one_at_a_time():
         lp.solve_costs(np.zeros((2, n + 1)), "a test program")
 
 
+def _joint_derivatives(model, directions):
+    """(d_plus, d_minus) per direction from the joint first-order programs (x and dx
+    together, each direction solved by HiGHS on its own), combined as the model combines
+    its programs: the least over binding facets, scaled back, clamped at q = 0."""
+    S = _sensitivity_module()
+    out = []
+    for direction in directions:
+        got = model._scaled(direction)
+        if got is None:
+            out.append((0.0, 0.0))
+            continue
+        deltas, scale = got
+        up = min(p._joint_value(deltas) for p in model._programs()) * scale
+        down = -min(p._joint_value(S._negated(deltas)) for p in model._programs()) * scale
+        out.append(model._clamped(float(up), float(down)))
+    return np.array(out)
+
+
 @settings(max_examples=4, deadline=None, suppress_health_check=list(HealthCheck))
 @given(strategies.grasp_dicts(max_fingers=2, max_sum_points=None), strategies.st.integers(0, 2**31 - 1))
-def test_derivatives_of_many_directions_equal_one_at_a_time(d, seed):
-    # Oracle: derivative() per direction, each facet's program solved cost by cost (tgq
-    # against tgq: the batch changes only which stored basis serves a cost, so the two
-    # agree to rounding, 1e-12 of the derivatives' scale). The finite-difference tests
-    # above go through the batch too (sensitivity() uses it). A direction that moves no
-    # input gives (0, 0) in both.
+def test_derivatives_of_many_directions_equal_the_joint_programs(d, seed):
+    # Oracle: the joint first-order programs, one HiGHS solve per direction and facet
+    # (_joint_derivatives), where derivatives() solves each facet's reduced program for all
+    # the costs at once from stored bases: tgq against tgq, but another program for the same
+    # optimum (LP duality, module docstring), as in the reduced-against-joint tests above,
+    # to 1e-9 of the wrench set's size. derivative() is derivatives() of one direction. The
+    # finite-difference tests above (the independent oracle) go through the batch too. A
+    # direction that moves no input gives (0, 0).
     g = tgq.parse_grasp(json.dumps(d), "json")
     try:
         r = tgq.sensitivity(g, paths=[])
@@ -576,26 +596,29 @@ def test_derivatives_of_many_directions_equal_one_at_a_time(d, seed):
     directions = [_random_direction(model, rng) for _ in range(6)] + [{next(iter(model.inputs)): 0.0}]
     try:
         batch = r.derivatives(directions)
-        single = np.array([tgq.sensitivity(g, paths=[]).derivative(dv) for dv in directions])
+        joint = _joint_derivatives(model, directions)
     except tgq.NumericalError:
         return   # a degenerate first-order program (documented); either route raises it
-    scale = max(float(np.abs(single).max()), r.quality, 1e-300)
+    size = max(float(np.abs(w).max()) for w in model.wrenches)
     assert batch.shape == (len(directions), 2)
-    assert np.abs(batch - single).max() <= 1e-12 * scale, (batch, single)
+    assert np.abs(batch - joint).max() <= 1e-9 * max(float(np.abs(joint).max()), size), (batch, joint)
     assert np.array_equal(batch[-1], [0.0, 0.0])
+    # alone, a direction's costs may be served by another stored basis: the same to rounding
+    assert np.abs(np.array(r.derivative(directions[0])) - batch[0]).max() <= 1e-12 * max(float(np.abs(joint).max()), size)
 
 
-def test_derivatives_of_the_paper_directions_equal_one_at_a_time():
-    # As above (oracle: derivative() per direction, tgq against tgq), on a grasp that
-    # always gets here: the 2N three-finger baseline, whose mirror-tied facets share
-    # bases across directions, along every paper parameter's direction.
+def test_derivatives_of_the_paper_directions_equal_the_joint_programs():
+    # As above (oracle: the joint programs, tgq against tgq), on a grasp that always gets
+    # here: the 2N three-finger baseline, whose mirror-tied facets share bases across
+    # directions, along every paper parameter's direction, to 1e-12 of the quality's scale.
     g = paper.baseline("2N", 3)
     r = tgq.sensitivity(g, paths=[])
     directions = [baselines._parameter_direction("2N", 3, name, r._model) for name in paper.parameter_names("2N")]
     batch = r.derivatives(directions)
-    single = np.array([tgq.sensitivity(g, paths=[]).derivative(dv) for dv in directions])
-    assert np.abs(batch - single).max() <= 1e-12 * max(float(np.abs(single).max()), r.quality)
-    assert np.count_nonzero(single) > len(directions)   # not a comparison of zeros
+    joint = _joint_derivatives(r._model, directions)
+    assert np.abs(batch - joint).max() <= 1e-12 * max(float(np.abs(joint).max()), r.quality)
+    # not a comparison of zeros: 12 of the 50 one-sided slopes are well above rounding
+    assert np.count_nonzero(np.abs(joint) > 1e-6 * r.quality) >= 10
 
 
 def test_derivatives_name_an_unknown_input_and_run_exact_one_by_one():

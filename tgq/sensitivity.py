@@ -1059,17 +1059,15 @@ class _LocalModel:
         return self._facet_programs
 
     def _offset_derivative(self, deltas: Sequence[_Delta]):
-        """Along the direction whose data derivatives are ``deltas``, the binding offset's
-        derivative (float), or in rationals its derivative relative to the offset, V/b (the
-        least over binding facets either way)."""
-        if self.T.exact:
-            values = [p.value(deltas) for p in self._programs()]
-            if self.offset > 0:
-                return min(v / b for v, (_, b) in zip(values, self.facets))
-            # At q = 0 the relative derivative is undefined; the float derivative of the
-            # offset is V / |n|.
-            return min(float(v) / math.sqrt(float(n @ n)) for v, (n, _) in zip(values, self.facets))
-        return min(p.value(deltas) for p in self._programs())
+        """In rationals, along the direction whose data derivatives are ``deltas``, the
+        binding offset's derivative relative to the offset, V/b (the least over binding
+        facets). (Float derivatives take ``derivatives``, all directions at once.)"""
+        values = [p.value(deltas) for p in self._programs()]
+        if self.offset > 0:
+            return min(v / b for v, (_, b) in zip(values, self.facets))
+        # At q = 0 the relative derivative is undefined; the float derivative of the
+        # offset is V / |n|.
+        return min(float(v) / math.sqrt(float(n @ n)) for v, (n, _) in zip(values, self.facets))
 
     def _size(self, path: str) -> float:
         """The magnitude an input's direction is scaled to: an angle's is at least 1 rad;
@@ -1122,7 +1120,7 @@ class _LocalModel:
         return self._deltas(unit), T.num(scale)
 
     def _one_sided(self, direction: Mapping[str, float]):
-        """(up, down) from the programs: float offset derivatives, or exact relative ones."""
+        """(up, down) from the programs in rationals: exact relative derivatives."""
         got = self._scaled(direction)
         if got is None:
             return None
@@ -1154,11 +1152,16 @@ class _LocalModel:
         return out
 
     def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
+        """(d_plus, d_minus) along one direction. Float: ``derivatives`` of it alone (one
+        route for one direction and for many); rationals: from the exact programs."""
+        if not self.T.exact:
+            up, down = self.derivatives([direction])[0]
+            return float(up), float(down)
         got = self._one_sided(direction)
         if got is None:
             return 0.0, 0.0
         up, down = got
-        if self.T.exact and self.offset > 0:
+        if self.offset > 0:
             up, down = self.quality * float(up), self.quality * float(down)
         return self._clamped(float(up), float(down))
 
