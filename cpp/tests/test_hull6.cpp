@@ -109,6 +109,74 @@ TEST_CASE("pending facet planes bound the QR keys and stay within their error es
     CHECK(pending > 100);
 }
 
+// The ridge pairing keys a ridge by its four ids other than the new point in
+// one word while ids fit in 16 bits, else in two. Hulls that large take
+// minutes, so the two-word keys are forced on small ones (wide_ridge_keys)
+// and must give the same complex, facet for facet and neighbour for
+// neighbour (oracle: the other key width; the pairing promises not to depend
+// on it). Full hulls of random Minkowski sums: every facet refined until it
+// supports K, float and exact.
+template <class NT>
+void grow_full_hull(tgq::detail::Hull6<NT>& hull, const std::vector<std::vector<tgq::detail::V6<NT>>>& sets) {
+    tgq::detail::SupportFunction<NT> support(sets);
+    REQUIRE(tgq::detail::start_hull(hull, support, sets) == tgq::detail::Start::Ok);
+    for (bool grew = true; grew;) {
+        grew = false;
+        for (std::size_t f = 0; f < hull.facets.size(); ++f) {
+            if (!hull.facets[f].alive || hull.facets[f].verified) continue;
+            auto sp = support(hull.facets[f].u);
+            if (hull.supports(static_cast<int>(f), sp, "test")) {
+                hull.facets[f].verified = true;
+                continue;
+            }
+            hull.insert(hull.add_point(std::move(sp)), static_cast<int>(f));
+            grew = true;
+            break;
+        }
+    }
+}
+
+TEST_CASE("ridge keys of one word and of two pair the same facets", "[hull6]") {
+    using tgq::detail::Exact;
+    using tgq::detail::V6;
+    std::mt19937_64 rng(23);
+    std::uniform_int_distribution<int> num(-40, 40);
+    int facets = 0;
+    for (int trial = 0; trial < 4; ++trial) {
+        std::vector<std::vector<V6<double>>> sets(2);
+        for (auto& s : sets)
+            for (int k = 0; k < 6 + 2 * trial; ++k) {
+                V6<double> w;
+                for (auto& x : w) x = num(rng) / 8.0;  // dyadic: the exact sets are the same points
+                s.push_back(w);
+            }
+        std::vector<std::vector<V6<Exact>>> exact(sets.size());
+        for (std::size_t c = 0; c < sets.size(); ++c)
+            for (const auto& w : sets[c]) exact[c].push_back({Exact(w[0]), Exact(w[1]), Exact(w[2]), Exact(w[3]), Exact(w[4]), Exact(w[5])});
+        auto same = [&](auto& narrow, auto& wide) {
+            REQUIRE(narrow.facets.size() == wide.facets.size());
+            for (std::size_t f = 0; f < narrow.facets.size(); ++f) {
+                CHECK(narrow.facets[f].alive == wide.facets[f].alive);
+                if (!narrow.facets[f].alive) continue;
+                ++facets;
+                CHECK(narrow.facets[f].v == wide.facets[f].v);
+                CHECK(narrow.facets[f].nb == wide.facets[f].nb);
+            }
+        };
+        tgq::detail::Hull6<double> narrow, wide;
+        wide.wide_ridge_keys = true;
+        grow_full_hull(narrow, sets);
+        grow_full_hull(wide, sets);
+        same(narrow, wide);
+        tgq::detail::Hull6<Exact> narrow_x, wide_x;
+        wide_x.wide_ridge_keys = true;
+        grow_full_hull(narrow_x, exact);
+        grow_full_hull(wide_x, exact);
+        same(narrow_x, wide_x);
+    }
+    CHECK(facets > 1000);
+}
+
 // Pins Hull6<double>::tol() (1e-13): the float force-closure rule
 // (facet_distance.hpp) counts the origin within tol() of K's size from a
 // facet plane as on it. K is a 6-simplex of size 1 whose facet x_0 = -d is

@@ -454,6 +454,9 @@ public:
     /// Float: defer the QR normal of each facet made by insert() until
     /// finalize() (the expanding iteration tests only a few of them).
     bool lazy = false;
+    /// Ridge keys of two words at every size (they are one word while the ids
+    /// fit in 16 bits): lets a test compare the two pairings on small hulls.
+    bool wide_ridge_keys = false;
 
     /// Gives a pending facet its QR normal, offset and tolerance; true when
     /// it was pending (its key may then have grown).
@@ -605,8 +608,8 @@ public:
         // Ridge keys pack the four ids other than q: into one word while
         // every id fits in 16 bits (the quality's hulls hold tens of
         // points), else into two.
-        const std::size_t unmatched = points.size() <= 0xFFFF ? cone_from(q, visible, table1_)
-                                                              : cone_from(q, visible, table2_);
+        const std::size_t unmatched = points.size() <= 0xFFFF && !wide_ridge_keys ? cone_from(q, visible, table1_)
+                                                                                  : cone_from(q, visible, table2_);
         for (int f : visible) {
             facets[f].alive = false;
             free_.push_back(f);
