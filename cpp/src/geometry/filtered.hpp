@@ -9,9 +9,9 @@
 // costs thousands.
 //
 // Why the answer is exact:
-//  - Every input interval encloses its rational (CGAL's to_interval, by MPFR,
-//    rounds outward and does not depend on the FPU mode; scaled_interval
-//    encloses x / 2^s, whose sign is x's for any s).
+//  - Every input interval encloses its rational (enclose in number.hpp bounds
+//    it in any FPU mode; scaled_interval encloses x / 2^s, whose sign is x's
+//    for any s).
 //  - Iv is CGAL::Interval_nt_advanced, whose arithmetic is outward rounded
 //    only while the FPU rounds towards +infinity. interval_sign_of holds
 //    CGAL::Protect_FPU_rounding<true> for exactly the interval evaluation and
@@ -74,7 +74,7 @@ int filtered_sign(F&& on_intervals, G&& exactly) {
 
 /// Interval enclosures of rationals, of their arrays (to_iv(x) for each x),
 /// and of intervals (themselves): the argument conversion of filtered_sign_of.
-inline Iv to_iv(const Exact& x) { return Iv(CGAL::to_interval(x)); }
+inline Iv to_iv(const Exact& x) { return scaled_interval(x, 0); }
 inline const Iv& to_iv(const Iv& x) { return x; }
 template <class T, std::size_t N>
 auto to_iv(const std::array<T, N>& a) {

@@ -326,7 +326,7 @@ public:
             for (const auto& x : pts[q]) lcm_into(d_[q], mpq_denref(x.mpq()));
             for (int c = 0; c < 3; ++c) {
                 to_multiple(x_[q][c], pts[q][c], d_[q]);
-                box_[q][c] = CGAL::to_interval(pts[q][c]);
+                box_[q][c] = enclose(mpq_numref(pts[q][c].mpq()), mpq_denref(pts[q][c].mpq()), 0);
             }
         }
     }
@@ -453,9 +453,8 @@ struct TripleFaces {
 // faces found close up.
 //
 // `hints` (indices into `all`) are tried first, each as one triple: the
-// exact hull passes three points of each face of the float hull of its
-// rounded points (float_face_hints), and when those give every face the
-// search ends there. A hint is only an order: a triple that is not a face
+// exact hull passes the triangles of the float hull of its rounded points
+// (float_face_hints), and when those give every face the search ends there. A hint is only an order: a triple that is not a face
 // is dismissed as any other, and the faces found and the stopping test are
 // the exact ones either way.
 template <class NT>

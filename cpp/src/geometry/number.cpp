@@ -2,6 +2,10 @@
 
 #include <gmp.h>
 
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
 #include <stdexcept>
 
 namespace tgq::detail {
@@ -46,6 +50,48 @@ double round_to_double(mpz_t m, long e, bool sticky) {
 }
 
 }  // namespace
+
+std::pair<double, double> enclose(mpz_srcptr num, mpz_srcptr den, long shift) {
+    const int s = mpz_sgn(num);
+    if (s == 0) return {0.0, 0.0};
+    constexpr double kUlp = 0x1p-53;  // of a double in [0.5, 1)
+    long en = 0, ed = 0;
+    // Truncated towards zero, in [0.5, 1): |num| lies in [mn, mn + kUlp) * 2^en.
+    const double mn = std::fabs(mpz_get_d_2exp(&en, num));
+    const double md = mpz_get_d_2exp(&ed, den);
+    // A double: den a power of two and num's odd part within 53 bits, so mn
+    // is num's whole mantissa; then in the normal range the value is mn * 2^e.
+    // (An odd den, the common case, fails the first test at its lowest bit.)
+    const long den_bits = static_cast<long>(mpz_sizeinbase(den, 2));
+    if (static_cast<long>(mpz_scan1(den, 0)) == den_bits - 1 &&
+        static_cast<long>(mpz_sizeinbase(num, 2)) - static_cast<long>(mpz_scan1(num, 0)) <= 53) {
+        const long e = en - (den_bits - 1) - shift;
+        if (e >= -1021 && e <= 1024) {
+            const double v = std::ldexp(s > 0 ? mn : -mn, static_cast<int>(e));
+            return {v, v};
+        }
+    }
+    const long e = en - ed - shift;
+    // |num / den| lies in [mn / (md + kUlp), (mn + kUlp) / md] * 2^e. The sums
+    // are exact (multiples of kUlp up to 1); each quotient is within an ulp of
+    // the true one in any rounding mode, so one step outwards bounds it.
+    double lo = std::nextafter(mn / (md + kUlp), 0.0);
+    double hi = std::nextafter((mn + kUlp) / md, HUGE_VAL);
+    // Scaled by 2^e: exact in the normal range. Below it ldexp may round, by
+    // less than the smallest subnormal, which can carry a result up to
+    // DBL_MIN but not to 2 DBL_MIN: there the lower bound becomes 0 and the
+    // upper one steps up. Above the range an overflow gives infinity or, when
+    // rounding down or towards zero, DBL_MAX: the upper bound becomes
+    // infinite and the lower one the largest double.
+    const int k = static_cast<int>(std::clamp(e, -2200L, 2200L));
+    lo = std::ldexp(lo, k);
+    hi = std::ldexp(hi, k);
+    if (!(lo >= 2 * DBL_MIN)) lo = 0.0;
+    if (lo > DBL_MAX) lo = DBL_MAX;
+    if (hi < 2 * DBL_MIN) hi = std::nextafter(hi, HUGE_VAL);
+    if (hi >= DBL_MAX) hi = HUGE_VAL;
+    return s > 0 ? std::pair<double, double>{lo, hi} : std::pair<double, double>{-hi, -lo};
+}
 
 double to_double_correctly_rounded(const Exact& x) {
     const int s = CGAL::sign(x);

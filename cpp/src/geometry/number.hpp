@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tgq::detail {
@@ -84,20 +85,29 @@ inline void to_multiple(Z& out, const Exact& v, const Z& den) {
 /// caller holds CGAL::Protect_FPU_rounding<true> (filtered.hpp).
 using Iv = CGAL::Interval_nt_advanced;
 
+/// Bounds [lo, hi] of num / den / 2^shift (den > 0; shift may be negative),
+/// in any rounding mode: the value itself where it is a double (a dyadic
+/// rational whose odd part has at most 53 bits, in the normal range), else
+/// the quotient of the leading bits of num and den widened to hold the
+/// truncated rest, at most 8 eps wide relative. It replaces
+/// CGAL::to_interval, which converts through MPFR: on the exact 2N/3
+/// baseline (callgrind) mpfr_set_q took about 1300 instructions per call and
+/// 9 % of the quality, where enclose takes about 480.
+std::pair<double, double> enclose(mpz_srcptr num, mpz_srcptr den, long shift);
+
 /// An interval holding x / 2^shift (shift may be negative): exact normals
 /// are multi-thousand-bit integers, outside double range until scaled.
 inline Iv scaled_interval(const Exact& x, long shift) {
-    Exact y;  // its own GMP value: a copy of x would share x's (Gmpq is a counted handle)
-    mpq_set(y.mpq(), x.mpq());
-    if (shift > 0) mpq_div_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(shift));
-    else mpq_mul_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(-shift));
-    return Iv(CGAL::to_interval(y));
+    return Iv(enclose(mpq_numref(x.mpq()), mpq_denref(x.mpq()), shift));
 }
 
 inline Iv scaled_interval(mpz_srcptr z, long shift) {
-    Exact x;
-    mpq_set_z(x.mpq(), z);
-    return scaled_interval(x, shift);
+    static const Z one = [] {
+        Z u;
+        mpz_set_ui(u.get(), 1);
+        return u;
+    }();
+    return Iv(enclose(z, one.get(), shift));
 }
 
 template <class NT>
