@@ -454,9 +454,10 @@ struct TripleFaces {
 //
 // `hints` (indices into `all`) are tried first, each as one triple: the
 // exact hull passes the triangles of the float hull of its rounded points
-// (float_face_hints), and when those give every face the search ends there. A hint is only an order: a triple that is not a face
-// is dismissed as any other, and the faces found and the stopping test are
-// the exact ones either way.
+// (float_face_hints), and when those give every face the search ends
+// there. A hint is only an order: a triple that is not a face is dismissed
+// as any other, and the faces found and the stopping test are the exact
+// ones either way.
 template <class NT>
 TripleFaces<NT> planes_from_triples(const std::vector<V3<NT>>& all, double scale,
                                     const std::vector<std::array<std::size_t, 3>>& hints = {}) {
