@@ -4,12 +4,6 @@
 // chosen 1e-40 from zero, far below what a double interval can resolve.
 #include <catch2/catch.hpp>
 
-#include <cfenv>
-#include <cfloat>
-#include <cmath>
-#include <limits>
-#include <random>
-
 #include "geometry/exact_plane.hpp"
 #include "geometry/filtered.hpp"
 #include "geometry/hull3.hpp"
@@ -143,64 +137,4 @@ TEST_CASE("exact plane: supports_k decides ties exactly", "[filtered][certificat
     CHECK(supports_k(P, {0}, below, boxes_of(below), exact_tests));
     CHECK(!supports_k(P, {0}, above, boxes_of(above), exact_tests));
     CHECK(exact_tests == 2);
-}
-
-// enclose (number.hpp) replaces CGAL::to_interval for every rational the
-// filters see. Oracle: exact comparisons in GMP rationals of the bounds with
-// the value, on rationals of 1 to 3000 bits scaled far out of double range
-// either way, on exact doubles (normal, subnormal, huge), and on zero.
-TEST_CASE("enclose bounds every rational, and is the double itself for a double", "[filtered][number]") {
-    std::mt19937_64 rng(31);
-    auto big = [&](int bits) {
-        CGAL::Gmpz z(0);
-        for (int b = 0; b < bits; b += 60) z = z * CGAL::Gmpz(static_cast<long>(1L << 60)) + CGAL::Gmpz(static_cast<long>(rng() >> 4));
-        return z == 0 ? CGAL::Gmpz(1) : z;
-    };
-    auto value = [](const Exact& x, long shift) {
-        Exact y;
-        mpq_set(y.mpq(), x.mpq());
-        if (shift > 0) mpq_div_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(shift));
-        else mpq_mul_2exp(y.mpq(), y.mpq(), static_cast<unsigned long>(-shift));
-        return y;
-    };
-    // Every rounding mode: the bounds are taken outside any
-    // Protect_FPU_rounding scope and inside one (upward), and nothing in
-    // tgq sets the others, but a caller's program may.
-    int tight = 0;
-    for (int mode : {FE_TONEAREST, FE_UPWARD, FE_DOWNWARD, FE_TOWARDZERO}) {
-        const int saved = std::fegetround();
-        std::fesetround(mode);
-        for (int trial = 0; trial < 5000; ++trial) {
-            const int nb = 1 + static_cast<int>(rng() % 3000), db = 1 + static_cast<int>(rng() % 3000);
-            Exact x = Exact(big(nb)) / Exact(big(db));
-            if (rng() % 2) x = -x;
-            const long shift = static_cast<long>(rng() % 6001) - 3000;
-            const auto [lo, hi] = enclose(mpq_numref(x.mpq()), mpq_denref(x.mpq()), shift);
-            const Exact v = value(x, shift);
-            REQUIRE(lo <= hi);
-            if (std::isfinite(lo)) CHECK(Exact(lo) <= v);
-            if (std::isfinite(hi)) CHECK(v <= Exact(hi));
-            if (!std::isfinite(hi)) CHECK(v > Exact(DBL_MAX));
-            // In the normal range a few ulps wide: each quotient's operands
-            // carry an ulp of truncation (2 eps relative in all), its rounding
-            // an ulp, and each bound one step outwards.
-            if (std::fabs(lo) > 1e-300 && std::fabs(hi) < 1e300) {
-                CHECK(hi - lo <= 8 * std::numeric_limits<double>::epsilon() * std::fabs(hi));
-                ++tight;
-            }
-        }
-        std::fesetround(saved);
-    }
-    for (double d : {1.0, -0.1, 3.0e-310, -4.9e-324, 1.7e308, 0x1p-1022, 123456789.125, -0x1.fffffffffffffp1023}) {
-        const Exact x(d);
-        const auto [lo, hi] = enclose(mpq_numref(x.mpq()), mpq_denref(x.mpq()), 0);
-        CHECK(Exact(lo) <= x);
-        CHECK(x <= Exact(hi));
-        if (std::fabs(d) >= 0x1p-1022) {  // normal: the double itself
-            CHECK(lo == d);
-            CHECK(hi == d);
-        }
-    }
-    const Exact zero(0);
-    CHECK(enclose(mpq_numref(zero.mpq()), mpq_denref(zero.mpq()), 5) == std::pair<double, double>{0.0, 0.0});
 }

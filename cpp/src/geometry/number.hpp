@@ -122,6 +122,44 @@ NT dot(const std::array<NT, D>& a, const std::array<NT, D>& b) {
     return s;
 }
 
+/// sum_k sign_k x_k y_k (sign_k = +1 or -1), the same rational as the sum of
+/// Gmpq products but reduced once: each Gmpq product and sum takes gcds of
+/// its multi-thousand-bit numerators (a quarter of an exact quality, with
+/// dot and cross its largest users), where this takes one, of the sum and
+/// the common denominator.
+template <std::size_t K>
+Exact signed_products(const std::array<const Exact*, K>& x, const std::array<const Exact*, K>& y,
+                      const std::array<int, K>& sign) {
+    Z den, t, acc;
+    mpz_set_ui(den.get(), 1);
+    std::array<Z, K> dk;
+    for (std::size_t k = 0; k < K; ++k) {
+        mpz_mul(dk[k].get(), mpq_denref(x[k]->mpq()), mpq_denref(y[k]->mpq()));
+        lcm_into(den, dk[k].get());
+    }
+    for (std::size_t k = 0; k < K; ++k) {
+        if (mpq_sgn(x[k]->mpq()) == 0 || mpq_sgn(y[k]->mpq()) == 0) continue;
+        mpz_divexact(t.get(), den.get(), dk[k].get());
+        mpz_mul(t.get(), t.get(), mpq_numref(x[k]->mpq()));
+        mpz_mul(t.get(), t.get(), mpq_numref(y[k]->mpq()));
+        if (sign[k] > 0) mpz_add(acc.get(), acc.get(), t.get());
+        else mpz_sub(acc.get(), acc.get(), t.get());
+    }
+    Exact r;  // its own GMP value (a fresh Gmpq shares no rep)
+    mpz_swap(mpq_numref(r.mpq()), acc.get());
+    mpz_swap(mpq_denref(r.mpq()), den.get());
+    mpq_canonicalize(r.mpq());
+    return r;
+}
+
+template <std::size_t D>
+Exact dot(const std::array<Exact, D>& a, const std::array<Exact, D>& b) {
+    std::array<const Exact*, D> x, y;
+    std::array<int, D> sign;
+    for (std::size_t i = 0; i < D; ++i) x[i] = &a[i], y[i] = &b[i], sign[i] = 1;
+    return signed_products<D>(x, y, sign);
+}
+
 template <class NT, std::size_t D>
 std::array<NT, D> sub(const std::array<NT, D>& a, const std::array<NT, D>& b) {
     std::array<NT, D> r;
@@ -146,6 +184,11 @@ std::array<NT, D> scale_v(const std::array<NT, D>& a, const NT& s) {
 template <class NT>
 V3<NT> cross(const V3<NT>& a, const V3<NT>& b) {
     return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+inline V3<Exact> cross(const V3<Exact>& a, const V3<Exact>& b) {
+    auto term = [&](int i, int j) { return signed_products<2>({&a[i], &a[j]}, {&b[j], &b[i]}, {1, -1}); };
+    return {term(1, 2), term(2, 0), term(0, 1)};
 }
 
 /// Largest |coordinate| as a double: the scale of the float tolerances.
