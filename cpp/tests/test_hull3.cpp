@@ -38,6 +38,16 @@ void check_exact_hull(const std::vector<V3<Exact>>& pts) {
         CHECK(h.faces[f].size() >= 3);
         for (int v : h.faces[f]) CHECK(tgq::detail::dot(pl.a, h.vertices[v]) == pl.b);
         for (const auto& p : pts) CHECK(tgq::detail::dot(pl.a, p) <= pl.b);
+        // Counter-clockwise about the outward normal: every triangle of the
+        // fan from the loop's first vertex turns positively (in Gmpq
+        // operators, not the hull's planar integer test).
+        const auto& loop = h.faces[f];
+        for (std::size_t k = 1; k + 1 < loop.size(); ++k) {
+            const V3<Exact>& o = h.vertices[loop[0]];
+            const V3<Exact> a = tgq::detail::sub(h.vertices[loop[k]], o), b = tgq::detail::sub(h.vertices[loop[k + 1]], o);
+            const V3<Exact> c{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+            CHECK(pl.a[0] * c[0] + pl.a[1] * c[1] + pl.a[2] * c[2] > 0);
+        }
     }
     const long v = static_cast<long>(h.vertices.size()), e = static_cast<long>(h.edges.size()),
                f = static_cast<long>(h.faces.size());
@@ -93,6 +103,27 @@ TEST_CASE("exact hull: clusters of points 1e-31 apart stay distinct vertices", "
                 pts.push_back({p[0] + tiny * Exact(off(rng)), p[1] + tiny * Exact(off(rng)), p[2] + tiny * Exact(off(rng))});
         }
         check_exact_hull(pts);
+    }
+}
+
+TEST_CASE("exact hull: face loops whose vertices doubles cannot order", "[hull3][exact][degenerate]") {
+    // A prism over points of the parabola y = x^2, three of them 1e-30
+    // apart: seen from the loop's first vertex they lie in directions that
+    // differ by about 1e-30, below what intervals resolve, so the loop's
+    // order is decided exactly.
+    const Exact tiny = Exact(1) / Exact(CGAL::Gmpz("1000000000000000000000000000000"));
+    std::vector<Exact> xs{Exact(0), Exact(1), Exact(1) + tiny, Exact(1) + 2 * tiny, ratio(3, 2), Exact(2)};
+    for (const Exact& z : {Exact(0), ratio(5, 7)}) {
+        std::vector<V3<Exact>> pts;
+        for (const Exact& x : xs)
+            for (const Exact& h : {z, z + 1}) pts.push_back({x, x * x, h});
+        check_exact_hull(pts);
+        // Rotated so that no face lies in a coordinate plane.
+        std::vector<V3<Exact>> turned;
+        for (const auto& p : pts)
+            turned.push_back({ratio(3, 5) * p[0] - ratio(4, 5) * p[2], p[1] + ratio(1, 3) * p[0], ratio(4, 5) * p[0] + ratio(3, 5) * p[2]});
+        check_exact_hull(turned);
+        CHECK(hull3(turned).vertices.size() == 12);
     }
 }
 

@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 
 namespace tgq::detail {
@@ -612,9 +613,44 @@ void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vert
     const std::array<Iv, 3> ri = to_iv(r0);
     std::vector<std::array<Iv, 3>> box(vertices.size());
     for (int v : loop) box[v] = to_iv(vertices[v]);
+    // The rational fallback in integers: with each vertex's two planar
+    // coordinates over their common denominator d > 0, the orientation's
+    // sign is that of det [[d_o, X_o, Y_o], [d_a, X_a, Y_a], [d_b, X_b, Y_b]]
+    // (each row scaled by its d), which needs no gcd; the Gmpq form's were
+    // 5 % of an exact N+1/3 quality, on vertices clustered within the
+    // intervals' resolution.
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    std::vector<std::optional<std::array<Z, 3>>> homogeneous(vertices.size());
+    auto homog = [&](int v) -> const std::array<Z, 3>& {
+        auto& h = homogeneous[v];
+        if (!h) {
+            h.emplace();
+            auto& [d, x, y] = *h;
+            mpz_set(d.get(), mpq_denref(vertices[v][i].mpq()));
+            lcm_into(d, mpq_denref(vertices[v][j].mpq()));
+            to_multiple(x, vertices[v][i], d);
+            to_multiple(y, vertices[v][j], d);
+        }
+        return *h;
+    };
+    Z t, u, det;
+    auto exact_orient = [&](int a, int b) {
+        const auto& [dO, xO, yO] = homog(loop[0]);
+        const auto& [dA, xA, yA] = homog(a);
+        const auto& [dB, xB, yB] = homog(b);
+        mpz_mul(t.get(), xA.get(), yB.get());
+        mpz_submul(t.get(), yA.get(), xB.get());
+        mpz_mul(det.get(), dO.get(), t.get());
+        mpz_mul(t.get(), dA.get(), yB.get());
+        mpz_submul(t.get(), yA.get(), dB.get());
+        mpz_submul(det.get(), xO.get(), t.get());
+        mpz_mul(u.get(), dA.get(), xB.get());
+        mpz_submul(u.get(), xA.get(), dB.get());
+        mpz_addmul(det.get(), yO.get(), u.get());
+        return mpz_sgn(det.get());
+    };
     auto orient = [&](int a, int b) {
-        return nk * filtered_sign([&] { return orientation(ri, box[a], box[b]); },
-                                  [&] { return CGAL::sign(orientation(r0, vertices[a], vertices[b])); });
+        return nk * filtered_sign([&] { return orientation(ri, box[a], box[b]); }, [&] { return exact_orient(a, b); });
     };
     std::sort(loop.begin() + 1, loop.end(), [&](int a, int b) { return a != b && orient(a, b) > 0; });
 }
