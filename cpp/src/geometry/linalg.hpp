@@ -136,14 +136,19 @@ int rank(Matrix<NT> m) {
     return static_cast<int>(rref(m).size());
 }
 
-/// Solves the square system a x = b; returns false when a is singular.
+/// Solves a X = B for every column of B (a n x n, B n x m) with one
+/// elimination of a: returns false when a is singular (B is then
+/// unspecified). Each column goes through the same operations, in the same
+/// order, as a call of solve on it alone, so the answers are those of m
+/// calls to the last bit; the exact fingertip stages solved one 3x3 or
+/// rank x rank system per tendon, each time eliminating it anew in rationals.
 /// Float path: a pivot within eps * scale of zero counts as zero; `scale`
 /// defaults to max|a|, but a caller solving a sub-block must pass the scale
 /// of the whole matrix, or rounding residue would pass for a pivot.
 /// `smallest_pivot`, when given, is lowered to the smallest pivot over scale.
 template <class NT>
-bool solve(Matrix<NT> a, std::vector<NT>& b, double scale = -1, double* smallest_pivot = nullptr) {
-    const int n = a.rows;
+bool solve_columns(Matrix<NT> a, Matrix<NT>& b, double scale = -1, double* smallest_pivot = nullptr) {
+    const int n = a.rows, m = b.cols;
     if (scale < 0) scale = max_magnitude(a);
     for (int c = 0; c < n; ++c) {
         int best = -1;
@@ -157,21 +162,33 @@ bool solve(Matrix<NT> a, std::vector<NT>& b, double scale = -1, double* smallest
         if (smallest_pivot) *smallest_pivot = std::min(*smallest_pivot, best_mag / scale);
         if (best != c) {
             for (int j = 0; j < n; ++j) std::swap(a(c, j), a(best, j));
-            std::swap(b[c], b[best]);
+            for (int q = 0; q < m; ++q) std::swap(b(c, q), b(best, q));
         }
         for (int i = c + 1; i < n; ++i) {
             if (a(i, c) == NT(0)) continue;
             const NT f = a(i, c) / a(c, c);
             for (int j = c; j < n; ++j) a(i, j) -= f * a(c, j);
-            b[i] -= f * b[c];
+            for (int q = 0; q < m; ++q) b(i, q) -= f * b(c, q);
         }
     }
-    for (int i = n - 1; i >= 0; --i) {
-        NT s = b[i];
-        for (int j = i + 1; j < n; ++j) s -= a(i, j) * b[j];
-        b[i] = s / a(i, i);
-    }
+    for (int q = 0; q < m; ++q)
+        for (int i = n - 1; i >= 0; --i) {
+            NT s = b(i, q);
+            for (int j = i + 1; j < n; ++j) s -= a(i, j) * b(j, q);
+            b(i, q) = s / a(i, i);
+        }
     return true;
+}
+
+/// Solves the square system a x = b (solve_columns with one column);
+/// returns false when a is singular.
+template <class NT>
+bool solve(Matrix<NT> a, std::vector<NT>& b, double scale = -1, double* smallest_pivot = nullptr) {
+    Matrix<NT> col(a.rows, 1);
+    for (int i = 0; i < a.rows; ++i) col(i, 0) = std::move(b[i]);
+    const bool ok = solve_columns(std::move(a), col, scale, smallest_pivot);
+    for (int i = 0; i < col.rows; ++i) b[i] = std::move(col(i, 0));
+    return ok;
 }
 
 /// y = M x for one fixed M and many x. Exact: M is held as integers over

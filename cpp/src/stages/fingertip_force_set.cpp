@@ -125,12 +125,9 @@ Slice<NT> slice_of(const Finger& finger, const FingerKinematics& kin, const std:
     for (int r = 0; r < 3; ++r)
         for (int i = 0; i < 3; ++i) jbt(r, i) = jac(i, pivot_joints[r]);
     s.g = Matrix<NT>(3, l);
-    for (int j = 0; j < l; ++j) {
-        std::vector<NT> b(3);
-        for (int r = 0; r < 3; ++r) b[r] = arms(pivot_joints[r], j);
-        if (!solve(jbt, b)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
-        for (int i = 0; i < 3; ++i) s.g(i, j) = b[i];
-    }
+    for (int r = 0; r < 3; ++r)
+        for (int j = 0; j < l; ++j) s.g(r, j) = arms(pivot_joints[r], j);
+    if (!solve_columns(jbt, s.g)) throw DegenerateInput(field + ".posture", "the fingertip Jacobian is singular at the posture");
     return s;
 }
 
@@ -695,7 +692,7 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
     std::vector<char> in_s(l);
     std::vector<int> rest;
     rest.reserve(r);
-    Matrix<NT> as(rank_a, rank_a);
+    Matrix<NT> as(rank_a, rank_a), rhs(rank_a, static_cast<int>(r));
     std::vector<std::vector<NT>> coef(r, std::vector<NT>(rank_a));
     std::vector<std::array<std::vector<NT>, 2>> term(r);  // term[c][up][i] = coef[c][i] * bound
     for (auto& tc : term)
@@ -708,16 +705,17 @@ std::vector<V3<NT>> enumerated_points(const Slice<NT>& slice, const std::string&
         for (int s : subset) in_s[s] = 1;
         rest.clear();
         for (int j = 0; j < l; ++j) if (!in_s[j]) rest.push_back(j);
-        // T_S = -A_S^-1 A_rest T_rest, one column of A_rest at a time.
+        // T_S = -A_S^-1 A_rest T_rest, every column of A_rest in one
+        // elimination of A_S (none to solve when no tension is free).
         for (int i = 0; i < rank_a; ++i)
             for (int c = 0; c < rank_a; ++c) as(i, c) = a(i, subset[c]);
-        bool singular = false;
         double pivot = 1;  // the subset's smallest pivot, kept only where it gives a point
-        for (std::size_t c = 0; c < rest.size() && !singular; ++c) {
-            std::vector<NT>& b = coef[c];
-            for (int i = 0; i < rank_a; ++i) b[i] = -a(i, rest[c]);
-            singular = !solve(as, b, a_scale, &pivot);
-        }
+        for (std::size_t c = 0; c < rest.size(); ++c)
+            for (int i = 0; i < rank_a; ++i) rhs(i, static_cast<int>(c)) = -a(i, rest[c]);
+        const bool singular = r > 0 && !solve_columns(as, rhs, a_scale, &pivot);
+        if (!singular)
+            for (std::size_t c = 0; c < rest.size(); ++c)
+                for (int i = 0; i < rank_a; ++i) coef[c][i] = rhs(i, static_cast<int>(c));
         if (!singular) {
             // The free tensions' bound patterns, depth first: partial[d] is
             // the sum of the first d columns' terms, shared by the 2^(r-d)
@@ -914,13 +912,9 @@ std::optional<Hull3<Exact>> proved_from_float(const Finger& finger, const Finger
             for (int i = 0; i < r; ++i)
                 for (int c = 0; c < r; ++c) as(i, c) = ex.a(i, subsets[k][c]);
             d.m = Matrix<Exact>(r, l);
-            d.state = 1;
-            for (int j = 0; j < l && d.state == 1; ++j) {
-                std::vector<Exact> col(r);
-                for (int i = 0; i < r; ++i) col[i] = ex.a(i, j);
-                if (!solve(as, col)) d.state = -1;
-                for (int i = 0; i < r; ++i) d.m(i, j) = col[i];
-            }
+            for (int i = 0; i < r; ++i)
+                for (int j = 0; j < l; ++j) d.m(i, j) = ex.a(i, j);
+            d.state = solve_columns(as, d.m) ? 1 : -1;
             for (const auto& x : d.m.a) d.md.push_back(CGAL::to_double(x));
         }
         return d.state > 0 ? &d : nullptr;
