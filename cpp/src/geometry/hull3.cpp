@@ -19,6 +19,7 @@
 #include <numeric>
 #include <optional>
 #include <set>
+#include <tuple>
 
 namespace tgq::detail {
 
@@ -323,12 +324,8 @@ class TripleTest<Exact> {
 public:
     TripleTest(const std::vector<V3<Exact>>& pts, double /*scale*/) : n_(pts.size()), x_(n_), d_(n_), box_(n_) {
         for (std::size_t q = 0; q < n_; ++q) {
-            mpz_set_ui(d_[q].get(), 1);
-            for (const auto& x : pts[q]) lcm_into(d_[q], mpq_denref(x.mpq()));
-            for (int c = 0; c < 3; ++c) {
-                to_multiple(x_[q][c], pts[q][c], d_[q]);
-                box_[q][c] = enclose(mpq_numref(pts[q][c].mpq()), mpq_denref(pts[q][c].mpq()), 0);
-            }
+            to_integers(pts[q], d_[q], x_[q]);
+            box_[q] = to_iv(pts[q]);
         }
     }
     void pair(std::size_t i, std::size_t k) {
@@ -422,13 +419,13 @@ public:
 
 private:
     I3 diff(std::size_t a, std::size_t b) const {
-        return {I(box_[a][0]) - I(box_[b][0]), I(box_[a][1]) - I(box_[b][1]), I(box_[a][2]) - I(box_[b][2])};
+        return {box_[a][0] - box_[b][0], box_[a][1] - box_[b][1], box_[a][2] - box_[b][2]};
     }
 
     std::size_t n_;
     std::vector<std::array<Z, 3>> x_;                            // point q times d_[q]
     std::vector<Z> d_;                                           // point q's denominator
-    std::vector<std::array<std::pair<double, double>, 3>> box_;  // points as intervals
+    std::vector<I3> box_;                                        // points as intervals
     std::size_t i_ = 0, j_ = 0, k_ = 0;
     I3 d2_{}, c_{};
     std::array<Z, 3> e1_, e2_, nrm_;
@@ -613,31 +610,28 @@ void order_loop_exact(std::vector<int>& loop, const std::vector<V3<Exact>>& vert
     const std::array<Iv, 3> ri = to_iv(r0);
     std::vector<std::array<Iv, 3>> box(vertices.size());
     for (int v : loop) box[v] = to_iv(vertices[v]);
-    // The rational fallback in integers: with each vertex's two planar
-    // coordinates over their common denominator d > 0, the orientation's
-    // sign is that of det [[d_o, X_o, Y_o], [d_a, X_a, Y_a], [d_b, X_b, Y_b]]
-    // (each row scaled by its d), which needs no gcd; the Gmpq form's were
-    // 5 % of an exact N+1/3 quality, on vertices clustered within the
-    // intervals' resolution.
+    // The rational fallback in integers: with each vertex over its common
+    // denominator d > 0 (to_integers), the orientation's sign is that of
+    // det [[d_o, X_o, Y_o], [d_a, X_a, Y_a], [d_b, X_b, Y_b]] in the two
+    // planar coordinates (each row scaled by its d), which needs no gcd; the
+    // Gmpq form's were 5 % of an exact N+1/3 quality, on vertices clustered
+    // within the intervals' resolution.
     const int i = (k + 1) % 3, j = (k + 2) % 3;
-    std::vector<std::optional<std::array<Z, 3>>> homogeneous(vertices.size());
-    auto homog = [&](int v) -> const std::array<Z, 3>& {
-        auto& h = homogeneous[v];
-        if (!h) {
-            h.emplace();
-            auto& [d, x, y] = *h;
-            mpz_set(d.get(), mpq_denref(vertices[v][i].mpq()));
-            lcm_into(d, mpq_denref(vertices[v][j].mpq()));
-            to_multiple(x, vertices[v][i], d);
-            to_multiple(y, vertices[v][j], d);
-        }
-        return *h;
+    struct IntPoint {
+        Z d;
+        std::array<Z, 3> x;
+    };
+    std::vector<std::optional<IntPoint>> integral(vertices.size());
+    auto planar = [&](int v) {
+        auto& p = integral[v];
+        if (!p) to_integers(vertices[v], p.emplace().d, p->x);
+        return std::tie(p->d, p->x[i], p->x[j]);
     };
     Z t, u, det;
     auto exact_orient = [&](int a, int b) {
-        const auto& [dO, xO, yO] = homog(loop[0]);
-        const auto& [dA, xA, yA] = homog(a);
-        const auto& [dB, xB, yB] = homog(b);
+        const auto [dO, xO, yO] = planar(loop[0]);
+        const auto [dA, xA, yA] = planar(a);
+        const auto [dB, xB, yB] = planar(b);
         mpz_mul(t.get(), xA.get(), yB.get());
         mpz_submul(t.get(), yA.get(), xB.get());
         mpz_mul(det.get(), dO.get(), t.get());

@@ -400,9 +400,7 @@ private:
     };
     static IntWrench integral(const V6<NT>& w) {
         IntWrench r;
-        mpz_set_ui(r.e.get(), 1);
-        for (const auto& x : w) lcm_into(r.e, mpq_denref(x.mpq()));
-        for (int k = 0; k < 6; ++k) to_multiple(r.y[k], w[k], r.e);
+        to_integers(w, r.e, r.y);
         return r;
     }
     // t = u . w.y, for an integral u

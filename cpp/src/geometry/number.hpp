@@ -81,6 +81,16 @@ inline void to_multiple(Z& out, const Exact& v, const Z& den) {
     mpz_mul(out.get(), out.get(), mpq_numref(v.mpq()));
 }
 
+/// v as integers over one positive denominator: d = the lcm of v's
+/// denominators and x[k] = v[k] d, so that products of coordinates of such
+/// points (the exact fallbacks of the filtered predicates) need no gcd.
+template <std::size_t N>
+void to_integers(const std::array<Exact, N>& v, Z& d, std::array<Z, N>& x) {
+    mpz_set_ui(d.get(), 1);
+    for (const auto& c : v) lcm_into(d, mpq_denref(c.mpq()));
+    for (std::size_t k = 0; k < N; ++k) to_multiple(x[k], v[k], d);
+}
+
 /// The exact stages' filter type: interval arithmetic, valid while the
 /// caller holds CGAL::Protect_FPU_rounding<true> (filtered.hpp).
 using Iv = CGAL::Interval_nt_advanced;
