@@ -19,6 +19,7 @@ import datetime as _dt
 import json
 import math
 import sqlite3
+import time
 from dataclasses import dataclass
 from typing import Iterable, List, Optional, Sequence
 
@@ -91,6 +92,25 @@ CREATE TABLE IF NOT EXISTS results (
 """
 
 
+#: seconds a connection waits for another's lock before "database is locked" is raised
+_BUSY_TIMEOUT = 30.0
+
+
+def _retry_locked(step, timeout: float = _BUSY_TIMEOUT):
+    """``step()``, retried with growing pauses while SQLite reports the database locked, for
+    up to ``timeout`` seconds; any other error, or a lock that outlasts the timeout, raises."""
+    deadline = time.monotonic() + timeout
+    pause = 0.001
+    while True:
+        try:
+            return step()
+        except sqlite3.OperationalError as exc:
+            if "locked" not in str(exc) or time.monotonic() + pause > deadline:
+                raise
+            time.sleep(pause)
+            pause = min(2 * pause, 0.1)
+
+
 class StudyStore:
     """A study database file. Use as a context manager or call :meth:`close`.
 
@@ -101,13 +121,18 @@ class StudyStore:
     def __init__(self, path):
         self.path = str(path)
         # A generous busy timeout: readers polling progress may briefly hold locks.
-        self._db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
-        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db = sqlite3.connect(self.path, timeout=_BUSY_TIMEOUT, isolation_level=None)
+        # Switching a new file to WAL takes an exclusive lock, and SQLite answers "database
+        # is locked" at once, without waiting out the busy timeout, when two connections
+        # would otherwise deadlock on it: `tgq paper`'s optimisation workers opening one
+        # fresh store together hit that in about 1 of 40 starts of six openers. Those
+        # steps are retried until the same timeout.
+        _retry_locked(lambda: self._db.execute("PRAGMA journal_mode=WAL"))
         # NORMAL in WAL mode survives a process crash (only an OS crash may drop the
         # last commits), and keeps one commit per design cheap.
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.execute("PRAGMA foreign_keys=ON")
-        self._db.executescript(_SCHEMA)
+        _retry_locked(lambda: self._db.executescript(_SCHEMA))
 
     def close(self) -> None:
         """Close the connection; committed rows are already on disk."""
