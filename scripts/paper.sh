@@ -5,6 +5,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-python3 -m pip install -q --upgrade pip
+. scripts/venv.sh
 python3 -m pip install -q ".[paper]"
 tgq paper --out "${1:-paper-results}"

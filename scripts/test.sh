@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 step() { echo "== $* (at ${SECONDS} s)"; }
 step "system packages"
 bash scripts/install-deps.sh
-python3 -m pip install -q --upgrade pip
+. scripts/venv.sh
 # The wheel is built in build/ci, a CMake tree kept for the installed C++
 # package below (the library compiles once for both).
 step "pip install (builds the wheel in build/ci)"
