@@ -138,6 +138,38 @@ def test_processes_opening_a_fresh_store_together_all_open_it(tmp_path):
         assert errors.empty(), errors.get()
 
 
+def _open_study_after(path, barrier, errors):
+    barrier.wait()
+    try:
+        with StudyStore(path) as db:
+            open_default(db)
+    except Exception as exc:  # reported to the parent, which asserts there were none
+        errors.put(repr(exc))
+
+
+def test_processes_opening_one_new_study_together_share_it(tmp_path):
+    """Two `tgq optimize --case C --out SAME` started together both find no study of C and
+    both insert one unless the look-up and the insert are one transaction (the second
+    then breaks the UNIQUE constraint). Six openers released together by a barrier, 15
+    times, on a store whose file already exists so that only the study is new."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    for trial in range(15):
+        path = str(tmp_path / f"s{trial}.sqlite")
+        StudyStore(path).close()
+        barrier, errors = ctx.Barrier(6), ctx.Queue()
+        procs = [ctx.Process(target=_open_study_after, args=(path, barrier, errors)) for _ in range(6)]
+        for p in procs:
+            p.start()
+        for p in procs:
+            p.join(60)
+        assert all(p.exitcode == 0 for p in procs)
+        assert errors.empty(), errors.get()
+        with StudyStore(path) as db:
+            assert len(db.studies()) == 1
+
+
 def test_only_a_lock_is_retried_and_not_beyond_the_timeout(monkeypatch):
     from tgq import store
 

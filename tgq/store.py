@@ -23,10 +23,14 @@ import time
 from dataclasses import dataclass
 from typing import Iterable, List, Optional, Sequence
 
-__all__ = ["StoreMismatchError", "StudyInfo", "ResultRow", "StudyStore", "code_version"]
+__all__ = ["StoreError", "StoreMismatchError", "StudyInfo", "ResultRow", "StudyStore", "code_version"]
 
 
-class StoreMismatchError(ValueError):
+class StoreError(ValueError):
+    """The store file cannot be used: not an SQLite database, damaged, or not openable."""
+
+
+class StoreMismatchError(StoreError):
     """A stored study exists under this case but was made with different settings.
 
     Resuming it would mix two different experiments in one table, so the store refuses.
@@ -120,6 +124,16 @@ class StudyStore:
 
     def __init__(self, path):
         self.path = str(path)
+        self._db = None
+        try:
+            self._open()
+        except sqlite3.DatabaseError as exc:
+            if self._db is not None:
+                self._db.close()
+            raise StoreError(f"store: expected a tgq study store (an SQLite file) at {self.path!r}, "
+                             f"got one SQLite cannot use ({exc})") from None
+
+    def _open(self) -> None:
         # A generous busy timeout: readers polling progress may briefly hold locks.
         self._db = sqlite3.connect(self.path, timeout=_BUSY_TIMEOUT, isolation_level=None)
         # Switching a new file to WAL takes an exclusive lock, and SQLite answers "database
@@ -171,18 +185,27 @@ class StudyStore:
         names = [str(x) for x in parameter_names]
         # Normalise through JSON so tuples vs lists and key order compare equal.
         settings = json.loads(json.dumps(settings or {}, sort_keys=True))
-        stored = self.get_study(case)
-        if stored is None:
-            created = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-            with self._db:
-                self._db.execute("BEGIN")
+        # The look-up and the insert are one write transaction: two runs opening one new
+        # study together would otherwise both find none and the second insert would break
+        # the UNIQUE constraint on "case".
+        _retry_locked(lambda: self._db.execute("BEGIN IMMEDIATE"))
+        try:
+            stored = self.get_study(case)
+            if stored is None:
+                created = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
                 self._db.execute(
                     'INSERT INTO studies ("case", n, seed, parameter_names, settings, created, '
                     "code_version) VALUES (?, ?, ?, ?, ?, ?, ?)",
                     (case, n, seed, json.dumps(names), json.dumps(settings, sort_keys=True),
                      created, code_version),
                 )
-            return self.get_study(case)
+                stored = self.get_study(case)
+                self._db.execute("COMMIT")
+                return stored
+            self._db.execute("COMMIT")
+        except BaseException:
+            self._db.execute("ROLLBACK")
+            raise
         for field, want in (("n", n), ("seed", seed), ("parameter_names", names),
                             ("settings", settings), ("code_version", code_version)):
             have = getattr(stored, field)
