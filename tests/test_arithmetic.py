@@ -61,8 +61,8 @@ def test_float_results_have_no_exact_numbers(grasp):
 
 def test_python_layer_passes_the_fractions_on(grasp):
     r = tgq.quality(grasp, exact=True)
-    assert isinstance(r.value_squared, Fraction) and math.isclose(math.sqrt(r.value_squared), r.value)
-    assert r.to_dict()["quality_squared_exact"] == f"{r.value_squared.numerator}/{r.value_squared.denominator}"
+    assert isinstance(r.quality_squared_exact, Fraction) and math.isclose(math.sqrt(r.quality_squared_exact), r.quality)
+    assert r.to_dict()["quality_squared_exact"] == f"{r.quality_squared_exact.numerator}/{r.quality_squared_exact.denominator}"
     w = tgq.contact_wrenches(grasp, 1, exact=True)
     assert w.dtype == object and w.shape[1] == 6 and isinstance(w[0, 0], Fraction)
 

@@ -32,7 +32,7 @@ def test_paper_family_same_bits_as_grasp_dict(design, fingers):
     r = PaperFamily(design, fingers).quality_many(P, threads=2)
     expected = _per_design(design, fingers, names, P)
     assert all(e is None for e in r.errors)
-    assert [float(q) for q in r.value] == [q for q, _ in expected]
+    assert [float(q) for q in r.quality] == [q for q, _ in expected]
     assert [bool(f) for f in r.force_closure] == [f for _, f in expected]
 
 
@@ -104,7 +104,7 @@ def test_core_rows_with_invalid_grasps_carry_the_typed_error():
     r = batch.quality_many(t, [[0.5, 125.0], [-0.1, 125.0], [0.5, 100.0]], threads=2)
     assert r.ok.tolist() == [True, False, True]
     assert r.errors[1].startswith("InvalidInputError: contacts[0].friction")
-    assert math.isnan(r.value[1]) and r.value[0] > 0 and r.value[2] != r.value[0]
+    assert math.isnan(r.quality[1]) and r.quality[0] > 0 and r.quality[2] != r.quality[0]
 
 
 def test_bad_templates_and_matrices_are_typed_errors():
@@ -122,7 +122,7 @@ def test_bad_templates_and_matrices_are_typed_errors():
         batch.quality_many(t, np.ones((2, 1, 1)))
     with pytest.raises(tgq.InvalidInputError, match="threads"):
         batch.quality_many(t, np.ones((2, 1)) * 16.0, threads=0)
-    assert batch.quality_many(t, np.zeros((0, 1))).value.shape == (0,)
+    assert batch.quality_many(t, np.zeros((0, 1))).quality.shape == (0,)
     with pytest.raises(tgq.InvalidInputError, match="parameters"):
         batch.quality_many(t, [["a"]])
     with pytest.raises(tgq.InvalidInputError, match="grasp"):
@@ -136,7 +136,7 @@ def test_exact_batch_matches_exact_quality():
     P = mc.sample_designs("N+1", 2, [5])
     r = PaperFamily("N+1", 2).quality_many(P, exact=True)
     g = mc.TgqEvaluator("N+1", 2).grasp(dict(zip(names, P[0])))
-    assert r.value[0] == tgq.quality(g, exact=True).value
+    assert r.quality[0] == tgq.quality(g, exact=True).quality
 
 
 def test_run_study_with_batch_equals_design_by_design():
@@ -157,8 +157,8 @@ def test_simplified_batch_same_bits_as_simplified_evaluator():
     names = paper.parameter_names("2N")
     P = mc.sample_designs("2N", 3, range(4))
     r = PaperFamily("2N", 3).quality_many(P, simplify=12, threads=2)
-    assert [float(q) for q in r.value] == [q for q, _ in _per_design("2N", 3, names, P, simplify=12)]
-    assert r.value.tolist() != PaperFamily("2N", 3).quality_many(P).value.tolist()
+    assert [float(q) for q in r.quality] == [q for q, _ in _per_design("2N", 3, names, P, simplify=12)]
+    assert r.quality.tolist() != PaperFamily("2N", 3).quality_many(P).quality.tolist()
 
 
 def test_exact_rows_on_two_threads_equal_one_thread():
@@ -168,7 +168,7 @@ def test_exact_rows_on_two_threads_equal_one_thread():
     fam = PaperFamily("N+1", 2)
     a = fam.quality_many(P, exact=True, threads=1)
     b = fam.quality_many(P, exact=True, threads=2)
-    assert a.value.tolist() == b.value.tolist() and a.errors == b.errors == [None] * 4
+    assert a.quality.tolist() == b.quality.tolist() and a.errors == b.errors == [None] * 4
 
 
 def test_inputs_no_slot_can_write_fall_back_to_the_per_design_route():

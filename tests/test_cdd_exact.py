@@ -76,7 +76,7 @@ def test_corpus_size_and_kinds():
 def test_tgq_exact_quality_equals_cdd(case):
     """Oracle: cddlib's exact q^2 (stored): tgq's exact value_squared must equal it as a rational."""
     r = tgq.quality(_grasp(case), exact=True)
-    assert cdd_exact.ratio(r.value_squared or 0) == case["quality_squared_exact"]
+    assert cdd_exact.ratio(r.quality_squared_exact or 0) == case["quality_squared_exact"]
     assert r.force_closure == (case["kind"] == "positive")
 
 
@@ -100,7 +100,7 @@ def test_cdd_rederives_the_corpus_and_agrees_with_tgq(case):
     for key in ("quality_squared_exact", "kind", "fingertips", "objects", "wrenches_equal_tgq"):
         assert got[key] == case[key], key
     r = tgq.quality(_grasp(case), exact=True)
-    assert Fraction(got["quality_squared_exact"]) == Fraction(r.value_squared or 0)
+    assert Fraction(got["quality_squared_exact"]) == Fraction(r.quality_squared_exact or 0)
 
 
 # ----------------------------------------------------------------------------- the oracle itself
@@ -191,7 +191,7 @@ def test_mutation_one_added_wrench_beyond_the_binding_facet_changes_q2():
     i = r.binding_support[0][0]
     sets[0].append(tuple(x + Fraction(1, 1000) * y for x, y in zip(sets[0][i], u)))
     got = cdd_exact.quality_squared(sets)["q2"]
-    assert got > Fraction(r.value_squared)
+    assert got > Fraction(r.quality_squared_exact)
 
 
 def test_mutation_one_ulp_in_the_jacobian_changes_the_vertex_set(monkeypatch):

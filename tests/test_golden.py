@@ -59,11 +59,11 @@ def test_float_matches_stored_exact(case):
     if exact <= zero:
         # Includes collinear_1: ideally q = 0, but exact arithmetic on the rounded inputs finds
         # force closure with q ~ 1e-16; float rightly calls that 0, so closure may differ here.
-        assert r.value <= zero
+        assert r.quality <= zero
     else:
-        assert r.value == pytest.approx(exact, rel=REL, abs=0)
+        assert r.quality == pytest.approx(exact, rel=REL, abs=0)
         assert r.force_closure == case["force_closure"]
-    assert r.value == pytest.approx(case["quality_float"], rel=REL, abs=1e-9 * case["wrench_scale"])
+    assert r.quality == pytest.approx(case["quality_float"], rel=REL, abs=1e-9 * case["wrench_scale"])
 
 
 @pytest.mark.parametrize("case", CASES, ids=IDS)
@@ -97,7 +97,7 @@ def test_rejected_cases_still_rejected():
 @pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_exact_reproduces_stored_rationals(case):
     r = tgq.quality(_grasp(case), exact=True)
-    vs = r.value_squared or Fraction(0)
+    vs = r.quality_squared_exact or Fraction(0)
     assert f"{vs.numerator}/{vs.denominator}" == case["quality_squared_exact"]
     assert r.force_closure == case["force_closure"]
     counts = [{"fingertip_vertices": c["fingertip_vertices"], "object_vertices": c["object_vertices"]} for c in r.contacts]
@@ -107,13 +107,13 @@ def test_exact_reproduces_stored_rationals(case):
 @pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_certified_returns_the_stored_rationals(case):
     r = tgq.quality(_grasp(case), certified=True)
-    vs = r.value_squared or Fraction(0)
+    vs = r.quality_squared_exact or Fraction(0)
     assert f"{vs.numerator}/{vs.denominator}" == case["quality_squared_exact"]
     assert r.certificate in ("verified", "corrected")
     exact = math.sqrt(Fraction(case["quality_squared_exact"]))
     if r.certificate == "verified":
         # A verified float answer is the exact one to float accuracy.
-        assert r.float_value == pytest.approx(exact, rel=1e-12, abs=1e-12 * case["wrench_scale"])
+        assert r.float_quality == pytest.approx(exact, rel=1e-12, abs=1e-12 * case["wrench_scale"])
 
 
 # ----------------------------------------------------------------------------- provenance

@@ -107,7 +107,7 @@ def test_certified_enumeration_of_the_n1_baseline_is_the_exact_one():
     assert len(w.offsets) == 60
     assert w.volume == 39470533.20858718
     assert float(Fraction(w.volume_exact)) == w.volume
-    assert Fraction(w.quality_squared_exact) == tgq.quality(g, exact=True).value_squared
+    assert Fraction(w.quality_squared_exact) == tgq.quality(g, exact=True).quality_squared_exact
     assert w.volume == pytest.approx(39470533.208586894, rel=1e-9)  # Qhull (the C++ test's oracle)
     assert w.float_volume == pytest.approx(w.volume, rel=1e-12)
     assert np.allclose(np.linalg.norm(w.normals, axis=1), 1.0)
@@ -154,3 +154,26 @@ def test_certified_enumeration_equals_cdd(case):
     assert not equations and len(w.offsets) == len(facets)
     assert Fraction(w.volume_exact) == cdd_exact.volume(points, facets)
     assert Fraction(w.quality_squared_exact) == Fraction(case["quality_squared_exact"])
+
+
+def test_the_result_is_a_documented_dataclass_with_strict_json():
+    """tgq.grasp_wrench_set returns tgq.GraspWrenchSet (not the core's object): numpy arrays
+    of the documented shapes, Fractions for the exact numbers, and a to_dict() that a strict
+    parser reads back (regression guard against the core's own fields)."""
+    import dataclasses
+
+    import strict_json
+    from tgq import _core
+
+    import tgq.paper
+
+    g = tgq.paper.baseline("N+1", 2, cone_edges=3, friction=0.2)  # small: about 1 s
+    w = tgq.grasp_wrench_set(g, certified=True)
+    core = _core.grasp_wrench_set(g, "float", True)
+    assert isinstance(w, tgq.GraspWrenchSet) and dataclasses.is_dataclass(w)
+    assert w.vertices.shape == (len(np.asarray(core.vertices)), 6) and w.normals.shape == (len(w.offsets), 6)
+    assert w.quality == core.quality and w.volume == core.volume and w.certificate == core.certificate
+    assert isinstance(w.quality_squared_exact, Fraction) and isinstance(w.volume_exact, Fraction)
+    d = strict_json.loads(json.dumps(w.to_dict()))
+    assert Fraction(d["quality_squared_exact"]) == w.quality_squared_exact
+    assert len(d["normals"]) == len(d["offsets"]) == len(d["facet_vertices"])

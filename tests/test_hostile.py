@@ -226,7 +226,7 @@ def test_cone_edges_beyond_int_are_refused(k):
 def test_128_cone_edges_are_accepted():
     d = grasp()
     d["contacts"][0]["cone_edges"] = 128
-    assert tgq.quality(tgq.parse_grasp(json.dumps(d))).value > 0
+    assert tgq.quality(tgq.parse_grasp(json.dumps(d))).quality > 0
 
 
 def test_cone_edges_limit_holds_for_grasps_built_in_python():

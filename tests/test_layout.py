@@ -88,6 +88,21 @@ def test_no_library_module_imports_the_study():
     assert _study_imports() == CLI_DOORS
 
 
+def test_no_name_of_the_package_shadows_one_of_its_modules():
+    """``tgq.X`` is the module tgq/X.py itself, or there is no such module: a function of the
+    same name would hide the module from ``tgq.X`` (only ``importlib`` could reach it).
+    Checked after importing every module, as a user's program may."""
+    import importlib
+
+    for path in LIBRARY_MODULES + sorted(PACKAGE.glob("*/__init__.py")):
+        name = _module_name(path)
+        if name == "tgq":
+            continue
+        module = importlib.import_module(name)
+        attr = getattr(tgq, name.split(".")[1], module)
+        assert attr is module, f"tgq.{name.split('.')[1]} is {attr!r}, not the module {name}"
+
+
 def test_import_scanner_sees_relative_and_nested_imports(tmp_path):
     # The scanner itself: a relative import inside a method is resolved and reported.
     pkg = tmp_path / "tgq"

@@ -5,7 +5,6 @@ of designs drawn in the same box), the one-sided derivatives at the answer (the
 local-optimality check is re-derived here from tgq.sensitivity, and a design moved off an
 active bound must not be better), and the store (a resumed run replays, not recomputes).
 """
-import json
 import math
 import sqlite3
 import subprocess
@@ -14,6 +13,7 @@ import sys
 import numpy as np
 import pytest
 
+import strict_json
 import tgq
 import tgq.paper as paper
 from tgq.paper.montecarlo import run_study
@@ -34,7 +34,7 @@ def test_beats_the_monte_carlo_sample_and_stays_in_the_box(np1):
     assert r.quality >= 4.6 - 1e-9                     # issue 13: the derivative-sign corner gives about 4.6 N
     assert np.all(r.x >= space.lower) and np.all(r.x <= space.upper)
     assert r.evaluations <= 300
-    assert r.quality == pytest.approx(tgq.quality(space.grasp(r.x)).value, rel=1e-15)
+    assert r.quality == pytest.approx(tgq.quality(space.grasp(r.x)).quality, rel=1e-15)
     assert r.certificate == "verified"
     from fractions import Fraction
     assert math.sqrt(Fraction(r.quality_squared_exact)) == pytest.approx(r.quality, rel=1e-12)
@@ -62,14 +62,14 @@ def test_local_optimality_against_the_derivatives(np1):
         if side:
             x = np.array(r.x)
             x[i] += (-0.02 if side == "upper" else 0.02) * (space.upper[i] - space.lower[i])
-            assert tgq.quality(space.grasp(x)).value <= r.quality + 1e-9
+            assert tgq.quality(space.grasp(x)).quality <= r.quality + 1e-9
 
 
 def test_a_killed_run_resumes_from_the_store(np1):
     space, r, store = np1
     with sqlite3.connect(store) as db:
         before = db.execute("select count(*) from results").fetchone()[0]
-    again = optimize(space, evaluations=300, store=str(store), progress=False, exact=False)
+    again = optimize(space, evaluations=300, store=str(store), progress=False, certify_best=False)
     with sqlite3.connect(store) as db:
         after = db.execute("select count(*) from results").fetchone()[0]
     assert before == after == r.evaluations
@@ -77,7 +77,7 @@ def test_a_killed_run_resumes_from_the_store(np1):
     # a truncated store (a kill midway) is continued to the same answer
     with sqlite3.connect(store) as db:
         db.execute('delete from results where "index" >= 150')
-    resumed = optimize(space, evaluations=300, store=str(store), progress=False, exact=False)
+    resumed = optimize(space, evaluations=300, store=str(store), progress=False, certify_best=False)
     assert resumed.quality == r.quality and np.array_equal(resumed.x, r.x)
 
 
@@ -87,7 +87,7 @@ def test_budget_constraint_holds():
     lower bounds."""
     space = paper.PaperDesign("N+1", 2, ["tension1", "tension2", "tension3", "tension4", "tension5", "arm1,1"],
                               budget=850.0)
-    r = optimize(space, evaluations=150, progress=False, exact=False)
+    r = optimize(space, evaluations=150, progress=False, certify_best=False)
     tensions = [v for n, v in zip(space.names, r.x) if n.startswith("tension")]
     assert sum(tensions) <= 850.0 * (1 + 1e-9)
     assert r.quality > r.start_quality
@@ -99,7 +99,7 @@ def test_grasp_file_inputs():
     g = paper.baseline("2N", 2)
     space = GraspInputs(g, ["fingers[*].max_tensions"], box=(0.9, 1.1))
     assert len(space.names) == 16 and space.names[0] == "fingers[0].max_tensions[0]"
-    r = optimize(space, evaluations=60, progress=False, exact=False)
+    r = optimize(space, evaluations=60, progress=False, certify_best=False)
     assert r.quality >= r.start_quality
     # the quality is positively homogeneous in the tensions: all at +10 % is 1.1 x baseline,
     # so the optimum is at least that
@@ -127,13 +127,13 @@ def test_cli_writes_the_contract(tmp_path):
     out = _cli("--case", "N+1/2", "--params", "tension1", "arm1,1", "arm1,5", "--evaluations", "40",
                "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
-    d = json.loads((tmp_path / "result.json").read_text())
+    d = strict_json.loads((tmp_path / "result.json").read_text())
     for key in ("quality", "quality_squared_exact", "evaluations", "seconds", "params", "active_bounds",
                 "locally_optimal"):
         assert key in d
     assert set(d["params"]) == {"tension1", "arm1,1", "arm1,5"}
     g = tgq.read_grasp(tmp_path / "optimized.json")
-    assert tgq.quality(g).value == pytest.approx(d["quality"], rel=1e-15)
+    assert tgq.quality(g).quality == pytest.approx(d["quality"], rel=1e-15)
     bad = _cli("--case", "N+1/2", "--budget", "10", "--out", str(tmp_path))
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "budget" in bad.stderr
     bad = _cli("--case", "N+2/2", "--out", str(tmp_path))
@@ -142,7 +142,7 @@ def test_cli_writes_the_contract(tmp_path):
 
 def test_posture_mode_keeps_the_fingertips_on_the_sphere():
     space = paper.PaperDesign("N+1", 2, ["q2", "q3", "q4"], posture_range=math.radians(15.0))
-    r = optimize(space, evaluations=60, progress=False, exact=False)
+    r = optimize(space, evaluations=60, progress=False, certify_best=False)
     assert r.quality >= r.start_quality
     g = space.grasp(r.x)
     for finger in g.fingers:
@@ -191,3 +191,13 @@ def test_cma_loads_without_its_plotting_imports():
     for code in (fresh, preloaded):
         done = subprocess.run([sys.executable, "-P", "-c", code], env=env, capture_output=True, text=True)
         assert done.returncode == 0, done.stderr
+
+
+def test_exact_is_the_deprecated_spelling_of_certify_best():
+    space = paper.PaperDesign("N+1", 2, ["tension1"])
+    with pytest.warns(DeprecationWarning, match=r"optimize\(exact=\.\.\.\) is deprecated; use optimize\(certify_best"):
+        old = optimize(space, evaluations=10, progress=False, exact=False)
+    new = optimize(space, evaluations=10, progress=False, certify_best=False)
+    assert old.quality == new.quality and old.quality_squared_exact is None and old.certificate == ""
+    best = optimize(space, evaluations=10, progress=False)
+    assert best.certificate in ("verified", "corrected") and best.quality_squared_exact is not None

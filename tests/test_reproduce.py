@@ -1,11 +1,11 @@
 """The one-command reproduction: outputs, keys, resume, degraded modes, and the real core."""
-import json
 import os
 import re
 
 import numpy as np
 import pytest
 
+import strict_json
 from tgq import paper
 from tgq.paper import reproduce
 from tgq.paper.figures import fig3_force_sets, fig4b_simplification, fig8_histograms
@@ -57,7 +57,7 @@ def test_quick_run_writes_every_table_and_resumes(tmp_path, capsys):
                               evaluator=FakeEvaluator)
     said = capsys.readouterr().err
     assert "fresh in" in said and "resuming from" not in said, said
-    on_disk = json.loads((out / "results.json").read_text())
+    on_disk = strict_json.loads((out / "results.json").read_text())
     assert on_disk == res
     assert set(res) == {"table1", "table2", "table3", "table4", "montecarlo", "simplification"}
 

@@ -25,11 +25,12 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 
+import strict_json
 import strategies
 import tgq
 import tgq.paper as paper
 from tgq.paper import baselines
-from tgq import _core
+from tgq import _core, sensitivities
 from tgq.paths import get_path, with_inputs
 
 CASES = [(d, n) for d in paper.DESIGNS for n in paper.FINGER_COUNTS]
@@ -38,15 +39,15 @@ DATA = Path(__file__).parent / "data"
 
 def _q(g):
     try:
-        return tgq.quality(g).value
+        return tgq.quality(g).quality
     except tgq.NumericalError:  # near-degenerate perturbed sums: the exact answer
-        return tgq.quality(g, certified=True).value
+        return tgq.quality(g, certified=True).quality
 
 
 def _q_exact(g):
     """The correctly rounded quality: on random grasps the float one can be 1e-12 off,
     which a difference step of 1e-5 would turn into a 1e-7 quotient error."""
-    return tgq.quality(g, certified=True).value
+    return tgq.quality(g, certified=True).quality
 
 
 def _one_sided(g, path, value, sign, h, q0, q=_q):
@@ -110,7 +111,7 @@ def _check(g, result, paths, rel_step=1e-5, tol=1e-5, q=_q, ties=False):
 def test_baselines_match_one_sided_differences(case):
     g = paper.baseline(*case)
     r = tgq.sensitivity(g)
-    assert r.quality == pytest.approx(tgq.quality(g).value, rel=1e-15)
+    assert r.quality == pytest.approx(tgq.quality(g).quality, rel=1e-15)
     assert set(r.inputs) == set(tgq.input_paths(g))
     kinks = _check(g, r, list(r.inputs))
     # The baselines are symmetric: their binding facets come in mirror pairs, and a change
@@ -303,7 +304,7 @@ def test_exact_sensitivities_equal_the_float_programs():
     g = paper.baseline("N+1", 2)
     f = tgq.sensitivity(g, paths=EXACT_PATHS)
     e = tgq.sensitivity(g, paths=EXACT_PATHS, exact=True)
-    assert e.exact and e.quality_squared_exact == tgq.quality(g, exact=True).value_squared
+    assert e.exact and e.quality_squared_exact == tgq.quality(g, exact=True).quality_squared_exact
     assert len(e.binding_normals) == len(f.binding_normals)
     for p in EXACT_PATHS:
         a, b = e.inputs[p], f.inputs[p]
@@ -332,7 +333,7 @@ def test_exact_derivatives_of_q2_match_exact_difference_quotients():
         s = e.inputs[p]
         for sign, d in ((1, s.exact_d_squared_plus), (-1, s.exact_d_squared_minus)):
             h = Fraction(_size(g, p, s.value)) / 2**24
-            q2h = tgq.quality(with_inputs(g, {p: float(Fraction(s.value) + sign * h)}), exact=True).value_squared
+            q2h = tgq.quality(with_inputs(g, {p: float(Fraction(s.value) + sign * h)}), exact=True).quality_squared_exact
             quotient = (q2h - q2) / (sign * h)
             assert abs(quotient - d) <= 1e-5 * max(abs(d), q2 / abs(Fraction(_size(g, p, s.value)))), (p, sign, float(quotient), float(d))
 
@@ -355,7 +356,7 @@ def test_cli_prints_the_api_values_and_names_bad_patterns(capsys):
 
     path = Path(__file__).parent / "data" / "grasps" / "paper" / "N+1_2finger.json"
     assert cli.main(["sensitivity", str(path), "--paths", "fingers[*].max_tensions[0]", "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    out = strict_json.loads(capsys.readouterr().out)
     r = tgq.sensitivity(tgq.read_grasp(str(path)), paths=["fingers[0].max_tensions[0]", "fingers[1].max_tensions[0]"])
     assert set(out["inputs"]) == set(r.inputs)
     for p, s in r.inputs.items():
@@ -409,12 +410,6 @@ def test_paper_parameters_exact():
 
 # ----------------------------------------------------------------------------- reduced programs
 
-def _sensitivity_module():
-    import importlib
-
-    return importlib.import_module("tgq.sensitivity")   # tgq.sensitivity is also the function
-
-
 def _random_direction(model, rng, k=3):
     """k random inputs, each moved by up to its own size (as _one_sided scales directions)."""
     paths = list(model.inputs)
@@ -425,7 +420,7 @@ def _random_direction(model, rng, k=3):
 def _reduced_against_joint(model, directions):
     """Per facet program and direction (both signs): (reduced value, joint value), the joint
     program being the one solved per direction by HiGHS, which the reduced one replaces."""
-    S = _sensitivity_module()
+    S = sensitivities
     pairs = []
     for direction in directions:
         deltas = model._deltas(direction)
@@ -449,7 +444,7 @@ def test_reduced_programs_equal_the_joint_ones_on_random_grasps(d, seed):
     # four derandomized grasps have both kinds. The grasps are not limited by their explicit
     # sum's size (no oracle sum here), which keeps drawing them cheap.
     g = tgq.parse_grasp(json.dumps(d), "json")
-    S = _sensitivity_module()
+    S = sensitivities
     try:
         model = S._LocalModel(g)
         programs = model._programs()
@@ -470,7 +465,7 @@ def test_reduced_programs_equal_the_joint_ones_at_the_baselines(case):
     # mirror pairs; every one of their programs is reduced. Oracle as above (tgq against
     # tgq), along every paper parameter's direction, to 1e-12 of the quality's scale.
     g = paper.baseline(*case)
-    S = _sensitivity_module()
+    S = sensitivities
     model = S._LocalModel(g)
     assert all(p.reduced is not None for p in model._programs())
     directions = [baselines._parameter_direction(*case, name, model) for name in paper.parameter_names(case[0])]
@@ -486,7 +481,7 @@ def test_exact_reduced_programs_give_the_joint_programs_fractions():
     # In rationals the reduced program is decided exactly, so it is the joint program's
     # exact optimum, the same Fraction (tgq against tgq), here along rational inputs of the
     # perturbed N+1 grasp.
-    S = _sensitivity_module()
+    S = sensitivities
     model = S._LocalModel(_perturbed_np1(), exact=True)
     programs = model._programs()
     assert all(p.reduced is not None for p in programs)
@@ -562,7 +557,7 @@ def _joint_derivatives(model, directions):
     """(d_plus, d_minus) per direction from the joint first-order programs (x and dx
     together, each direction solved by HiGHS on its own), combined as the model combines
     its programs: the least over binding facets, scaled back, clamped at q = 0."""
-    S = _sensitivity_module()
+    S = sensitivities
     out = []
     for direction in directions:
         got = model._scaled(direction)
@@ -646,8 +641,8 @@ def test_boundary_grasp_without_force_closure_is_a_typed_error():
     path = DATA / "grasps" / "regression" / "sensitivity_boundary_no_closure.json"
     g = tgq.parse_grasp(path.read_text(), "json")
     q = tgq.quality(g)
-    assert not q.force_closure and q.value == 0.0
-    assert tgq.quality(g, certified=True).value == 0.0
+    assert not q.force_closure and q.quality == 0.0
+    assert tgq.quality(g, certified=True).quality == 0.0
     r = tgq.sensitivity(g, paths=[])
     assert not r.force_closure and r.quality == 0.0
     paths = random.Random(169364).sample(tgq.input_paths(g), 12)

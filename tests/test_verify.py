@@ -15,6 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import strict_json
 import strategies
 import tgq
 import tgq.verify as tv
@@ -125,7 +126,7 @@ def test_timeouts_are_listed_not_failures(monkeypatch):
 
 def test_cli_verify_ok_json(capsys):
     assert main(["verify", str(SMALL), "--timeout", CAP, "--json"]) == 0
-    d = json.loads(capsys.readouterr().out)
+    d = strict_json.loads(capsys.readouterr().out)
     assert d["ok"] and {r["tool"] for r in d["results"]} == set(tv.TOOLS)
 
 

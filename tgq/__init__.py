@@ -12,8 +12,11 @@ Quick use::
 
     import tgq
     g = tgq.read_grasp("grasp.json")
-    r = tgq.quality(g)            # r.value (N), r.force_closure
-    r = tgq.quality(g, exact=True)  # r.value_squared is a fractions.Fraction
+    r = tgq.quality(g)            # r.quality (N), r.force_closure
+    r = tgq.quality(g, exact=True)  # r.quality_squared_exact is a fractions.Fraction
+    r.to_dict()                   # the CLI's --json object
+
+Every result is a dataclass with ``to_dict()`` (strict JSON, rationals as "p/q").
 """
 from __future__ import annotations
 
@@ -29,6 +32,7 @@ from ._core import (
 )
 from .grasp_io import parse_grasp, read_grasp, write_grasp
 from .pipeline import (
+    GraspWrenchSet,
     QualityResult,
     contact_wrenches,
     fingertip_force_set,
@@ -39,7 +43,7 @@ from .pipeline import (
     quality,
     simplify_force_set,
 )
-from .sensitivity import InputSensitivity, SensitivityResult, input_paths, sensitivity
+from .sensitivities import InputSensitivity, SensitivityResult, input_paths, sensitivity
 
 __version__ = "0.1.0"
 
@@ -49,6 +53,7 @@ __all__ = [
     "DegenerateInputError",
     "Finger",
     "Grasp",
+    "GraspWrenchSet",
     "InputSensitivity",
     "InvalidInputError",
     "NumericalError",

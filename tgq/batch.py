@@ -20,6 +20,8 @@ from typing import List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .deprecation import renamed_attribute
+from .result_json import strict
 
 __all__ = ["DesignTemplate", "BatchResult", "quality_many"]
 
@@ -65,16 +67,23 @@ class DesignTemplate:
 
 @dataclass
 class BatchResult:
-    """Per-row outcome of :func:`quality_many`: ``value`` (N, NaN where the row failed),
+    """Per-row outcome of :func:`quality_many`: ``quality`` (N, NaN where the row failed),
     ``force_closure``, ``errors`` (None, or ``"InvalidInputError: ..."`` etc., the spelling a
     study store records), ``seconds`` (the row's own evaluation time) and ``certified`` (rows
     the float path gave up on and ``certify_on_failure`` recomputed)."""
 
-    value: np.ndarray
+    quality: np.ndarray
     force_closure: np.ndarray
     errors: List[Optional[str]]
     seconds: np.ndarray
     certified: np.ndarray
+
+    value = renamed_attribute("value", "quality")
+
+    def to_dict(self) -> dict:
+        """Per-row lists, strict JSON (a failed row's quality is null)."""
+        return strict({"quality": self.quality, "force_closure": self.force_closure, "errors": self.errors,
+                       "seconds": self.seconds, "certified": self.certified})
 
     @property
     def ok(self) -> np.ndarray:
@@ -85,7 +94,7 @@ class BatchResult:
         """``(quality, force_closure, seconds, error)`` per row, as the study runners store
         them (force_closure None where the row failed)."""
         return [(float(q), None if e else bool(fc), float(s), e)
-                for q, fc, s, e in zip(self.value, self.force_closure, self.seconds, self.errors)]
+                for q, fc, s, e in zip(self.quality, self.force_closure, self.seconds, self.errors)]
 
 
 def _threads(threads) -> int:

@@ -27,8 +27,9 @@ Row = Tuple[int, float, Optional[bool], float, Optional[str]]
 def outcome(value) -> Tuple[float, Optional[bool]]:
     """``(quality, force_closure)`` of what an evaluator returned: a float, a
     ``(quality, force_closure)`` pair or a tgq result object."""
-    if hasattr(value, "value"):
-        return float(value.value), bool(getattr(value, "force_closure", value.value > 0))
+    if hasattr(value, "quality") or hasattr(value, "force_closure"):
+        q = float(value.quality if hasattr(value, "quality") else value.value)   # tgq's, or the core's
+        return q, bool(getattr(value, "force_closure", q > 0))
     if isinstance(value, tuple):
         q, fc = value
         return float(q), None if fc is None else bool(fc)
@@ -112,8 +113,8 @@ class Evaluator:
             return quality(grasp, certified=True, **kwargs)   # the float path gave up
 
     def __call__(self, params: Dict[str, float]) -> Tuple[float, bool]:
-        result = self.quality(self.grasp(params))
-        return float(result.value), bool(result.force_closure)
+        q, force_closure = outcome(self.quality(self.grasp(params)))
+        return q, bool(force_closure)
 
     def evaluate_many(self, names, rows, threads=None):
         """Many points in one call: ``(quality, force_closure, seconds, error)`` per row, the

@@ -28,7 +28,9 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
+from . import _core, result_json
+from .deprecation import warn_renamed
+from .result_json import finite_or_none, fraction_text
 from .evaluate import Evaluator, evaluate_rows
 from .paths import expand_pattern, get_path, with_inputs
 
@@ -271,10 +273,9 @@ class OptimizationResult:
     def to_dict(self) -> dict:
         return {
             "quality": self.quality,
-            "quality_squared_exact": (None if self.quality_squared_exact is None else
-                                      f"{self.quality_squared_exact.numerator}/{self.quality_squared_exact.denominator}"),
+            "quality_squared_exact": fraction_text(self.quality_squared_exact),
             "certificate": self.certificate,
-            "start_quality": self.start_quality,
+            "start_quality": finite_or_none(self.start_quality),
             "evaluations": self.evaluations,
             "gradients": self.gradients,
             "seconds": self.seconds,
@@ -296,7 +297,7 @@ def _feasible(space, x, slack=1e-9) -> bool:
 
 def _one_sided(space, x):
     """Quality and per-parameter (d_plus, d_minus) at x, and the local model."""
-    from .sensitivity import sensitivity
+    from .sensitivities import sensitivity
 
     r = sensitivity(space.grasp(x), paths=[])
     dirs = space.directions(r._model)
@@ -389,7 +390,7 @@ def _import_cma():
 
 def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, workers: Optional[int] = 1,
              dask=None, store=None, resume: bool = True, progress: bool = True, sigma: float = 0.3,
-             polish: bool = True, exact: bool = True) -> OptimizationResult:
+             polish: bool = True, certify_best: bool = True, exact: Optional[bool] = None) -> OptimizationResult:
     """Maximise the quality over ``space`` with at most ``evaluations`` quality evaluations.
 
     CMA-ES (``sigma``: initial step in box widths) from the space's start and from the
@@ -399,8 +400,13 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
     ``store``: SQLite file of the evaluations (a temporary one if None); with ``resume`` a
     stored run is replayed and continued. ``workers`` processes, or ``dask`` (a
     ``distributed.Client`` or scheduler address), evaluate CMA-ES's populations.
-    ``exact``: also compute the best design's exact q^2 and certify its float quality.
+    ``certify_best``: also compute the best design's exact q^2 (``quality_squared_exact``)
+    and check its float quality exactly (``certificate``); the search itself is in float
+    either way. ``exact`` is the deprecated spelling of ``certify_best``.
     """
+    if exact is not None:
+        warn_renamed("optimize(exact=...)", "optimize(certify_best=...)")
+        certify_best = bool(exact)
     cma = _import_cma()
     from scipy.optimize import minimize
     from threadpoolctl import threadpool_limits
@@ -565,7 +571,7 @@ def optimize(space: DesignSpace, *, evaluations: int = 2000, seed: int = 2012, w
 
     g = space.grasp(x_best)
     q2, certificate = None, ""
-    if exact:
+    if certify_best:
         ex = _core.quality(g, "exact")
         q2 = ex.value_squared
         certificate = _core.quality(g, "float", True).certificate
@@ -595,5 +601,5 @@ def write_result(result: OptimizationResult, space: DesignSpace, out) -> List[st
     d["space"] = space.label
     d["box"] = {n: [float(a), float(b)] for n, a, b in zip(space.names, space.lower, space.upper)}
     d["history"] = result.history
-    result_path.write_text(json.dumps(d, indent=2) + "\n")
+    result_path.write_text(result_json.dumps(d, indent=2) + "\n")
     return [str(grasp_path), str(result_path)]

@@ -385,7 +385,7 @@ def _wrench_stage(grasp, tools, timeout):
     t = time.perf_counter()
     ref_q = pipeline.quality(grasp, exact=True)
     ref_seconds = time.perf_counter() - t
-    q2 = ref_q.value_squared if ref_q.value_squared is not None else Fraction(0)
+    q2 = ref_q.quality_squared_exact if ref_q.quality_squared_exact is not None else Fraction(0)
     exact_sets = [pipeline.contact_wrenches(grasp, i, exact=True) for i in range(n)]
     exact_sets = [[tuple(r) for r in s] for s in exact_sets]
     scale = sum(_scale(s) for s in exact_sets)
@@ -396,7 +396,7 @@ def _wrench_stage(grasp, tools, timeout):
         t = time.perf_counter()
         status, ws = run_capped(_gws_summary, (grasp, True), timeout)
         seconds = ref_seconds + time.perf_counter() - t
-        r = ToolResult(stage, "exact", quality=ref_q.value, quality_squared=q2, seconds=seconds,
+        r = ToolResult(stage, "exact", quality=ref_q.quality, quality_squared=q2, seconds=seconds,
                        disagreement=0.0, exact_tool=True, note=f"{ref_q.support_queries} support queries")
         if status == "ok":
             r.vertices, r.facets = ws["vertices"], ws["facets"]
@@ -411,7 +411,7 @@ def _wrench_stage(grasp, tools, timeout):
         t = time.perf_counter()
         fq = pipeline.quality(grasp)
         fws = pipeline.grasp_wrench_set(grasp)
-        r = ToolResult(stage, "float", quality=fq.value, vertices=len(fws.vertices), facets=len(fws.normals),
+        r = ToolResult(stage, "float", quality=fq.quality, vertices=len(fws.vertices), facets=len(fws.normals),
                        seconds=time.perf_counter() - t)
         r.note = f"full enumeration quality {fws.quality:.12g}"
         r._alt_quality = fws.quality  # type: ignore[attr-defined]
@@ -459,7 +459,7 @@ def _wrench_stage(grasp, tools, timeout):
                 dist = 5e-324
         else:
             qs = [r.quality] + ([getattr(r, "_alt_quality")] if hasattr(r, "_alt_quality") else [])
-            qref = ref_q.value
+            qref = ref_q.quality
             # At (numerically) zero quality there is no relative scale: measure against the
             # largest wrench coordinate, the scale tgq's own force-closure test uses.
             denom = qref if qref > 1e-9 * scale else (scale or 1.0)

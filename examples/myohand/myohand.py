@@ -106,7 +106,7 @@ def search(samples, centre_of, diameter, soft):
         elif r.force_closure:
             closed += 1
             ranked.append((r, g, combo, 2 * radius))
-    ranked.sort(key=lambda x: -x[0].value)
+    ranked.sort(key=lambda x: -x[0].quality)
     return ranked, tried, fits, closed, exact, idle
 
 
@@ -170,7 +170,7 @@ def report(label, names, result, diameter_range, save=None):
         print("  no force closure found")
         return
     r, g, combo, diameter = ranked[0]
-    print(f"  best: sphere diameter {diameter * 100:.2f} cm, quality {r.value:.4f} N")
+    print(f"  best: sphere diameter {diameter * 100:.2f} cm, quality {r.quality:.4f} N")
     print("  fingertip/object force set vertices: "
           + ", ".join(f"{c['fingertip_vertices']}/{c['object_vertices']}" for c in r.contacts))
     how = ""
@@ -180,8 +180,8 @@ def report(label, names, result, diameter_range, save=None):
         # the float simplification can fail on some sets; the exact one is the fallback
         how = f" (exact arithmetic: the float simplification raised '{e}')"
         r12 = tgq.quality(g, simplify=12, exact=True)
-    print(f"  simplified to 12 vertices: quality {r12.value:.4f} N, "
-          f"error {100 * (r12.value - r.value) / r.value:+.2f} %{how}")
+    print(f"  simplified to 12 vertices: quality {r12.quality:.4f} N, "
+          f"error {100 * (r12.quality - r.quality) / r.quality:+.2f} %{how}")
     for n, c in zip(names, combo):
         print(f"  {n:<7}" + " ".join(f"{j}={c[2][j]:+.3f}" for j in FINGERS[n][0]))
     if save:

@@ -117,7 +117,7 @@ class PaperFamily:
         r = quality_many(self.template, R, **options)
         for i, e in enumerate(errors):
             if e is not None:
-                r.value[i], r.force_closure[i], r.errors[i] = math.nan, False, e
+                r.quality[i], r.force_closure[i], r.errors[i] = math.nan, False, e
         return r
 
 

@@ -280,7 +280,7 @@ def _start_worker_server() -> str:
 
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return "spawn"
-    forkserver.set_forkserver_preload(["tgq.optimize", "tgq.paper", "tgq.sensitivity", "scipy.optimize"])
+    forkserver.set_forkserver_preload(["tgq.optimize", "tgq.paper", "tgq.sensitivities", "scipy.optimize"])
     forkserver.ensure_running()
     return "forkserver"
 

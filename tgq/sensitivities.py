@@ -71,6 +71,7 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core, _lp
+from .result_json import finite_or_none, fraction_text
 
 __all__ = ["InputSensitivity", "SensitivityResult", "sensitivity", "input_paths"]
 
@@ -756,7 +757,8 @@ def _elasticity(value, q, d):
 class SensitivityResult:
     """Quality, its binding facets and the one-sided derivatives of every input.
 
-    ``exact`` results also carry ``quality_squared_exact``, tgq's exact q^2."""
+    ``exact`` and ``certified`` results also carry ``quality_squared_exact``, tgq's exact q^2;
+    ``certified`` ones the ``certificate`` of the float quality (see ``sensitivity``)."""
 
     quality: float
     force_closure: bool
@@ -764,6 +766,7 @@ class SensitivityResult:
     inputs: Dict[str, InputSensitivity] = field(default_factory=dict)
     exact: bool = False
     quality_squared_exact: Optional[Fraction] = None
+    certificate: str = ""
     _model: Optional["_LocalModel"] = field(default=None, repr=False)
 
     def derivative(self, direction: Mapping[str, float]) -> Tuple[float, float]:
@@ -801,10 +804,12 @@ class SensitivityResult:
 
     def to_dict(self) -> dict:
         def entry(s: InputSensitivity) -> dict:
+            # Elasticities have no value (NaN) where the quality is 0.
             d = {"value": s.value, "d_plus": s.d_plus, "d_minus": s.d_minus,
-                 "elasticity_plus": s.elasticity_plus, "elasticity_minus": s.elasticity_minus}
+                 "elasticity_plus": finite_or_none(s.elasticity_plus),
+                 "elasticity_minus": finite_or_none(s.elasticity_minus)}
             if s.exact:
-                d.update({k: None if getattr(s, k) is None else str(getattr(s, k))
+                d.update({k: fraction_text(getattr(s, k))
                           for k in ("exact_elasticity_plus", "exact_elasticity_minus",
                                     "exact_d_squared_plus", "exact_d_squared_minus")})
             return d
@@ -812,8 +817,10 @@ class SensitivityResult:
         out = {"quality": self.quality, "force_closure": self.force_closure,
                "binding_facets": len(self.binding_normals),
                "inputs": {p: entry(s) for p, s in self.inputs.items()}}
-        if self.exact:
-            out["quality_squared_exact"] = str(self.quality_squared_exact)
+        if self.quality_squared_exact is not None:
+            out["quality_squared_exact"] = fraction_text(self.quality_squared_exact)
+        if self.certificate:
+            out["certificate"] = self.certificate
         return out
 
 
@@ -1190,7 +1197,7 @@ class _LocalModel:
         return x.kind == "arm" and _array(self.grasp.fingers[x.owner].coupling).size == 0
 
 
-def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = False,
+def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = False, certified: bool = False,
                 max_iterations: int = 200000) -> SensitivityResult:
     """One-sided derivatives of ``tgq.quality(grasp)`` with respect to the grasp's inputs.
 
@@ -1210,6 +1217,14 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
     Measured on the N+1 two-finger baseline (4 binding facets): 40 s for its 69 rational inputs
     at load 6.5, about 0.6 s each (float: 2 s for all 111 inputs).
 
+    ``certified=True`` (with float programs) also checks the float quality exactly, as
+    ``tgq.quality(grasp, certified=True)`` does: ``certificate`` is then "verified" when the
+    float binding facet is the exact one, "corrected" when it is not (the float derivatives
+    are then at the wrong facet: ``exact=True`` gives them at the exact ones), and
+    ``quality_squared_exact`` is the exact q^2. There is no ``simplify``: the derivatives are
+    those of the quality of the grasp's own force sets, whose first-order programs these are;
+    a simplified set's vertices do not move differentiably with the inputs.
+
     Raises ``DegenerateInputError`` for a flat wrench set, and ``NumericalError`` where a
     first-order program fails: e.g. a grasp without force closure whose origin lies on the
     boundary of a wrench set that is degenerate there (q = 0), where a program can be
@@ -1225,6 +1240,10 @@ def sensitivity(grasp, *, paths: Optional[Sequence[str]] = None, exact: bool = F
         floats = _LocalModel(grasp, max_iterations)
     result = SensitivityResult(model.quality, model.force_closure, np.array(model.normals), exact=bool(exact),
                                quality_squared_exact=model.quality_squared_exact, _model=model)
+    if certified and not exact:
+        checked = _core.quality(grasp, "float", True, max_iterations)
+        result.certificate = checked.certificate
+        result.quality_squared_exact = checked.value_squared
     for path in chosen:
         if path not in model.inputs:
             raise _core.InvalidInputError(f"paths: expected input paths of this grasp (see tgq.input_paths), got {path!r}")
