@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -396,6 +398,94 @@ void check_toml_nesting(const std::string& text) {
     }
 }
 
+// A number literal as a message shows it: whole when short, else its first
+// digits and its length, so a 400-digit integer stays on one readable line.
+std::string literal_text(const std::string& literal) {
+    constexpr std::size_t kMax = 24;
+    if (literal.size() <= kMax) return literal;
+    return literal.substr(0, 16) + "... (" + std::to_string(literal.size()) + " characters)";
+}
+
+// Line and column (1-based, in characters) of the byte at `offset`.
+std::string line_and_column(const std::string& text, std::size_t offset) {
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else if ((static_cast<unsigned char>(text[i]) & 0xC0) != 0x80) {
+            ++column;
+        }
+    }
+    return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// nlohmann reports a number beyond the double range with neither the field
+// nor the place. This SAX pass retraces the parse up to that number, keeping
+// the field path of the value being read, and keeps the parser's position.
+class NumberOverflowLocator : public nlohmann::json_sax<json> {
+public:
+    std::string field = "file";
+    std::string literal;
+    std::size_t end = 0;  // byte offset just past the literal
+
+    bool null() override { return value(); }
+    bool boolean(bool) override { return value(); }
+    bool number_integer(number_integer_t) override { return value(); }
+    bool number_unsigned(number_unsigned_t) override { return value(); }
+    bool number_float(number_float_t, const string_t&) override { return value(); }
+    bool string(string_t&) override { return value(); }
+    bool binary(binary_t&) override { return value(); }
+    bool start_object(std::size_t) override { return open(false); }
+    bool start_array(std::size_t) override { return open(true); }
+    bool end_object() override { return close(); }
+    bool end_array() override { return close(); }
+    bool key(string_t& k) override {
+        frames_.back().key = k;
+        return true;
+    }
+    bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception&) override {
+        field = here();
+        literal = last_token;
+        end = position;
+        return false;
+    }
+
+private:
+    struct Frame {
+        bool array;
+        std::size_t next = 0;
+        std::string key;
+    };
+    std::vector<Frame> frames_;
+
+    std::string here() const {
+        std::string path;
+        for (const Frame& f : frames_) path = f.array ? idx(path, f.next) : join(path, key_text(f.key));
+        return path.empty() ? "file" : path;
+    }
+    bool value() {
+        if (!frames_.empty() && frames_.back().array) ++frames_.back().next;
+        return true;
+    }
+    bool open(bool array) {
+        frames_.push_back({array});
+        return true;
+    }
+    bool close() {
+        frames_.pop_back();
+        return value();
+    }
+};
+
+[[noreturn]] void number_overflow(const std::string& text) {
+    NumberOverflowLocator at;
+    json::sax_parse(text, &at);
+    const std::size_t start = at.end >= at.literal.size() ? at.end - at.literal.size() : 0;
+    throw InvalidInput(at.field, "a finite number",
+                       literal_text(at.literal) + " (" + line_and_column(text, start) + ")");
+}
+
 json parse_json_text(const std::string& text) {
     // JSON objects may legally repeat a key and nlohmann keeps the last one;
     // a grasp file with two "friction" entries is a mistake, so reject it.
@@ -422,6 +512,9 @@ json parse_json_text(const std::string& text) {
     };
     try {
         return json::parse(text, on_event);
+    } catch (const json::out_of_range& e) {
+        if (e.id == 406) number_overflow(text);
+        throw InvalidInput("file", "valid JSON", printable(strip_json_tag(e.what())));
     } catch (const json::exception& e) {
         // The parser quotes what it last read, which can end inside a
         // multi-byte character: keep the message UTF-8.
@@ -459,11 +552,43 @@ std::string toml_one_line(const std::string& what) {
     return headline;
 }
 
+// toml11 reads a decimal integer beyond 64 bits as the nearest bound and a
+// float beyond the double range as the largest double, silently; the literal
+// in the source tells them apart from the bound itself.
+void check_toml_number(const toml::value& v, const std::string& path) {
+    const toml::source_location at = v.location();
+    const std::size_t col = at.column() > 0 ? at.column() - 1 : 0;
+    const std::string& line = at.line_str();
+    if (col >= line.size()) return;  // no source text to go by
+    std::string literal = line.substr(col, at.region());
+    literal.erase(std::remove(literal.begin(), literal.end(), '_'), literal.end());
+    bool overflow = false;
+    if (v.is_integer()) {
+        const bool hex_oct_bin = literal.find_first_of("xob") != std::string::npos;
+        std::int64_t parsed = 0;
+        const char* first = literal.data() + (literal.rfind('+', 0) == 0 ? 1 : 0);
+        const auto res = std::from_chars(first, literal.data() + literal.size(), parsed);
+        overflow = !hex_oct_bin && res.ec == std::errc::result_out_of_range;
+    } else if (v.is_floating() && literal.find("inf") == std::string::npos &&
+               literal.find("nan") == std::string::npos) {
+        errno = 0;
+        const double parsed = std::strtod(literal.c_str(), nullptr);
+        overflow = errno == ERANGE && std::isinf(parsed);
+    }
+    if (!overflow) return;
+    std::size_t column = 1;
+    for (std::size_t i = 0; i < col; ++i)
+        if ((static_cast<unsigned char>(line[i]) & 0xC0) != 0x80) ++column;
+    throw InvalidInput(path.empty() ? "file" : path, "a finite number",
+                       literal_text(literal) + " (line " + std::to_string(at.line()) + ", column " +
+                           std::to_string(column) + ")");
+}
+
 json toml_to_tree(const toml::value& v, const std::string& path) {
     switch (v.type()) {
     case toml::value_t::boolean: return v.as_boolean();
-    case toml::value_t::integer: return static_cast<std::int64_t>(v.as_integer());
-    case toml::value_t::floating: return static_cast<double>(v.as_floating());
+    case toml::value_t::integer: check_toml_number(v, path); return static_cast<std::int64_t>(v.as_integer());
+    case toml::value_t::floating: check_toml_number(v, path); return static_cast<double>(v.as_floating());
     case toml::value_t::string: return v.as_string().str;
     case toml::value_t::array: {
         json out = json::array();

@@ -2,6 +2,7 @@
 // parser complained, and to_json round-trips every double bit for bit.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -141,7 +142,6 @@ TEST_CASE("syntax errors come from the parser, in one line", "[grasp_io]") {
     CHECK(msg.find('\n') == std::string::npos);
     CHECK(msg.find("json.exception") == std::string::npos);
     CHECK(error_of("", "json").rfind("file: expected valid JSON, got ", 0) == 0);
-    CHECK(error_of("[1e999]", "json").rfind("file: expected valid JSON, got ", 0) == 0);
 
     msg = error_of("format = \"tgq-grasp/1\"\n[grasp]\ntorque_scale = \n", "toml", &field);
     CHECK(field == "file");
@@ -151,6 +151,49 @@ TEST_CASE("syntax errors come from the parser, in one line", "[grasp_io]") {
     msg = error_of("a = 1\na = 2\n", "toml");
     CHECK(msg.rfind("file: expected valid TOML, got ", 0) == 0);
     CHECK(msg.find("(line 2") != std::string::npos);
+}
+
+TEST_CASE("a number beyond the double range is refused where it stands", "[grasp_io][hostile]") {
+    // The parsers read such a literal as infinity, or (TOML integers) as the 64-bit bound;
+    // the message names the field, the line and the column, and cuts a long literal short.
+    std::string field;
+    CHECK(error_of("{\"format\": \"tgq-grasp/1\",\n \"contacts\": [{\"friction\": 1e309}]}", "json", &field) ==
+          "contacts[0].friction: expected a finite number, got 1e309 (line 2, column 28)");
+    CHECK(field == "contacts[0].friction");
+    const std::string digits = "1" + std::string(399, '0');
+    CHECK(error_of("{\"fingers\": [{\"name\": \"a\", \"max_tensions\": [1, 2, " + digits + "]}]}", "json", &field) ==
+          "fingers[0].max_tensions[2]: expected a finite number, got 1000000000000000... (400 characters) "
+          "(line 1, column 51)");
+    CHECK(field == "fingers[0].max_tensions[2]");
+    CHECK(error_of("[-1e999]", "json") == "[0]: expected a finite number, got -1e999 (line 1, column 2)");
+    // The largest double is a number like any other.
+    json largest = valid_tree();
+    largest["contacts"][0]["friction"] = std::numeric_limits<double>::max();
+    CHECK_NOTHROW(tgq::parse_grasp(largest.dump(), "json"));
+
+    const std::string toml = slurp(kDir + "valid_two_finger.toml");
+    auto replaced = [&](const std::string& from, const std::string& to) {
+        std::string t = toml;
+        const auto at = t.find(from);
+        REQUIRE(at != std::string::npos);
+        t.replace(at, from.size(), to);
+        return t;
+    };
+    auto line_of = [&](const std::string& from) {
+        return std::to_string(1 + std::count(toml.begin(), toml.begin() + toml.find(from), '\n'));
+    };
+    CHECK(error_of(replaced("friction = 0.6", "friction = 1e309"), "toml", &field) ==
+          "contacts[0].friction: expected a finite number, got 1e309 (line " + line_of("friction = 0.6") +
+              ", column 12)");
+    CHECK(field == "contacts[0].friction");
+    CHECK(error_of(replaced("torque_scale = 12.5", "torque_scale = 99_999_999_999_999_999_999"), "toml", &field) ==
+          "grasp.torque_scale: expected a finite number, got 99999999999999999999 (line " +
+              line_of("torque_scale = 12.5") + ", column 16)");
+    // The 64-bit bound itself and an explicit inf are not overflows (inf is refused by
+    // validation as not finite, with its own message).
+    CHECK_NOTHROW(tgq::parse_grasp(replaced("torque_scale = 12.5", "torque_scale = 9223372036854775807"), "toml"));
+    CHECK(error_of(replaced("friction = 0.6", "friction = inf"), "toml") ==
+          "contacts[0].friction: expected a finite number > 0, got inf");
 }
 
 TEST_CASE("a repeated JSON key is rejected", "[grasp_io]") {
