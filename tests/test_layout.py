@@ -22,7 +22,7 @@ LIBRARY_MODULES = sorted(p for p in PACKAGE.glob("*.py"))
 # (library module, function, study module it imports when that command runs)
 CLI_DOORS = {
     ("tgq.cli", "_optimize", "tgq.paper"),  # tgq optimize --case: PaperDesign
-    ("tgq.cli", "main", "tgq.paper"),  # tgq paper: tgq.paper.reproduce
+    ("tgq.cli", "_main", "tgq.paper"),  # tgq paper: tgq.paper.reproduce
 }
 
 

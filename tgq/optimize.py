@@ -165,6 +165,30 @@ class GraspInputs(DesignSpace):
 
 # ----------------------------------------------------------------------------- evaluation
 
+#: seconds to wait for a Dask scheduler to answer: an address with nothing listening then
+#: fails at once instead of after distributed's own 30 s
+DASK_CONNECT_TIMEOUT = 5.0
+
+
+def connect_scheduler(address):
+    """A ``distributed.Client`` of the Dask scheduler at ``address``, or an
+    ``InvalidInputError`` naming the address when none answers within
+    ``DASK_CONNECT_TIMEOUT`` seconds."""
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=DASK_CONNECT_TIMEOUT)
+    except (OSError, ValueError, TypeError) as exc:  # TimeoutError is an OSError
+        raise _core.InvalidInputError(
+            f"dask: expected the address of a running Dask scheduler, got {address!r} "
+            f"(no scheduler answered within {DASK_CONNECT_TIMEOUT:g} s: {_first_line(exc)})") from None
+
+
+def _first_line(exc) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
 class _Runner:
     """Numbers evaluations, replays stored ones, runs new ones here, in a pool or on Dask,
     and writes each one to the store as soon as it is known."""
@@ -180,7 +204,7 @@ class _Runner:
         if dask is not None:
             from distributed import Client
 
-            self.client = dask if isinstance(dask, Client) else Client(dask)
+            self.client = dask if isinstance(dask, Client) else connect_scheduler(dask)
             self.own_client = not isinstance(dask, Client)
         elif nworkers > 1:
             from concurrent.futures import ProcessPoolExecutor

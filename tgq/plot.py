@@ -71,19 +71,15 @@ def set_equal_limits(ax, *arrays):
 
 
 
-def plot_contact(grasp, contact: int, path, *, quality=None, title: Optional[str] = None) -> str:
-    """Draw contact ``contact`` of ``grasp`` into the PNG ``path`` and return the path.
+def plot_contact(grasp, contact, path, *, quality=None, title: Optional[str] = None) -> str:
+    """Draw contact ``contact`` (an index or its finger's name) of ``grasp`` into a PNG and return the path written
+    (``png_path(path)``: ``.png`` is appended when ``path`` does not end in it).
 
     ``quality``: a ``tgq.QualityResult`` of this grasp to take the binding facet from
     (computed when omitted). A grasp without force closure has no binding facet; the title
     says so and no wrenches are marked.
     """
-    from . import _core
-
-    n = len(grasp.contacts)
-    c = int(contact)
-    if not 0 <= c < n:
-        raise _core.InvalidInputError(f"contact: expected an index in 0..{n - 1}, got {contact}")
+    c = pipeline.contact_index(grasp, contact)
     finger = grasp.contacts[c].finger
     tip = pipeline.fingertip_force_set(grasp, finger)
     cut = pipeline.object_force_set(grasp, c)
@@ -122,18 +118,33 @@ def plot_contact(grasp, contact: int, path, *, quality=None, title: Optional[str
                                   label=f"on the binding facet ({len(set(binding))} wrenches)"))
     handles.append(ax.scatter([0], [0], [0], color="k", marker="x", s=40, depthshade=False, label="zero force"))
     set_equal_limits(ax, v_tip if len(v_tip) else np.zeros((1, 3)), np.zeros((1, 3)))
-    status = (f"quality {r.value:.4g} N" if r.force_closure else "no force closure (quality 0)")
+    status = (f"quality {r.quality:.4g} N" if r.force_closure else "no force closure (quality 0)")
     ax.set_title(title or f"contact {c} (finger {finger!r}): {status}")
     ax.legend(handles=handles, loc="upper left", fontsize=8)
     return save_png(fig, path)
 
 
-def save_png(fig, path, rect=None, tight: bool = True) -> str:
-    """Write ``fig`` to the PNG ``path`` (directories made as needed), laid out tightly
-    within ``rect`` unless ``tight`` is False (the figure's own margins then stand)."""
+def png_path(path, field: str = "path") -> str:
+    """The file a figure asked for at ``path`` is written to: ``path`` itself when it ends in
+    ``.png`` (any case), else ``path`` with ``.png`` appended. A directory is refused
+    (``InvalidInputError`` naming ``field``), so the path returned is always the file written."""
+    from . import _core
+
     path = os.fspath(path)
+    if not path.lower().endswith(".png"):
+        path += ".png"
+    if os.path.isdir(path):
+        raise _core.InvalidInputError(f"{field}: expected a PNG file to write, got the directory {path!r}")
+    return path
+
+
+def save_png(fig, path, rect=None, tight: bool = True) -> str:
+    """Write ``fig`` as a PNG to ``png_path(path)`` (directories made as needed), laid out
+    tightly within ``rect`` unless ``tight`` is False (the figure's own margins then stand),
+    and return that path. A file that cannot be written raises ``OSError``."""
+    path = png_path(path)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     if tight:
         fig.tight_layout(rect=rect)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, format="png")
     return path

@@ -24,6 +24,7 @@ import datetime as _dt
 import json
 import math
 import os
+import sqlite3
 import sys
 import time
 from typing import Callable, Dict, List, Optional
@@ -771,9 +772,9 @@ def run_paper(out_dir, *, n: int = 1000, seed: int = 2012, workers: Optional[int
     studies = {}
     client = None
     if isinstance(dask, str):
-        from distributed import Client
+        from ..optimize import connect_scheduler
 
-        client = dask = Client(dask)  # one connection for all four studies
+        client = dask = connect_scheduler(dask)  # one connection for all four studies
     # Said of the store as it was before this run: the first study creates it.
     resuming = resume and os.path.exists(store)
     try:
@@ -858,7 +859,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="tgq paper",
         description="Reproduce Inouye, Kutch & Valero-Cuevas (IEEE T-RO 2012): tables, "
                     "Monte Carlo study, regression and figures.")
-    p.add_argument("--out", default="paper-results",
+    p.add_argument("-o", "--out", default="paper-results",
                    help="output directory (report.md, results.json, figures, study.sqlite)")
     p.add_argument("--n", type=int, default=1000, help="Monte Carlo designs per case (default 1000)")
     p.add_argument("--seed", type=int, default=2012, help="study seed (default 2012)")
@@ -888,9 +889,25 @@ def main(argv=None) -> int:
         _parser().error(f"--workers: expected a positive count, got {args.workers}")
     if args.simplify is not None and args.simplify < 4:
         _parser().error(f"--simplify: expected at least 4 vertices, got {args.simplify}")
-    run_paper(args.out, n=args.n, seed=args.seed, workers=args.workers, dask=args.dask,
-              resume=not args.no_resume, progress=not args.no_progress, quick=args.quick,
-              simplify=args.simplify, optimize_processes=args.workers or os.cpu_count() or 1)
+    from .. import _core
+
+    try:
+        run_paper(args.out, n=args.n, seed=args.seed, workers=args.workers, dask=args.dask,
+                  resume=not args.no_resume, progress=not args.no_progress, quick=args.quick,
+                  simplify=args.simplify, optimize_processes=args.workers or os.cpu_count() or 1)
+    except (_core.TgqError, ValueError) as e:  # a bad option, an unreachable scheduler, a foreign store
+        print(f"tgq: error: {e}", file=sys.stderr)
+        return 2
+    except sqlite3.DatabaseError as e:
+        print(f"tgq: error: --out: expected a usable store in {args.out!r}, got {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # the output directory or a file in it cannot be written
+        reason = "a file, not a directory, is there" if isinstance(e, FileExistsError) else (e.strerror or str(e))
+        if e.filename is not None and str(e.filename) != str(args.out):
+            reason += f": {str(e.filename)!r}"
+        print(f"tgq: error: --out: expected a place that can be written, got {str(args.out)!r} ({reason})",
+              file=sys.stderr)
+        return 2
     return 0
 
 
