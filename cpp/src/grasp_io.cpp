@@ -469,7 +469,7 @@ private:
         return true;
     }
     bool open(bool array) {
-        frames_.push_back({array});
+        frames_.push_back(Frame{array, 0, {}});
         return true;
     }
     bool close() {
