@@ -3,6 +3,8 @@
 - ``grasp_dicts()``: random valid ``tgq-grasp/1`` dicts of 2-4 tendon-driven fingers on a sphere.
 - ``rigid_motions()`` and ``apply_rigid_motion()``: move a whole grasp; quality must not change.
 - ``degenerate_grasp_dicts()``: grasps whose answer is known to be zero.
+- ``extreme_factors()`` and ``scale_numeric_input()``: one numeric input of a grasp taken to an
+  extreme finite value (subnormal, near overflow).
 
 Cases are kept small (few joints, tendons and cone edges when there are many fingers) so that
 the oracle in ``tests/oracle.py`` evaluates each in well under two seconds.
@@ -10,6 +12,7 @@ the oracle in ``tests/oracle.py`` evaluates each in well under two seconds.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -379,6 +382,69 @@ def scale_lengths(grasp, s):
             c["torsional_friction"] = c["torsional_friction"] * s
         contacts.append(c)
     return dict(grasp, grasp=g, fingers=fingers, contacts=contacts)
+
+
+# Every numeric input of the format, for tests that push one of them to an extreme finite
+# value (subnormal, near overflow) and compare float with exact.
+NUMERIC_INPUTS = ("friction", "torsional_friction", "normal", "cone_reference", "torque_scale",
+                  "characteristic_length", "torque_origin", "base_rotation", "base_translation", "dh_lengths",
+                  "dh_angles", "posture", "moment_arms", "max_tensions", "min_tensions", "coupling")
+EXTREME_VALUES = (5e-324, 2.2250738585072014e-308, 1e-300, 1e-150, 1e-20, 1e20, 1e150, 1e300, 1.7e308)
+
+
+def extreme_factors():
+    """Factors that take an input of order 1 anywhere in the finite doubles: m * 10^e, a power
+    of two (2^-1070 is subnormal), or one of EXTREME_VALUES itself."""
+    return st.one_of(scale_factors(-320, 300), st.integers(-1070, 1020).map(lambda j: math.ldexp(1.0, j)),
+                     st.sampled_from(EXTREME_VALUES))
+
+
+def scale_numeric_input(grasp, field, s, which):
+    """A copy of ``grasp`` with one of NUMERIC_INPUTS multiplied by s (every entry of a vector
+    or matrix) in contact ``which`` or that contact's finger; an optional input that is absent
+    is set to its default times s (the identity for ``coupling``, 0.1 of the maximal tensions
+    for ``min_tensions``). Unlike scale_lengths, the quality may change: the float answer is
+    compared with the exact one on the same grasp."""
+    d = json.loads(json.dumps(grasp))
+    c = d["contacts"][which % len(d["contacts"])]
+    f = next(f for f in d["fingers"] if f["name"] == c["finger"])
+    g = d["grasp"]
+    if field in ("friction", "torsional_friction"):
+        c[field] = c.get(field, 0.0025) * s
+    elif field in ("normal", "cone_reference"):
+        v = c.get(field) or _default_reference(c)
+        c[field] = [x * s for x in v]
+    elif field == "torque_scale":
+        g["torque_scale"] = g.get("torque_scale", 1.0) * s
+    elif field == "characteristic_length":
+        g.pop("torque_scale", None)
+        g["characteristic_length"] = g.get("characteristic_length", 0.05) * s
+    elif field == "torque_origin":
+        g["torque_origin"] = [x * s for x in g.get("torque_origin", [0.0, 0.0, 0.0])]
+    elif field == "base_rotation":
+        for row in f["base"][:3]:
+            row[:3] = [x * s for x in row[:3]]
+    elif field == "base_translation":
+        for row in f["base"][:3]:
+            row[3] *= s
+    elif field == "dh_lengths":
+        f["dh"] = [[a * s, alpha, dd * s, theta] for a, alpha, dd, theta in f["dh"]]
+    elif field == "dh_angles":
+        f["dh"] = [[a, alpha * s, dd, theta * s] for a, alpha, dd, theta in f["dh"]]
+    elif field == "posture":
+        f["posture"] = [q * s for q in f["posture"]]
+    elif field == "moment_arms":
+        f["moment_arms"] = [[x * s for x in row] for row in f["moment_arms"]]
+    elif field == "max_tensions":
+        f["max_tensions"] = [t * s for t in f["max_tensions"]]
+    elif field == "min_tensions":
+        f["min_tensions"] = [t * s for t in f.get("min_tensions") or [0.1 * t for t in f["max_tensions"]]]
+    elif field == "coupling":
+        n = len(f["posture"])
+        f["coupling"] = [[x * s for x in row] for row in f.get("coupling") or np.eye(n).tolist()]
+    else:
+        raise ValueError(f"field: expected one of NUMERIC_INPUTS, got {field!r}")
+    return d
 
 
 def permute_grasp(grasp, finger_order, contact_order, names=None):

@@ -225,3 +225,99 @@ def test_standalone_fingertip_force_set_power_of_two_is_bit_for_bit():
     for j in (-900, -266, 266, 900):
         got = tgq.fingertip_force_set(grasp_of(strategies.scale_tensions(d, math.ldexp(1.0, j))), 0).vertices
         assert (got == base * math.ldexp(1.0, j)).all(), j
+
+
+# Contact inputs. The friction pyramid's edges n + mu (cos t + sin b) are rounded to doubles
+# and both arithmetics cut by them; exact rationals have no range, so `exact=True` on the same
+# grasp is the oracle for float (and certified must give exactly its value).
+FRICTIONS = [1.7e308, 1e300, 0.5, 1e-2, 1e-4, 1e-5, 1e-6, 1e-8, 1e-10, 1e-12, 1e-20, 1e-100, 1e-300, 1e-310, 5e-324]
+
+
+def _with_contact(d, which, **fields):
+    d = json.loads(json.dumps(d))
+    d["contacts"][which].update(fields)
+    return d
+
+
+def test_friction_ladder_float_equals_exact_or_raises():
+    # The failures guarded against, on the N+1 two-finger grasp: a float cut of the fingertip
+    # set that comes out flat (quality 0 without force closure, frictions 1e-10 to 1e-310),
+    # pyramid planes that underflow to zero (the friction-0.5 answer at 5e-324), and edges that
+    # overflow near the top of the double range.
+    d = json.loads(LADDER_GRASPS[0].read_text())
+    for mu in FRICTIONS:
+        g = grasp_of(_with_contact(d, 0, friction=mu))
+        x = tgq.quality(g, exact=True)
+        assert x.force_closure and x.value > 0, mu
+        assert all(math.isfinite(v) for v in x.binding_normal), mu
+        assert sum(v * v for v in x.binding_normal) == pytest.approx(1.0), mu
+        c = tgq.quality(g, certified=True)
+        assert c.value_squared == x.value_squared, mu
+        try:
+            r = tgq.quality(g)
+        except tgq.NumericalError as err:
+            assert "certified=True or exact" in str(err), mu
+            continue
+        assert r.force_closure, mu
+        assert r.value == pytest.approx(x.value, rel=REL), mu
+    # The ladder must still be answered in float where float resolves it.
+    assert tgq.quality(grasp_of(_with_contact(d, 0, friction=1e-4))).force_closure
+
+
+def test_a_pyramid_below_the_normals_rounding_is_refused_by_both_arithmetics():
+    # A normal off the axes: at mu = 1e-20 every edge n + mu u rounds to n, the pyramid's planes
+    # are zero and would keep the whole fingertip set (the unbounded-friction answer, 1.707 N).
+    # The oracle is the definition: a pyramid of 1 direction is not a cone.
+    d = _with_contact(json.loads(LADDER_GRASPS[0].read_text()), 0, normal=[0.1, -1.0, 0.05], friction=1e-20)
+    for kw in ({}, {"exact": True}, {"certified": True}):
+        with pytest.raises(tgq.NumericalError, match=r"contacts\[0\]\.friction"):
+            tgq.quality(grasp_of(d), **kw)
+
+
+@pytest.mark.parametrize("path", LADDER_GRASPS, ids=[p.stem for p in LADDER_GRASPS])
+def test_normal_and_cone_reference_at_any_scale(path):
+    # The format asks only for a nonzero normal, so lengths 1e-300 and 1e300 are valid (their
+    # squares leave the double range). A direction scaled by a power of two first (exact) is
+    # the direction itself: bit for bit.
+    d = json.loads(path.read_text())
+    base = tgq.quality(grasp_of(d))
+    for s in (1e-300, 1e300, 5e-324, 1.7e308, math.ldexp(1.0, -1070), 3.0):
+        scaled = json.loads(json.dumps(d))
+        for c in scaled["contacts"]:
+            # 5e-324 and 1.7e308 (whose entries are 0 or +-1) keep only the sign of each entry.
+            c["cone_reference"] = [s * x for x in strategies._default_reference(c)]
+            c["normal"] = [x * s for x in c["normal"]]
+        r = tgq.quality(grasp_of(scaled))
+        assert r.value == base.value and r.contacts == base.contacts, s
+
+
+# Every numeric input of the format, scaled or set to an extreme finite value (subnormals and
+# near overflow included): float equals exact (the oracle) to 1e-9 of the quality plus 1e-12 of
+# the largest wrench (the documented accuracy, docs/limits.md), or raises a typed error; where
+# exact itself raises, float must raise too. Never a silent wrong number, NaN or crash.
+def _largest_wrench(g):
+    return max(float(abs(tgq.contact_wrenches(g, i, exact=True)).max()) for i in range(len(g.contacts)))
+
+
+@settings(SETTINGS, max_examples=strategies.examples(30))
+@given(strategies.grasp_dicts(max_fingers=2, max_sum_points=400), st.sampled_from(strategies.NUMERIC_INPUTS),
+       strategies.extreme_factors(), st.integers(0, 1))
+def test_every_numeric_input_at_extreme_scales_float_equals_exact_or_raises(d, field, s, which):
+    edited = strategies.scale_numeric_input(d, field, s, which)
+    try:
+        g = grasp_of(edited)
+    except tgq.InvalidInputError:
+        return  # e.g. a tension or length that overflowed to inf: refused, naming the field
+    try:
+        x = tgq.quality(g, exact=True)
+    except tgq.TgqError:
+        with pytest.raises(tgq.TgqError):
+            tgq.quality(g)
+        return
+    try:
+        r = tgq.quality(g)
+    except (tgq.NumericalError, tgq.DegenerateInputError):
+        return
+    assert math.isfinite(r.value) and (r.binding_normal is None or all(map(math.isfinite, r.binding_normal)))
+    tol = REL * x.value + 1e-12 * _largest_wrench(g)
+    assert abs(r.value - x.value) <= tol, (field, s, r.value, x.value)

@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "stages/unit_scale.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq {
@@ -210,11 +211,10 @@ void validate_contact(const Grasp& g, std::size_t ci, std::vector<int>& used_by)
                                quoted(c.finger) + ")",
                            quoted(c.finger));
 
+    // Any nonzero finite normal is valid; its norm may leave the double
+    // range (1e-300, 1e300), so directions are taken by unit_direction.
     require_finite(Eigen::VectorXd(c.normal), path + ".normal");
-    const double nn = c.normal.norm();
-    if (!(nn > 0)) throw InvalidInput(path + ".normal", "a nonzero vector", vec(c.normal));
-    if (!std::isfinite(nn))
-        throw InvalidInput(path + ".normal", "a vector whose norm is a finite double", vec(c.normal));
+    if (!(c.normal.cwiseAbs().maxCoeff() > 0)) throw InvalidInput(path + ".normal", "a nonzero vector", vec(c.normal));
 
     if (!std::isfinite(c.friction) || !(c.friction > 0))
         throw InvalidInput(path + ".friction", "a finite number > 0", num(c.friction));
@@ -226,9 +226,10 @@ void validate_contact(const Grasp& g, std::size_t ci, std::vector<int>& used_by)
 
     if (c.has_cone_reference) {
         require_finite(Eigen::VectorXd(c.cone_reference), path + ".cone_reference");
-        const double rn = c.cone_reference.norm();
-        const double cross = (c.normal / nn).cross(c.cone_reference).norm();
-        if (!(rn > 0) || !std::isfinite(rn) || !(cross > kParallelTol * rn))
+        const Eigen::Vector3d r = detail::binary_normalised(c.cone_reference);
+        const double rn = r.norm();
+        const double cross = detail::unit_direction(c.normal).cross(r).norm();
+        if (!(rn > 0) || !(cross > kParallelTol * rn))
             throw InvalidInput(path + ".cone_reference", "a nonzero vector not parallel to the normal " + vec(c.normal),
                                vec(c.cone_reference));
     }

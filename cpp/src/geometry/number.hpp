@@ -7,7 +7,9 @@
 #include <CGAL/Gmpq.h>
 #include <CGAL/Interval_nt.h>
 
+#include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -214,6 +216,60 @@ std::array<double, D> to_double(const std::array<NT, D>& a) {
     std::array<double, D> r;
     for (std::size_t i = 0; i < D; ++i) r[i] = Num<NT>::to_double(a[i]);
     return r;
+}
+
+/// The exponent e of a's largest |coordinate|, to within one: 2^e times a
+/// is within double range whatever a's own scale (0 when a is 0). Exact
+/// normals of sets whose inputs reach the subnormals (friction 5e-324) have
+/// entries far below 2^-1074, which to_double() makes 0 and a normalised
+/// direction NaN.
+template <class NT, std::size_t D>
+long largest_exponent(const std::array<NT, D>& a) {
+    long e = LONG_MIN;
+    for (const auto& x : a) {
+        if (x == NT(0)) continue;
+        if constexpr (Num<NT>::exact) {
+            const long bits = static_cast<long>(mpz_sizeinbase(mpq_numref(x.mpq()), 2)) -
+                              static_cast<long>(mpz_sizeinbase(mpq_denref(x.mpq()), 2));
+            e = std::max(e, bits);
+        } else {
+            e = std::max(e, static_cast<long>(std::ilogb(x)));
+        }
+    }
+    return e == LONG_MIN ? 0 : e;
+}
+
+/// x times 2^-e, exactly (for double: while the result stays normal).
+template <class NT>
+double to_double_scaled(const NT& x, long e) {
+    if constexpr (Num<NT>::exact) {
+        mpq_t y;  // not through x.mpq(): Gmpq shares its representation between copies
+        mpq_init(y);
+        if (e >= 0) mpq_div_2exp(y, x.mpq(), static_cast<mp_bitcnt_t>(e));
+        else mpq_mul_2exp(y, x.mpq(), static_cast<mp_bitcnt_t>(-e));
+        const double d = mpq_get_d(y);
+        mpq_clear(y);
+        return d;
+    } else {
+        return std::ldexp(x, -static_cast<int>(std::clamp(e, -4000L, 4000L)));
+    }
+}
+
+/// The unit vector along a (in doubles) and the factor 2^-e it was scaled
+/// by before its norm was taken: u = a 2^-e / |a 2^-e|, n = |a 2^-e|, so
+/// an offset b of the plane a . x = b is to_double_scaled(b, e) / n.
+template <class NT, std::size_t D>
+std::array<double, D> unit_of(const std::array<NT, D>& a, long& e, double& n) {
+    e = largest_exponent(a);
+    std::array<double, D> u;
+    double s = 0;
+    for (std::size_t i = 0; i < D; ++i) {
+        u[i] = to_double_scaled(a[i], e);
+        s += u[i] * u[i];
+    }
+    n = std::sqrt(s);
+    for (double& x : u) x /= n;
+    return u;
 }
 
 /// "p/q" in lowest terms ("p" when q = 1).

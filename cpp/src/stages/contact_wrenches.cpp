@@ -70,6 +70,7 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
             done[fi] = true;
         }
         const Cone cone = friction_cone_of(contact);
+        require_resolved(cone, "contacts[" + std::to_string(c) + "].friction", !Num<NT>::exact);
         out[c].finger = fi;
         out[c].fingertip = tips[fi];
         out[c].object = object_set(tips[fi], cone);
@@ -80,6 +81,12 @@ std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions
             unscale(out[c].object, shift[fi]);
             for (auto& w : out[c].wrenches)
                 for (double& x : w) x = std::ldexp(x, shift[fi]);
+            // Torques are lambda d x f: a torque scale or a lever arm near
+            // the top of the double range overflows them (exact has no range).
+            for (const auto& w : out[c].wrenches)
+                for (double x : w)
+                    if (!std::isfinite(x))
+                        throw NumericalFailure("contacts[" + std::to_string(c) + "]: a contact wrench (torque_scale times the lever arm times the force) is beyond the double range; use certified=True or exact arithmetic");
         }
     }
     return out;
@@ -105,10 +112,11 @@ Polytope3 to_public(const Hull3<NT>& h) {
     p.normals.resize(h.facets.size(), 3);
     p.offsets.resize(h.facets.size());
     for (std::size_t i = 0; i < h.facets.size(); ++i) {
-        const auto a = to_double(h.facets[i].a);
-        const double nn = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-        for (int k = 0; k < 3; ++k) p.normals(i, k) = a[k] / nn;
-        p.offsets(i) = Num<NT>::to_double(h.facets[i].b) / nn;
+        long e = 0;
+        double nn = 0;
+        const auto a = unit_of(h.facets[i].a, e, nn);  // exact normals may leave double range
+        for (int k = 0; k < 3; ++k) p.normals(i, k) = a[k];
+        p.offsets(i) = to_double_scaled(h.facets[i].b, e) / nn;
     }
     return p;
 }

@@ -10,6 +10,7 @@
 #include "geometry/filtered.hpp"
 #include "geometry/growing_hull.hpp"
 #include "stages/stages.hpp"
+#include "stages/unit_scale.hpp"
 #include "tgq/errors.hpp"
 
 namespace tgq::detail {
@@ -151,10 +152,20 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
     // This is output-sensitive and needs no interior point, so flat and
     // empty cuts are ordinary cases.
     if (fingertip.dimension < 0) return {};
+    // Edges are rays: each is scaled by a power of two (exact, the same
+    // ray) to its largest entry in [1, 2), so the planes through two of
+    // them stay in double range for a friction of 1e300 (entries ~mu, their
+    // cross products ~mu^2) as for 1e-300.
     const int k = static_cast<int>(cone.edges.size());
+    std::vector<V3<double>> rays(k);
     std::vector<V3<NT>> edges(k);
-    for (int j = 0; j < k; ++j)
-        for (int i = 0; i < 3; ++i) edges[j][i] = Num<NT>::from(cone.edges[j][i]);
+    for (int j = 0; j < k; ++j) {
+        const Eigen::Vector3d r = binary_normalised({cone.edges[j][0], cone.edges[j][1], cone.edges[j][2]});
+        for (int i = 0; i < 3; ++i) {
+            rays[j][i] = r(i);
+            edges[j][i] = Num<NT>::from(r(i));
+        }
+    }
     std::vector<V3<NT>> planes(k);  // inside: planes[j] . x >= 0
     std::vector<double> plane_norm(k);
     for (int j = 0; j < k; ++j) {
@@ -242,14 +253,14 @@ Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone) {
         int leave = -1, enter = -1;
         double t_leave = 0, t_enter = 0;
         for (std::size_t hi = 0; hi < nh; ++hi) {
-            const double ae = dot(ha[hi], cone.edges[j]);
+            const double ae = dot(ha[hi], rays[j]);
             if (ae == 0) continue;
             const double t = hb[hi] / ae;
             if (ae > 0 && (leave < 0 || t < t_leave)) { leave = static_cast<int>(hi); t_leave = t; }
             if (ae < 0 && (enter < 0 || t > t_enter)) { enter = static_cast<int>(hi); t_enter = t; }
         }
         for (std::size_t hi = 0; hi < nh; ++hi) {
-            if (filter.surely_misses(cone.edges[j], hi)) continue;
+            if (filter.surely_misses(rays[j], hi)) continue;
             const auto& h = fingertip.halfspaces[hi];
             const NT ae = dot(h.a, e);
             if (ae == NT(0)) continue;

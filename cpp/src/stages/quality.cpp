@@ -172,11 +172,12 @@ void fill_result(QualityResult& r, Epa<NT>& e, SupportFunction<NT>& support, boo
     if (!e.has_binding) return;
     const auto& F = e.hull.facets[e.binding];
     r.has_binding = true;
-    const auto u = to_double(F.u);
+    // Scaled by a power of two before the norm (number.hpp): an exact
+    // normal may lie far outside double range.
+    long ex = 0;
     double un = 0;
-    for (double x : u) un += x * x;
-    un = std::sqrt(un);
-    for (int j = 0; j < 6; ++j) r.binding.normal(j) = u[j] / un;
+    const auto u = unit_of(F.u, ex, un);
+    for (int j = 0; j < 6; ++j) r.binding.normal(j) = u[j];
     r.binding.support.clear();
     for (int id : F.v) r.binding.support.push_back(e.hull.points[id].parts);
     r.ties.clear();
@@ -184,12 +185,11 @@ void fill_result(QualityResult& r, Epa<NT>& e, SupportFunction<NT>& support, boo
         const auto& T = e.hull.facets[t];
         if (!T.alive) continue;  // cannot happen for a supporting facet, but never report a dead one
         BindingFacet b;
-        const auto tu = to_double(T.u);
+        long te = 0;
         double tn = 0;
-        for (double x : tu) tn += x * x;
-        tn = std::sqrt(tn);
-        for (int j = 0; j < 6; ++j) b.normal(j) = tu[j] / tn;
-        b.offset = Num<NT>::to_double(T.b) / tn;
+        const auto tu = unit_of(T.u, te, tn);
+        for (int j = 0; j < 6; ++j) b.normal(j) = tu[j];
+        b.offset = to_double_scaled(T.b, te) / tn;
         for (int id : T.v) b.support.push_back(e.hull.points[id].parts);
         r.ties.push_back(std::move(b));
     }
@@ -200,8 +200,8 @@ void fill_result(QualityResult& r, Epa<NT>& e, SupportFunction<NT>& support, boo
         r.value_squared = e.force_closure ? to_string(q2) : "0";
         r.value = e.force_closure ? q : 0.0;
     } else {
-        r.binding.offset = F.b / un;
-        r.value = e.force_closure ? F.b / un : 0.0;
+        r.binding.offset = to_double_scaled(F.b, ex) / un;
+        r.value = e.force_closure ? r.binding.offset : 0.0;
         if (refine) refine_thin_binding(r, e, support);
     }
 }

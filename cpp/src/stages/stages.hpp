@@ -68,6 +68,12 @@ struct Cone {
 };
 Cone friction_cone_of(const Contact& contact);
 
+/// Throws NumericalFailure naming `field` where the rounded pyramid has
+/// fewer than 3 edge directions, and on the float path also where it is
+/// thinner than the float 3-D stages resolve (adjacent unit edges closer
+/// than 1e-7): the cut would come out flat, a silent quality 0.
+void require_resolved(const Cone& cone, const std::string& field, bool float_path);
+
 /// object_force_set.cpp: fingertip set cut by the friction pyramid.
 template <class NT>
 Hull3<NT> object_set(const Hull3<NT>& fingertip, const Cone& cone);

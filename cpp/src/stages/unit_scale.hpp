@@ -84,6 +84,24 @@ inline Finger scale_lengths(Finger f, int m) {
     return f;
 }
 
+// A direction (a contact normal, a cone reference) is given by any nonzero
+// finite vector, and Eigen's normalized() squares its entries: a normal of
+// length 1e-300 or 1e300 would underflow to 0 or overflow to inf. Dividing
+// by a power of two first brings the largest entry into [1, 2) without a
+// rounding, so the unit vector is bit for bit that of the vector at the
+// natural scale.
+
+/// v times 2^-e, e the exponent of v's largest entry (v itself if it is 0).
+inline Eigen::Vector3d binary_normalised(const Eigen::Vector3d& v) {
+    const double m = v.cwiseAbs().maxCoeff();
+    if (!(m > 0) || !std::isfinite(m)) return v;
+    const int e = std::ilogb(m);
+    return v.unaryExpr([e](double x) { return std::ldexp(x, -e); });
+}
+
+/// The unit vector along a nonzero finite v, at any scale of v.
+inline Eigen::Vector3d unit_direction(const Eigen::Vector3d& v) { return binary_normalised(v).normalized(); }
+
 /// A float 3-D set built from tensions times 2^-k, brought back to the
 /// original scale: points and offsets are multiplied by 2^k, normals keep
 /// their direction (they are not unit, so leaving them as they are is exact).
