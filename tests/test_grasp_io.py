@@ -198,20 +198,20 @@ CASES = [
      "contacts[1].cone_reference", "a nonzero vector not parallel to the normal [-1, 0, 0]", "[3, 0, 0]"),
     ("short normal", set_key("contacts", 1, "normal", [1, 0]), "contacts[1].normal", "3 numbers", "2"),
     ("normal as number", set_key("contacts", 1, "normal", 1), "contacts[1].normal", "3 numbers", "1"),
-    ("wrong format", set_key("format", "tgq-grasp/2"), "format", '"tgq-grasp/1"', '"tgq-grasp/2"'),
-    ("missing format", drop_key("format"), "format", '"tgq-grasp/1"', MISSING),
+    ("wrong format", set_key("format", "tgq-grasp/3"), "format", '"tgq-grasp/1" or "tgq-grasp/2"', '"tgq-grasp/3"'),
+    ("missing format", drop_key("format"), "format", '"tgq-grasp/1" or "tgq-grasp/2"', MISSING),
     ("unknown top-level key", set_key("comment", "hello"),
-     "comment", 'one of the keys "format", "grasp", "fingers", "contacts"', "an unknown key"),
+     "comment", 'one of the keys "format", "grasp", "fingers", "contacts", "tendons"', "an unknown key"),
     ("unknown grasp key", set_key("grasp", "torque_scal", 3),
      "grasp.torque_scal", 'one of the keys "torque_origin", "torque_scale", "characteristic_length"',
      "an unknown key"),
     ("misspelt finger key", both(set_key("fingers", 0, "postur", [0.2, 0.6, 0.5]),
                                  drop_key("fingers", 0, "posture")),
      "fingers[0].postur", 'one of the keys "name", "base", "dh", "posture", "moment_arms", "max_tensions", '
-     '"min_tensions", "coupling"', "an unknown key"),
+     '"min_tensions", "coupling", "parent", "shared_moment_arms"', "an unknown key"),
     ("unknown contact key", set_key("contacts", 1, "frction", 0.5),
      "contacts[1].frction", 'one of the keys "finger", "normal", "friction", "cone_edges", "cone_reference", '
-     '"torsional_friction"', "an unknown key"),
+     '"torsional_friction", "link", "point"', "an unknown key"),
     ("missing friction", drop_key("contacts", 0, "friction"), "contacts[0].friction", "a number > 0", MISSING),
 ]
 
@@ -395,7 +395,7 @@ def test_python_constructors_and_properties():
     (lambda: _core.Finger("a", [[0, 0, 0, 0]]), "Finger.posture"),
     (lambda: _core.Finger("a", [[0, 0, 0, 0]], [0.1], [[1]], [1], tensions=[1]), "Finger.tensions"),
     (lambda: _core.Contact("a", [1, 0, 0], 0.5, normal=[1, 0, 0]), "Contact.normal"),
-    (lambda: _core.Contact("a", [1, 0, 0], 0.5, 8, None, 0.0, 1), "Contact"),
+    (lambda: _core.Contact("a", [1, 0, 0], 0.5, 8, None, 0.0, None, [0, 0, 0], 1), "Contact"),
     (lambda: make_python_grasp(fingers=["a"]), "Grasp.fingers[0]"),
     (lambda: make_python_grasp(torque_scale=None), "Grasp.torque_scale"),
     (lambda: make_python_grasp(torque_origin=[0, 0]), "Grasp.torque_origin"),
@@ -408,8 +408,9 @@ def test_python_arguments_are_checked_by_field(make, field):
     assert ", got " in str(info.value)
 
 
-FINGER_FIELDS = ("name", "dh", "posture", "moment_arms", "max_tensions", "base", "min_tensions", "coupling")
-CONTACT_FIELDS = ("finger", "normal", "friction", "cone_edges", "cone_reference", "torsional_friction")
+FINGER_FIELDS = ("name", "dh", "posture", "moment_arms", "max_tensions", "base", "min_tensions", "coupling", "parent",
+                 "shared_moment_arms")
+CONTACT_FIELDS = ("finger", "normal", "friction", "cone_edges", "cone_reference", "torsional_friction", "link", "point")
 
 
 def test_field_tables_drive_constructor_properties_and_pickling():
@@ -424,7 +425,10 @@ def test_field_tables_drive_constructor_properties_and_pickling():
         for copy_ in (by_position, by_name, back):
             for n in names:
                 a, b = getattr(copy_, n), getattr(obj, n)
-                same = a == b if isinstance(b, str) or b is None else bits(a) == bits(b)
+                if isinstance(b, dict):
+                    same = sorted((k, bits(v)) for k, v in a.items()) == sorted((k, bits(v)) for k, v in b.items())
+                else:
+                    same = a == b if isinstance(b, (str, int)) or b is None else bits(a) == bits(b)
                 assert same, (cls.__name__, n, a, b)
         assert f"{cls.__name__}({', '.join(names[:2])}" in cls.__doc__
     # A setter and the constructor state the same expectation for a field.
@@ -436,21 +440,23 @@ def test_field_tables_drive_constructor_properties_and_pickling():
     assert str(set_error.value) == str(init_error.value) == "Contact.cone_edges: expected an integer >= 3, got 2.5"
     # Grasp too: by keyword from its own properties, and its pickled state is the fields
     # (not JSON text), rebuilt and validated by the constructor.
-    names = ("fingers", "contacts", "torque_scale", "torque_origin")
+    names = ("fingers", "contacts", "torque_scale", "torque_origin", "tendons", "format_version")
     again = _core.Grasp(**{n: getattr(g, n) for n in names})
     assert grasp_fields(again) == grasp_fields(g)
     state = g.__getstate__()
     assert isinstance(state, tuple) and len(state) == len(names)
-    assert "Grasp(fingers, contacts, torque_scale=None, characteristic_length=None, torque_origin=None)" in _core.Grasp.__doc__
-    with pytest.raises(_core.InvalidInputError, match=r"^Grasp.__setstate__: expected a tuple of 4 fields"):
+    assert ("Grasp(fingers, contacts, torque_scale=None, characteristic_length=None, torque_origin=None, tendons=None, "
+            "format_version=None)") in _core.Grasp.__doc__
+    with pytest.raises(_core.InvalidInputError, match=r"^Grasp.__setstate__: expected a tuple of 6 fields"):
         _core.Grasp.__new__(_core.Grasp).__setstate__(("x",))
-    bad = (state[0], state[1], -1.0, state[3])
+    bad = (state[0], state[1], -1.0) + tuple(state[3:])
     with pytest.raises(_core.InvalidInputError, match=r"^grasp\.torque_scale: expected a finite number > 0"):
         _core.Grasp.__new__(_core.Grasp).__setstate__(bad)
     # None for an optional field is its default; the documented defaults are the C++ ones.
     d = _core.Contact("a", [0, 0, 1], friction=None, cone_edges=None)
     assert (d.friction, d.cone_edges, d.cone_reference, d.torsional_friction) == (0.5, 8, None, 0.0)
-    assert "friction=0.5, cone_edges=8, cone_reference=None, torsional_friction=0.0)" in _core.Contact.__doc__
+    assert ("friction=0.5, cone_edges=8, cone_reference=None, torsional_friction=0.0, link=None, point=None)"
+            in _core.Contact.__doc__)
 
 
 def test_grasp_constructor_validates_with_field_paths():
@@ -463,3 +469,96 @@ def test_grasp_constructor_validates_with_field_paths():
     bad = _core.Contact("c", [0, 0, 1])
     with pytest.raises(_core.InvalidInputError, match=r'^contacts\[1\]\.finger: expected the name of a finger'):
         _core.Grasp(g.fingers, [g.contacts[0], bad], torque_scale=1.0)
+
+
+# --- tgq-grasp/2: whole hands ---------------------------------------------
+
+WHOLE = json.loads((DATA / "valid_whole_hand.json").read_text())
+
+
+def whole_fields(g):
+    """grasp_fields plus every /2 field, as bytes/strings."""
+    extra = ([(f.parent, sorted((k, bits(v)) for k, v in f.shared_moment_arms.items())) for f in g.fingers],
+             [(c.link, bits(c.point)) for c in g.contacts],
+             [(t.name, struct.pack("<d", t.max_tension), struct.pack("<d", t.min_tension)) for t in g.tendons],
+             g.format_version)
+    return grasp_fields(g), extra
+
+
+def write_whole(tmp_path, d, fmt):
+    from tgq.grasp_io import to_toml as tgq_to_toml
+    path = tmp_path / f"grasp.{fmt}"
+    path.write_text(json.dumps(d, allow_nan=False) if fmt == "json" else tgq_to_toml(d))
+    return path
+
+
+def whole_edited(edit):
+    d = copy.deepcopy(WHOLE)
+    edit(d)
+    return d
+
+
+def test_whole_hand_reads_alike_from_json_and_toml_and_round_trips(tmp_path):
+    import tgq
+    g = _core.read_grasp(str(write_whole(tmp_path, WHOLE, "json")))
+    h = _core.read_grasp(str(write_whole(tmp_path, WHOLE, "toml")))
+    assert whole_fields(g) == whole_fields(h)
+    assert g.format_version == 2 and not g.is_minkowski()
+    assert [t.name for t in g.tendons] == ["flexor"]
+    assert g.fingers[1].parent == "wrist" and g.fingers[0].parent is None
+    assert list(g.fingers[2].shared_moment_arms) == ["flexor"]
+    assert g.contacts[0].link is None and g.contacts[1].link == 2
+    for suffix in ("json", "toml"):
+        path = tgq.write_grasp(g, tmp_path / f"again.{suffix}")
+        assert whole_fields(tgq.read_grasp(path)) == whole_fields(g)
+    assert whole_fields(pickle.loads(pickle.dumps(g))) == whole_fields(g)
+
+
+WHOLE_CASES = [
+    ("link out of range", set_key("contacts", 1, "link", 4), "contacts[1].link",
+     'an integer 0 ... 3 (a frame of finger "index")', "4"),
+    ("unknown tendon name", set_key("fingers", 1, "shared_moment_arms", {"flexr": [0, 0, 0]}),
+     "fingers[1].shared_moment_arms.flexr", "the name of a top-level tendon", '"flexr"'),
+    ("wrong length", set_key("fingers", 1, "shared_moment_arms", {"flexor": [0, 0]}),
+     "fingers[1].shared_moment_arms.flexor", "3 numbers (one per dh row)", "2"),
+    ("missing parent", set_key("fingers", 1, "parent", "elbow"), "fingers[1].parent",
+     "the name of another finger", '"elbow"'),
+    ("cycle of parents", set_key("fingers", 0, "parent", "thumb"), "fingers[0].parent",
+     "a finger that is not below this one", '"thumb" (a cycle: thumb -> wrist -> thumb)'),
+    ("tendon named twice", lambda d: d["tendons"].append(dict(d["tendons"][0])), "tendons[1].name",
+     "a unique tendon name (it is used by an earlier tendon)", '"flexor"'),
+    ("tendon no finger names", lambda d: d["tendons"].append({"name": "spare", "max_tension": 2.0}),
+     "tendons[1].name", "a tendon some finger's shared_moment_arms names", '"spare"'),
+    ("/2 field in a /1 file", set_key("format", "tgq-grasp/1"), "fingers[1].parent",
+     "no such key in a tgq-grasp/1 file (it needs format tgq-grasp/2)", '"wrist"'),
+    ("bad point", set_key("contacts", 1, "point", [0.0, 1.0]), "contacts[1].point", "3 numbers", "2"),
+]
+
+
+@pytest.mark.parametrize("fmt", ["json", "toml"])
+@pytest.mark.parametrize("edit,field,expected,got", [c[1:] for c in WHOLE_CASES], ids=[c[0] for c in WHOLE_CASES])
+def test_whole_hand_errors_name_the_field(tmp_path, fmt, edit, field, expected, got):
+    with pytest.raises(_core.InvalidInputError) as e:
+        _core.read_grasp(str(write_whole(tmp_path, whole_edited(edit), fmt)))
+    assert str(e.value) == f"{field}: expected {expected}, got {got}"
+
+
+def test_whole_hand_python_objects():
+    import tgq
+    g = _core.read_grasp(str(DATA / "valid_whole_hand.json"))
+    t = tgq.Tendon("flexor", 40.0, min_tension=1.0)
+    assert (t.name, t.max_tension, t.min_tension) == ("flexor", 40.0, 1.0)
+    # Rebuilt from its parts, the grasp infers /2 from the fields it uses.
+    h = tgq.Grasp(g.fingers, g.contacts, torque_scale=g.torque_scale, torque_origin=g.torque_origin, tendons=[t])
+    assert h.format_version == 2 and whole_fields(h) == whole_fields(g)
+    one = _core.read_grasp(str(DATA / "valid_two_finger.json"))
+    assert tgq.Grasp(one.fingers, one.contacts, torque_scale=1.0).format_version == 1
+    with pytest.raises(_core.InvalidInputError, match=r"^contacts\[0\]\.link: expected no such field in a "
+                                                      r"tgq-grasp/1 grasp"):
+        c = one.contacts[0]
+        c.link = 3
+        tgq.Grasp(one.fingers, [c, one.contacts[1]], torque_scale=1.0, format_version=1)
+    with pytest.raises(_core.InvalidInputError, match=r"^Contact\.link: expected an integer 0 \.\.\. n, or None"):
+        tgq.Contact("index", [1, 0, 0], link=-2)
+    with pytest.raises(_core.InvalidInputError, match=r"^Finger\.shared_moment_arms: expected a dict"):
+        tgq.Finger("f", [[0, 0, 0, 0]], [0], [[1]], [1], shared_moment_arms=[1, 2])

@@ -1,4 +1,4 @@
-"""Grasp files: read and parse ``tgq-grasp/1`` (JSON or TOML, validated by the C++ core) and
+"""Grasp files: read and parse ``tgq-grasp/1`` and ``/2`` (JSON or TOML, validated by the C++ core) and
 write them back (JSON from the core, TOML from the core's JSON by the small writer here).
 The format is ``docs/grasp-format.md``."""
 from __future__ import annotations
@@ -13,7 +13,7 @@ __all__ = ["parse_grasp", "read_grasp", "to_toml", "write_grasp"]
 
 
 def read_grasp(path) -> _core.Grasp:
-    """Read a ``tgq-grasp/1`` file (.json or .toml) into a validated Grasp."""
+    """Read a ``tgq-grasp/1`` or ``/2`` file (.json or .toml) into a validated Grasp."""
     return _core.read_grasp(str(path))
 
 
@@ -48,12 +48,15 @@ def _toml_value(value):
         return json.dumps(value)  # a TOML basic string accepts JSON's escapes
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):  # an inline table (a finger's shared_moment_arms)
+        return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(v)}" for k, v in value.items()) + "}"
     raise TypeError(f"cannot write {type(value).__name__} to TOML")
 
 
 def to_toml(data: dict) -> str:
     """TOML text of a grasp dict: scalars and arrays at the top, then tables, then arrays of
-    tables (all the structure tgq-grasp/1 uses; deeper nesting is not supported)."""
+    tables, whose tables of arrays are written inline (all the structure tgq-grasp/1 and /2
+    use; deeper nesting is not supported)."""
     lines, tables, table_arrays = [], [], []
     for key, value in data.items():
         if isinstance(value, dict):
@@ -65,7 +68,7 @@ def to_toml(data: dict) -> str:
 
     def body(table):
         for k, v in table.items():
-            if isinstance(v, dict):
+            if isinstance(v, dict) and any(isinstance(x, dict) for x in v.values()):
                 raise TypeError(f"nested table {k!r} is not supported")
             lines.append(f"{k} = {_toml_value(v)}")
 

@@ -35,6 +35,13 @@ def finger_kinematics(finger: _core.Finger):
     return _core.finger_kinematics(finger)
 
 
+def hand_kinematics(grasp: _core.Grasp):
+    """Every contact's object-frame point and its 3 x (all hand joints) Jacobian
+    (``points``, ``jacobians``; finger f's joint i is column ``joint_offset[f] + i``),
+    over the tree of parents (tgq-grasp/2)."""
+    return _core.hand_kinematics(grasp)
+
+
 def fingertip_force_set(grasp, finger: FingerRef, *, exact: bool = False):
     """Strong-sense fingertip force set of a finger (a ``Polytope3``, N)."""
     return _core.fingertip_force_set(grasp, _finger_index(grasp, finger), _arith(exact))

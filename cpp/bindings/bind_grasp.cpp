@@ -178,6 +178,28 @@ const Fields<tgq::Finger>& finger_fields() {
          [](F& f, py::handle v, const std::string& n, const std::string& e) {
              f.coupling = v.is_none() ? Eigen::MatrixXd() : to_matrix(v, n, e);
          }},
+        {"parent", "a string (the name of another finger), or None",
+         "tgq-grasp/2: the finger this one hangs from (base in its last DH frame), or None for a root", false,
+         [](const F& f) { return f.parent.empty() ? py::object(py::none()) : py::object(py::str(f.parent)); },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) {
+             f.parent = v.is_none() ? std::string() : to_string(v, n, e);
+         }},
+        {"shared_moment_arms", "a dict of tendon name -> n moment arms, or None",
+         "tgq-grasp/2: moment arms (one per joint) of the shared tendons crossing this finger", false,
+         [](const F& f) {
+             py::dict d;
+             for (const auto& [name, arms] : f.shared_moment_arms) d[py::str(name)] = py::cast(arms);
+             return py::object(d);
+         },
+         [](F& f, py::handle v, const std::string& n, const std::string& e) {
+             f.shared_moment_arms.clear();
+             if (v.is_none()) return;
+             if (!py::isinstance<py::dict>(v)) throw tgq::InvalidInput(n, e, short_repr(v));
+             for (auto item : py::reinterpret_borrow<py::dict>(v)) {
+                 const std::string name = to_string(item.first, n, "tendon names as keys");
+                 f.shared_moment_arms[name] = to_vector(item.second, n + "." + name, "a 1-D array of n moment arms");
+             }
+         }},
     };
     return fields;
 }
@@ -211,6 +233,33 @@ const Fields<tgq::Contact>& contact_fields() {
          [](C& c, py::handle v, const std::string& n, const std::string& e) {
              c.torsional_friction = to_double(v, n, e);
          }},
+        {"link", "an integer 0 ... n, or None", "tgq-grasp/2: the finger's frame touching here, or None for the fingertip",
+         false, [](const C& c) { return c.link < 0 ? py::object(py::none()) : py::object(py::int_(c.link)); },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) {
+             if (v.is_none()) { c.link = -1; return; }
+             const int k = to_int(v, n, e);
+             if (k < 0) throw tgq::InvalidInput(n, e, short_repr(v));
+             c.link = k;
+         }},
+        {"point", "3 numbers", "tgq-grasp/2: the contact point in its link's frame (default the origin)", false,
+         [](const C& c) { return py::cast(Eigen::Vector3d(c.point)); },
+         [](C& c, py::handle v, const std::string& n, const std::string& e) { c.point = to_vector3(v, n, e); }},
+    };
+    return fields;
+}
+
+const Fields<tgq::Tendon>& tendon_fields() {
+    using T = tgq::Tendon;
+    static const Fields<T> fields = {
+        {"name", "a string", "tendon name, unique in a grasp", true,
+         [](const T& t) { return py::object(py::str(t.name)); },
+         [](T& t, py::handle v, const std::string& n, const std::string& e) { t.name = to_string(v, n, e); }},
+        {"max_tension", "a number >= 0", "maximal tension (N)", true,
+         [](const T& t) { return py::object(py::float_(t.max_tension)); },
+         [](T& t, py::handle v, const std::string& n, const std::string& e) { t.max_tension = to_double(v, n, e); }},
+        {"min_tension", "a number >= 0", "minimal tension (N), default 0", false,
+         [](const T& t) { return py::object(py::float_(t.min_tension)); },
+         [](T& t, py::handle v, const std::string& n, const std::string& e) { t.min_tension = to_double(v, n, e); }},
     };
     return fields;
 }
@@ -253,8 +302,30 @@ const Fields<tgq::Grasp>& grasp_fields() {
         {"torque_origin", "3 numbers", "point about which object torques are taken", false,
          [](const G& g) { return py::object(py::cast(Eigen::Vector3d(g.torque_origin))); },
          [](G& g, py::handle v, const std::string& n, const std::string& e) { g.torque_origin = to_vector3(v, n, e); }},
+        {"tendons", "a list of Tendon", "tgq-grasp/2: list of copies of the shared tendons", false,
+         [](const G& g) { return py::object(py::cast(g.tendons)); },
+         [](G& g, py::handle v, const std::string& n, const std::string& e) { g.tendons = to_list_of<tgq::Tendon>(v, n, e); }},
+        {"format_version", "1 or 2", "tgq-grasp/N of the grasp (default: 2 when a /2 field is used, else 1)", false,
+         [](const G& g) { return py::object(py::int_(g.format_version)); },
+         [](G& g, py::handle v, const std::string& n, const std::string& e) { g.format_version = to_int(v, n, e); },
+         "None"},
     };
     return fields;
+}
+
+bool uses_version_2(const tgq::Grasp& g) {
+    if (!g.tendons.empty()) return true;
+    std::vector<int> contacts(g.fingers.size(), 0);
+    for (const auto& c : g.contacts) {
+        if (c.link >= 0 || c.point != Eigen::Vector3d::Zero()) return true;
+        const int f = g.finger_index(c.finger);
+        if (f >= 0 && ++contacts[static_cast<std::size_t>(f)] > 1) return true;
+    }
+    for (const auto& f : g.fingers)
+        if (!f.parent.empty() || !f.shared_moment_arms.empty() || f.joints() == 0 ||
+            (f.moment_arms.size() == 0 && f.joints() > 0))
+            return true;
+    return false;
 }
 
 // The same rule as for grasp files: one of torque_scale and
@@ -280,6 +351,8 @@ void finish_grasp(tgq::Grasp& g, const std::vector<py::object>& given) {
                                     short_repr(given[3]));
         }
     }
+    // The format follows the fields used unless it is given.
+    if (!given[6] || given[6].is_none()) g.format_version = uses_version_2(g) ? 2 : 1;
     tgq::validate(g);
 }
 
@@ -407,6 +480,16 @@ void bind_grasp(py::module_& m) {
         return s + ")";
     });
 
+    py::class_<tgq::Tendon> tendon(m, "Tendon",
+                                   ("tgq-grasp/2: a tendon shared by several fingers (one tension). " +
+                                    signature("Tendon", tendon_fields()) + "; checked when put into a Grasp.")
+                                       .c_str());
+    def_fields(tendon, "Tendon", tendon_fields());
+    tendon.def("__repr__", [](const tgq::Tendon& t) {
+        return "Tendon(name=" + py::repr(py::str(t.name)).cast<std::string>() + ", max_tension=" + num_repr(t.max_tension) +
+               ", min_tension=" + num_repr(t.min_tension) + ")";
+    });
+
     py::class_<tgq::Grasp> grasp(m, "Grasp",
                                  ("A complete grasp: fingers, contacts and torque scaling (w = [f; lambda d x f]). " +
                                   signature("Grasp", grasp_fields()) +
@@ -417,10 +500,14 @@ void bind_grasp(py::module_& m) {
                "lambda = 1/r); if both, they must agree to 1e-12 relative. Raises InvalidInputError naming "
                "the first offending field, e.g. 'contacts[1].normal'.");
     grasp.def("finger_index", &tgq::Grasp::finger_index, "name"_a, "Index of the finger called name, or -1.")
+        .def("tendon_index", &tgq::Grasp::tendon_index, "name"_a, "Index of the shared tendon called name, or -1.")
+        .def("is_minkowski", &tgq::Grasp::is_minkowski,
+             "True for the paper's grasps (one fingertip contact per finger, no parents, no shared tendons), "
+             "whose wrench set is a Minkowski sum of per-contact sets.")
         .def("validate", [](const tgq::Grasp& g) { tgq::validate(g); },
              "Checks every field; raises InvalidInputError naming the first offending one.")
         .def("to_json", [](const tgq::Grasp& g) { return tgq::to_json(g); },
-             "The grasp as tgq-grasp/1 JSON text; parse_grasp reads it back bit for bit.")
+             "The grasp as tgq-grasp/1 or /2 JSON text (its format_version); parse_grasp reads it back bit for bit.")
         .def("__repr__", [](const tgq::Grasp& g) {
             std::string names;
             for (const auto& f : g.fingers) names += (names.empty() ? "" : ", ") + py::repr(py::str(f.name)).cast<std::string>();
@@ -438,7 +525,7 @@ void bind_grasp(py::module_& m) {
             // which a str-to-std::string cast refuses with a traceback.
             return tgq::read_grasp(py::module_::import("os").attr("fsencode")(p).cast<std::string>());
         },
-        "path"_a, "Reads a tgq-grasp/1 file (.json or .toml) and validates it.");
+        "path"_a, "Reads a tgq-grasp/1 or /2 file (.json or .toml) and validates it.");
     m.def("parse_grasp", &tgq::parse_grasp, "text"_a, "format"_a = "json",
-          "Parses tgq-grasp/1 text; format is \"json\" or \"toml\". The result is validated.");
+          "Parses tgq-grasp/1 or /2 text; format is \"json\" or \"toml\". The result is validated.");
 }

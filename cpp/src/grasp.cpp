@@ -1,4 +1,5 @@
-// Semantic checks of the grasp data model against the `tgq-grasp/1` contract.
+// Semantic checks of the grasp data model against the `tgq-grasp/1` and `/2`
+// contracts.
 // Everything downstream (kinematics, tendon model, cones, wrenches) assumes a
 // grasp that passed validate(), so these checks are the only line of defence
 // against NaN, wrong shapes and out-of-range values; they must name the exact
@@ -131,13 +132,17 @@ void validate_base(const Eigen::Matrix4d& base, const std::string& path) {
         throw InvalidInput(path, expected, mat(base) + " (a reflection, det R = " + num(r.determinant()) + ")");
 }
 
-void validate_finger(const Finger& f, const std::string& path) {
+// `whole`: a `/2` grasp, whose fingers may be rigid links (no dh rows) and
+// may have no tendons of their own.
+void validate_finger(const Finger& f, const std::string& path, bool whole) {
     if (f.name.empty()) throw InvalidInput(path + ".name", "a nonempty string", quoted(f.name));
     validate_base(f.base, path + ".base");
 
     const Eigen::Index n = f.dh.rows();
-    if (n < 1 || f.dh.cols() != 4)
-        throw InvalidInput(path + ".dh", "n >= 1 rows of [a, alpha, d, theta_offset]", shape(f.dh));
+    const Eigen::Index min_n = whole ? 0 : 1;
+    if (n < min_n || (f.dh.cols() != 4 && !(n == 0 && f.dh.cols() == 0)))
+        throw InvalidInput(path + ".dh", "n >= " + std::to_string(min_n) + " rows of [a, alpha, d, theta_offset]",
+                           shape(f.dh));
     if (n > kMaxJoints)
         throw InvalidInput(path + ".dh", "at most " + std::to_string(kMaxJoints) + " rows (joints)",
                            std::to_string(n) + " rows");
@@ -148,10 +153,14 @@ void validate_finger(const Finger& f, const std::string& path) {
                            std::to_string(f.posture.size()));
     require_finite(f.posture, path + ".posture");
 
+    // `/2`: an empty matrix is a finger with no tendons of its own, whatever
+    // its joint count (a file cannot write n rows of nothing in TOML).
     const Eigen::Index l = f.moment_arms.cols();
-    if (f.moment_arms.rows() != n || l < 1)
+    const bool none = whole && f.moment_arms.size() == 0;
+    if (!none && (f.moment_arms.rows() != n || l < (whole ? 0 : 1)))
         throw InvalidInput(path + ".moment_arms",
-                           std::to_string(n) + " rows (one per dh row) of l >= 1 numbers (one per tendon)",
+                           std::to_string(n) + " rows (one per dh row) of l >= " + (whole ? "0" : "1") +
+                               " numbers (one per tendon)",
                            shape(f.moment_arms));
     require_finite(f.moment_arms, path + ".moment_arms");
 
@@ -178,7 +187,7 @@ void validate_finger(const Finger& f, const std::string& path) {
     // coordinates than joints (k > n) cannot be a coupling.
     if (f.coupling.rows() != 0 || f.coupling.cols() != 0) {
         const Eigen::Index k = f.coupling.cols();
-        if (f.coupling.rows() != n || k < 1 || k > n)
+        if (f.coupling.rows() != n || n < 1 || k < 1 || k > n)
             throw InvalidInput(path + ".coupling",
                                std::to_string(n) + " rows (one per dh row) of k numbers with 1 <= k <= " +
                                    std::to_string(n),
@@ -203,12 +212,23 @@ void validate_contact(const Grasp& g, std::size_t ci, std::vector<int>& used_by)
     // would count that capacity twice and silently overstate the quality.
     // So a finger may be used by at most one contact (fingers without a
     // contact are fine: they simply do not touch the object).
-    if (used_by[static_cast<std::size_t>(fi)] >= 0)
+    const bool whole = g.format_version == 2;
+    if (!whole && used_by[static_cast<std::size_t>(fi)] >= 0)
         throw InvalidInput(path + ".finger",
                            "a finger not used by another contact (contacts[" +
                                std::to_string(used_by[static_cast<std::size_t>(fi)]) + "] uses " +
                                quoted(c.finger) + ")",
                            quoted(c.finger));
+
+    // `/2` fields: a link of the finger, a point in that link's frame. (In
+    // `/2`, several contacts on one finger share its tendons through the one
+    // balance of its joints, so nothing is counted twice.)
+    const int n = g.fingers[static_cast<std::size_t>(fi)].joints();
+    if (c.link != -1 && (c.link < 0 || c.link > n))
+        throw InvalidInput(path + ".link", "an integer 0 ... " + std::to_string(n) + " (a frame of finger " +
+                                               quoted(c.finger) + ")",
+                           std::to_string(c.link));
+    require_finite(Eigen::VectorXd(c.point), path + ".point");
 
     require_finite(Eigen::VectorXd(c.normal), path + ".normal");
     const double nn = c.normal.norm();
@@ -239,7 +259,125 @@ void validate_contact(const Grasp& g, std::size_t ci, std::vector<int>& used_by)
     used_by[static_cast<std::size_t>(fi)] = static_cast<int>(ci);
 }
 
+
+// A `/1` grasp has none of the `/2` fields; the first one found is named.
+void require_version_1(const Grasp& g) {
+    const std::string needs = "no such field in a tgq-grasp/1 grasp (it needs format tgq-grasp/2)";
+    if (!g.tendons.empty()) throw InvalidInput("tendons", needs, std::to_string(g.tendons.size()) + " tendons");
+    for (std::size_t i = 0; i < g.fingers.size(); ++i) {
+        const std::string path = idx("fingers", static_cast<Eigen::Index>(i));
+        if (!g.fingers[i].parent.empty()) throw InvalidInput(path + ".parent", needs, quoted(g.fingers[i].parent));
+        if (!g.fingers[i].shared_moment_arms.empty())
+            throw InvalidInput(path + ".shared_moment_arms", needs,
+                               quoted(g.fingers[i].shared_moment_arms.begin()->first));
+    }
+    for (std::size_t i = 0; i < g.contacts.size(); ++i) {
+        const std::string path = idx("contacts", static_cast<Eigen::Index>(i));
+        if (g.contacts[i].link != -1) throw InvalidInput(path + ".link", needs, std::to_string(g.contacts[i].link));
+        if (g.contacts[i].point != Eigen::Vector3d::Zero())
+            throw InvalidInput(path + ".point", needs, vec(g.contacts[i].point));
+    }
+}
+
+void validate_tendons(const Grasp& g) {
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < g.tendons.size(); ++i) {
+        const Tendon& t = g.tendons[i];
+        const std::string path = idx("tendons", static_cast<Eigen::Index>(i));
+        if (t.name.empty()) throw InvalidInput(path + ".name", "a nonempty string", quoted(t.name));
+        if (!names.insert(t.name).second)
+            throw InvalidInput(path + ".name", "a unique tendon name (it is used by an earlier tendon)", quoted(t.name));
+        if (!std::isfinite(t.max_tension) || t.max_tension < 0)
+            throw InvalidInput(path + ".max_tension", "a finite number >= 0", num(t.max_tension));
+        if (!std::isfinite(t.min_tension) || t.min_tension < 0 || t.min_tension > t.max_tension)
+            throw InvalidInput(path + ".min_tension", "a finite number in [0, max_tension = " + num(t.max_tension) + "]",
+                               num(t.min_tension));
+    }
+    if (g.tendons.size() > kMaxFingers)
+        throw InvalidInput("tendons", "at most " + std::to_string(kMaxFingers) + " tendons",
+                           std::to_string(g.tendons.size()));
+    std::set<std::string> named;
+    for (std::size_t i = 0; i < g.fingers.size(); ++i) {
+        const Finger& f = g.fingers[i];
+        const std::string path = idx("fingers", static_cast<Eigen::Index>(i)) + ".shared_moment_arms";
+        for (const auto& [name, arms] : f.shared_moment_arms) {
+            const std::string field = path + "." + (name.empty() ? quoted(name) : name);
+            if (g.tendon_index(name) < 0)
+                throw InvalidInput(field, "the name of a top-level tendon", quoted(name));
+            if (arms.size() != f.joints())
+                throw InvalidInput(field, std::to_string(f.joints()) + " numbers (one per dh row)",
+                                   std::to_string(arms.size()));
+            require_finite(arms, field);
+            named.insert(name);
+        }
+    }
+    for (std::size_t i = 0; i < g.tendons.size(); ++i)
+        if (!named.count(g.tendons[i].name))
+            throw InvalidInput(idx("tendons", static_cast<Eigen::Index>(i)) + ".name",
+                               "a tendon some finger's shared_moment_arms names", quoted(g.tendons[i].name));
+}
+
+// Parents must name fingers and form a tree. Each finger's chain is walked
+// up at most fingers() steps; a repeat is a cycle, reported as the chain.
+void validate_parents(const Grasp& g) {
+    for (std::size_t i = 0; i < g.fingers.size(); ++i) {
+        const std::string& p = g.fingers[i].parent;
+        const std::string path = idx("fingers", static_cast<Eigen::Index>(i)) + ".parent";
+        if (p.empty()) continue;
+        if (g.finger_index(p) < 0) throw InvalidInput(path, "the name of another finger", quoted(p));
+    }
+    for (std::size_t i = 0; i < g.fingers.size(); ++i) {
+        if (g.fingers[i].parent.empty()) continue;
+        std::vector<int> chain{static_cast<int>(i)};
+        int at = g.finger_index(g.fingers[i].parent);
+        while (at >= 0) {
+            chain.push_back(at);
+            if (at == static_cast<int>(i)) {
+                // Listed downwards (a parent, then the finger it carries) from
+                // the parent named here.
+                std::vector<int> down{chain[1], chain[0]};
+                for (std::size_t k = chain.size() - 2; k >= 2; --k) down.push_back(chain[k]);
+                if (chain.size() > 2) down.push_back(chain[1]);
+                std::string cycle;
+                for (int f : down) cycle += (cycle.empty() ? "" : " -> ") + g.fingers[static_cast<std::size_t>(f)].name;
+                throw InvalidInput(idx("fingers", static_cast<Eigen::Index>(i)) + ".parent",
+                                   "a finger that is not below this one",
+                                   quoted(g.fingers[i].parent) + " (a cycle: " + cycle + ")");
+            }
+            if (chain.size() > g.fingers.size() + 1) break;  // a cycle above i: reported at its own member
+            at = g.fingers[at].parent.empty() ? -1 : g.finger_index(g.fingers[at].parent);
+        }
+    }
+}
+
 }  // namespace
+
+int Grasp::tendon_index(const std::string& name) const {
+    for (std::size_t i = 0; i < tendons.size(); ++i)
+        if (tendons[i].name == name) return static_cast<int>(i);
+    return -1;
+}
+
+int Grasp::link_of(const Contact& c) const {
+    if (c.link >= 0) return c.link;
+    const int f = finger_index(c.finger);
+    return f < 0 ? 0 : fingers[static_cast<std::size_t>(f)].joints();
+}
+
+bool Grasp::is_minkowski() const {
+    if (!tendons.empty()) return false;
+    std::vector<char> used(fingers.size(), 0);
+    for (const Contact& c : contacts) {
+        const int f = finger_index(c.finger);
+        if (f < 0 || used[static_cast<std::size_t>(f)]) return false;
+        used[static_cast<std::size_t>(f)] = 1;
+        const Finger& fi = fingers[static_cast<std::size_t>(f)];
+        if (link_of(c) != fi.joints() || c.point != Eigen::Vector3d::Zero()) return false;
+    }
+    for (const Finger& f : fingers)
+        if (!f.parent.empty() || f.joints() < 1 || f.tendons() < 1 || f.moment_arms.rows() != f.joints()) return false;
+    return true;
+}
 
 int Grasp::finger_index(const std::string& name) const {
     for (std::size_t i = 0; i < fingers.size(); ++i)
@@ -253,6 +391,10 @@ void validate(const Grasp& g) {
     require_finite(Eigen::VectorXd(g.torque_origin), "grasp.torque_origin");
     if (!std::isfinite(g.torque_scale) || !(g.torque_scale > 0))
         throw InvalidInput("grasp.torque_scale", "a finite number > 0", num(g.torque_scale));
+    if (g.format_version != 1 && g.format_version != 2)
+        throw InvalidInput("format", "tgq-grasp/1 or tgq-grasp/2", "tgq-grasp/" + std::to_string(g.format_version));
+    const bool whole = g.format_version == 2;
+    if (!whole) require_version_1(g);
 
     if (g.fingers.empty()) throw InvalidInput("fingers", "at least one finger", "none");
     if (g.fingers.size() > kMaxFingers)
@@ -266,12 +408,16 @@ void validate(const Grasp& g) {
         if (!g.fingers[i].name.empty() && !names.insert(g.fingers[i].name).second)
             throw InvalidInput(path + ".name", "a unique finger name (it is used by an earlier finger)",
                                quoted(g.fingers[i].name));
-        validate_finger(g.fingers[i], path);
+        validate_finger(g.fingers[i], path, whole);
+    }
+    if (whole) {
+        validate_parents(g);
+        validate_tendons(g);
     }
 
     if (g.contacts.empty()) throw InvalidInput("contacts", "at least one contact", "none");
     if (g.contacts.size() > kMaxFingers)
-        throw InvalidInput("contacts", "at most " + std::to_string(kMaxFingers) + " contacts (one per finger)",
+        throw InvalidInput("contacts", "at most " + std::to_string(kMaxFingers) + (whole ? " contacts" : " contacts (one per finger)"),
                            std::to_string(g.contacts.size()));
     std::vector<int> used_by(g.fingers.size(), -1);
     for (std::size_t i = 0; i < g.contacts.size(); ++i)

@@ -1,4 +1,4 @@
-// Reading and writing `tgq-grasp/1` files. TOML is first converted to the
+// Reading and writing `tgq-grasp/1` and `/2` files. TOML is first converted to the
 // same JSON value tree, so one structural reader serves both formats and
 // both report identical field paths. The reader only checks structure (keys,
 // types, array nesting); ranges and shapes that depend on other fields are
@@ -31,6 +31,7 @@ namespace {
 using json = nlohmann::json;
 
 constexpr const char* kFormat = "tgq-grasp/1";
+constexpr const char* kFormat2 = "tgq-grasp/2";
 
 // When a file gives both torque_scale and characteristic_length they must
 // describe the same lambda; this much relative slack admits a value written
@@ -145,10 +146,21 @@ Eigen::MatrixXd matrix(const json& v, const std::string& path, const std::string
     return out;
 }
 
-Finger parse_finger(const json& v, const std::string& path) {
+// A `/2` key in a `/1` file is refused by name: the file would otherwise
+// mean something else to a `/1` reader.
+void require_version(const json& v, const std::string& path, const char* key, int version) {
+    if (version < 2 && find(v, key))
+        throw InvalidInput(join(path, key), "no such key in a tgq-grasp/1 file (it needs format tgq-grasp/2)",
+                           describe(*find(v, key)));
+}
+
+Finger parse_finger(const json& v, const std::string& path, int version) {
     table(v, path, "a finger table");
     check_keys(v, path,
-               {"name", "base", "dh", "posture", "moment_arms", "max_tensions", "min_tensions", "coupling"});
+               {"name", "base", "dh", "posture", "moment_arms", "max_tensions", "min_tensions", "coupling", "parent",
+                "shared_moment_arms"});
+    require_version(v, path, "parent", version);
+    require_version(v, path, "shared_moment_arms", version);
     Finger f;
     f.name = string(require(v, path, "name", "a string (the finger's unique name)"), join(path, "name"),
                     "a string (the finger's unique name)");
@@ -174,12 +186,44 @@ Finger parse_finger(const json& v, const std::string& path) {
         f.min_tensions = vector(*m, join(path, "min_tensions"), "l numbers >= 0 (one per tendon)");
     if (const json* c = find(v, "coupling"))
         f.coupling = matrix(*c, join(path, "coupling"), "n rows of k numbers (q = C q_independent)");
+    if (const json* p = find(v, "parent"))
+        f.parent = string(*p, join(path, "parent"), "a string (the name of another finger)");
+    if (const json* s = find(v, "shared_moment_arms")) {
+        const std::string spath = join(path, "shared_moment_arms");
+        table(*s, spath, "a table of tendon name -> n numbers");
+        for (auto it = s->begin(); it != s->end(); ++it)
+            f.shared_moment_arms[it.key()] =
+                vector(it.value(), join(spath, key_text(it.key())), "n numbers (one per dh row)");
+    }
     return f;
 }
 
-Contact parse_contact(const json& v, const std::string& path) {
+Tendon parse_tendon(const json& v, const std::string& path) {
+    table(v, path, "a tendon table");
+    check_keys(v, path, {"name", "max_tension", "min_tension"});
+    Tendon t;
+    const std::string name_exp = "a string (the tendon's unique name)";
+    t.name = string(require(v, path, "name", name_exp), join(path, "name"), name_exp);
+    t.max_tension = number(require(v, path, "max_tension", "a number >= 0"), join(path, "max_tension"));
+    if (const json* m = find(v, "min_tension")) t.min_tension = number(*m, join(path, "min_tension"));
+    return t;
+}
+
+// An integer that fits an int, else InvalidInput(path, expected).
+int integer(const json& k, const std::string& path, const std::string& expected) {
+    const bool in_range = (k.is_number_integer() && k.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                           k.get<std::int64_t>() <= std::numeric_limits<int>::max()) ||
+                          (k.is_number_unsigned() && k.get<std::uint64_t>() <= std::numeric_limits<int>::max());
+    if (!in_range) throw InvalidInput(path, expected, describe(k));
+    return k.get<int>();
+}
+
+Contact parse_contact(const json& v, const std::string& path, int version) {
     table(v, path, "a contact table");
-    check_keys(v, path, {"finger", "normal", "friction", "cone_edges", "cone_reference", "torsional_friction"});
+    check_keys(v, path,
+               {"finger", "normal", "friction", "cone_edges", "cone_reference", "torsional_friction", "link", "point"});
+    require_version(v, path, "link", version);
+    require_version(v, path, "point", version);
     Contact c;
     const std::string finger_exp = "a string (the name of a finger)";
     c.finger = string(require(v, path, "finger", finger_exp), join(path, "finger"), finger_exp);
@@ -187,14 +231,13 @@ Contact parse_contact(const json& v, const std::string& path) {
     // Friction has no default in the spec: a silently assumed mu would change
     // the quality of every grasp that forgot it.
     c.friction = number(require(v, path, "friction", "a number > 0"), join(path, "friction"));
-    if (const json* k = find(v, "cone_edges")) {
-        const std::string kpath = join(path, "cone_edges");
-        const bool in_range = (k->is_number_integer() && k->get<std::int64_t>() >= std::numeric_limits<int>::min() &&
-                               k->get<std::int64_t>() <= std::numeric_limits<int>::max()) ||
-                              (k->is_number_unsigned() && k->get<std::uint64_t>() <= std::numeric_limits<int>::max());
-        if (!in_range) throw InvalidInput(kpath, "an integer >= 3", describe(*k));
-        c.cone_edges = k->get<int>();
+    if (const json* k = find(v, "cone_edges")) c.cone_edges = integer(*k, join(path, "cone_edges"), "an integer >= 3");
+    if (const json* k = find(v, "link")) {
+        c.link = integer(*k, join(path, "link"), "an integer 0 ... n (a frame of the finger)");
+        // -1 is the in-memory "fingertip"; a file says n for that.
+        if (c.link < 0) throw InvalidInput(join(path, "link"), "an integer 0 ... n (a frame of the finger)", describe(*k));
     }
+    if (const json* p = find(v, "point")) c.point = vector3(*p, join(path, "point"));
     if (const json* r = find(v, "cone_reference")) {
         c.cone_reference = vector3(*r, join(path, "cone_reference"));
         c.has_cone_reference = true;
@@ -237,26 +280,36 @@ void parse_scaling(const json& v, Grasp& g) {
 
 Grasp from_tree(const json& root) {
     if (!root.is_object()) throw InvalidInput("file", "a table (JSON object) at the top level", describe(root));
-    check_keys(root, "", {"format", "grasp", "fingers", "contacts"});
+    check_keys(root, "", {"format", "grasp", "fingers", "contacts", "tendons"});
 
-    const std::string fmt_exp = std::string("\"") + kFormat + "\"";
+    const std::string fmt_exp = std::string("\"") + kFormat + "\" or \"" + kFormat2 + "\"";
     const json& fmt = require(root, "", "format", fmt_exp);
-    if (!fmt.is_string() || fmt.get<std::string>() != kFormat) throw InvalidInput("format", fmt_exp, describe(fmt));
+    if (!fmt.is_string() || (fmt.get<std::string>() != kFormat && fmt.get<std::string>() != kFormat2))
+        throw InvalidInput("format", fmt_exp, describe(fmt));
 
     Grasp g;
+    g.format_version = fmt.get<std::string>() == kFormat2 ? 2 : 1;
+    const int version = g.format_version;
     const std::string grasp_exp = "a table with torque_scale or characteristic_length";
     parse_scaling(table(require(root, "", "grasp", grasp_exp), "grasp", grasp_exp), g);
 
     const std::string fingers_exp = "an array of finger tables";
     const json& fingers = require(root, "", "fingers", fingers_exp);
     if (!fingers.is_array()) throw InvalidInput("fingers", fingers_exp, describe(fingers));
-    for (std::size_t i = 0; i < fingers.size(); ++i) g.fingers.push_back(parse_finger(fingers[i], idx("fingers", i)));
+    for (std::size_t i = 0; i < fingers.size(); ++i)
+        g.fingers.push_back(parse_finger(fingers[i], idx("fingers", i), version));
 
     const std::string contacts_exp = "an array of contact tables";
     const json& contacts = require(root, "", "contacts", contacts_exp);
     if (!contacts.is_array()) throw InvalidInput("contacts", contacts_exp, describe(contacts));
     for (std::size_t i = 0; i < contacts.size(); ++i)
-        g.contacts.push_back(parse_contact(contacts[i], idx("contacts", i)));
+        g.contacts.push_back(parse_contact(contacts[i], idx("contacts", i), version));
+
+    require_version(root, "", "tendons", version);
+    if (const json* t = find(root, "tendons")) {
+        if (!t->is_array()) throw InvalidInput("tendons", "an array of tendon tables", describe(*t));
+        for (std::size_t i = 0; i < t->size(); ++i) g.tendons.push_back(parse_tendon((*t)[i], idx("tendons", i)));
+    }
 
     validate(g);
     return g;
@@ -551,7 +604,7 @@ std::string to_json(const Grasp& g) {
     // with NaN, not even JSON), so refuse early with the field path.
     validate(g);
     std::string s = "{\n";
-    s += "  \"format\": " + write_string(kFormat) + ",\n";
+    s += "  \"format\": " + write_string(g.format_version == 2 ? kFormat2 : kFormat) + ",\n";
     s += "  \"grasp\": {\n";
     s += "    \"torque_scale\": " + write_number(g.torque_scale) + ",\n";
     s += "    \"torque_origin\": " + write_vector(g.torque_origin) + "\n";
@@ -569,6 +622,16 @@ std::string to_json(const Grasp& g) {
         s += in + "\"max_tensions\": " + write_vector(f.max_tensions);
         if (f.min_tensions.size() != 0) s += ",\n" + in + "\"min_tensions\": " + write_vector(f.min_tensions);
         if (f.coupling.size() != 0) s += ",\n" + in + "\"coupling\": " + write_matrix(f.coupling, in);
+        if (!f.parent.empty()) s += ",\n" + in + "\"parent\": " + write_string(f.parent);
+        if (!f.shared_moment_arms.empty()) {
+            s += ",\n" + in + "\"shared_moment_arms\": {";
+            bool first = true;
+            for (const auto& [name, arms] : f.shared_moment_arms) {
+                s += (first ? "\n" : ",\n") + in + "  " + write_string(name) + ": " + write_vector(arms);
+                first = false;
+            }
+            s += "\n" + in + "}";
+        }
         s += "\n    }";
     }
     s += "\n  ],\n";
@@ -582,10 +645,23 @@ std::string to_json(const Grasp& g) {
         s += in + "\"friction\": " + write_number(c.friction) + ",\n";
         s += in + "\"cone_edges\": " + std::to_string(c.cone_edges) + ",\n";
         if (c.has_cone_reference) s += in + "\"cone_reference\": " + write_vector(c.cone_reference) + ",\n";
+        if (c.link >= 0) s += in + "\"link\": " + std::to_string(c.link) + ",\n";
+        if (c.point != Eigen::Vector3d::Zero()) s += in + "\"point\": " + write_vector(c.point) + ",\n";
         s += in + "\"torsional_friction\": " + write_number(c.torsional_friction) + "\n";
         s += "    }";
     }
-    s += "\n  ]\n}\n";
+    s += "\n  ]";
+    if (!g.tendons.empty()) {
+        s += ",\n  \"tendons\": [";
+        for (std::size_t i = 0; i < g.tendons.size(); ++i) {
+            const Tendon& t = g.tendons[i];
+            s += (i ? ",\n    " : "\n    ") + std::string("{\"name\": ") + write_string(t.name) +
+                 ", \"max_tension\": " + write_number(t.max_tension) + ", \"min_tension\": " +
+                 write_number(t.min_tension) + "}";
+        }
+        s += "\n  ]";
+    }
+    s += "\n}\n";
     return s;
 }
 

@@ -164,11 +164,11 @@ TEST_CASE("a repeated JSON key is rejected", "[grasp_io]") {
 }
 
 TEST_CASE("format key", "[grasp_io]") {
-    CHECK(error_after([](json& j) { j["format"] = "tgq-grasp/2"; }) ==
-          "format: expected \"tgq-grasp/1\", got \"tgq-grasp/2\"");
-    CHECK(error_after([](json& j) { j["format"] = 1; }) == "format: expected \"tgq-grasp/1\", got 1");
+    CHECK(error_after([](json& j) { j["format"] = "tgq-grasp/3"; }) ==
+          "format: expected \"tgq-grasp/1\" or \"tgq-grasp/2\", got \"tgq-grasp/3\"");
+    CHECK(error_after([](json& j) { j["format"] = 1; }) == "format: expected \"tgq-grasp/1\" or \"tgq-grasp/2\", got 1");
     CHECK(error_after([](json& j) { j.erase("format"); }) ==
-          "format: expected \"tgq-grasp/1\", got nothing (missing key)");
+          "format: expected \"tgq-grasp/1\" or \"tgq-grasp/2\", got nothing (missing key)");
     CHECK(error_of("[1, 2]", "json") == "file: expected a table (JSON object) at the top level, got [1,2]");
 }
 
@@ -298,7 +298,7 @@ TEST_CASE("unknown keys are named", "[grasp_io]") {
     std::string field;
     CHECK(error_after([](json& j) { j["contacts"][1]["frction"] = 0.5; }, &field) ==
           "contacts[1].frction: expected one of the keys \"finger\", \"normal\", \"friction\", \"cone_edges\", "
-          "\"cone_reference\", \"torsional_friction\", got an unknown key");
+          "\"cone_reference\", \"torsional_friction\", \"link\", \"point\", got an unknown key");
     CHECK(field == "contacts[1].frction");
     // A misspelt required key is reported as the typo, not as missing.
     CHECK(error_after([](json& j) {
@@ -308,7 +308,8 @@ TEST_CASE("unknown keys are named", "[grasp_io]") {
     CHECK(error_after([](json& j) { j["grasp"]["torque_scal"] = 1; }).rfind("grasp.torque_scal: expected one of", 0) ==
           0);
     CHECK(error_after([](json& j) { j["comment"] = "hi"; }) ==
-          "comment: expected one of the keys \"format\", \"grasp\", \"fingers\", \"contacts\", got an unknown key");
+          "comment: expected one of the keys \"format\", \"grasp\", \"fingers\", \"contacts\", \"tendons\", got an "
+          "unknown key");
 }
 
 TEST_CASE("torque_scale and characteristic_length", "[grasp_io]") {
@@ -356,7 +357,7 @@ TEST_CASE("TOML specifics", "[grasp_io]") {
     CHECK(error_of(replaced("posture = [0.2, 0.6, 0.5]", "postures = [0.2, 0.6, 0.5]"), "toml")
               .rfind("fingers[0].postures: expected one of the keys", 0) == 0);
     CHECK(error_of(replaced("[grasp]", "[grasp]\nlength = 1"), "toml").rfind("grasp.length: expected one of", 0) == 0);
-    CHECK(error_of("", "toml") == "format: expected \"tgq-grasp/1\", got nothing (missing key)");
+    CHECK(error_of("", "toml") == "format: expected \"tgq-grasp/1\" or \"tgq-grasp/2\", got nothing (missing key)");
 }
 
 TEST_CASE("read_grasp: extensions and unreadable files", "[grasp_io]") {
@@ -459,4 +460,112 @@ TEST_CASE("size fields have limits that name the field", "[grasp_io][hostile]") 
                   j["fingers"].push_back(g);
               }
           }) == "fingers: expected at most 10000 fingers, got 10001");
+}
+
+namespace {
+
+json whole_tree() { return json::parse(slurp(kDir + "valid_whole_hand.json")); }
+
+std::string whole_error_after(const std::function<void(json&)>& edit, std::string* field = nullptr) {
+    json j = whole_tree();
+    edit(j);
+    return error_of(j.dump(), "json", field);
+}
+
+}  // namespace
+
+TEST_CASE("a tgq-grasp/2 file reads its whole-hand fields and round-trips", "[grasp_io]") {
+    const tgq::Grasp g = tgq::parse_grasp(slurp(kDir + "valid_whole_hand.json"), "json");
+    CHECK(g.format_version == 2);
+    CHECK_FALSE(g.is_minkowski());
+    REQUIRE(g.tendons.size() == 1);
+    CHECK(g.tendons[0].name == "flexor");
+    CHECK(g.tendons[0].max_tension == 40);
+    CHECK(g.tendons[0].min_tension == 1);
+    CHECK(g.fingers[1].parent == "wrist");
+    CHECK(g.fingers[1].shared_moment_arms.at("flexor").size() == 3);
+    CHECK(g.fingers[3].joints() == 0);
+    CHECK(g.contacts[0].link == -1);
+    CHECK(g.link_of(g.contacts[0]) == 3);
+    CHECK(g.contacts[1].link == 2);
+    CHECK(g.contacts[1].point == Eigen::Vector3d(-0.01, 0.004, 0));
+    const tgq::Grasp h = tgq::parse_grasp(tgq::to_json(g), "json");
+    require_same(g, h);
+    CHECK(h.format_version == 2);
+    REQUIRE(h.tendons.size() == 1);
+    CHECK(h.tendons[0].name == g.tendons[0].name);
+    CHECK(same_bits(h.tendons[0].max_tension, g.tendons[0].max_tension));
+    CHECK(same_bits(h.tendons[0].min_tension, g.tendons[0].min_tension));
+    for (std::size_t i = 0; i < g.fingers.size(); ++i) {
+        CHECK(h.fingers[i].parent == g.fingers[i].parent);
+        REQUIRE(h.fingers[i].shared_moment_arms.size() == g.fingers[i].shared_moment_arms.size());
+        for (const auto& [name, arms] : g.fingers[i].shared_moment_arms)
+            CHECK(same_bits(h.fingers[i].shared_moment_arms.at(name), arms));
+    }
+    for (std::size_t i = 0; i < g.contacts.size(); ++i) {
+        CHECK(h.contacts[i].link == g.contacts[i].link);
+        CHECK(same_bits(h.contacts[i].point, g.contacts[i].point));
+    }
+    // A /1 grasp stays /1 and Minkowski-shaped.
+    const tgq::Grasp one = tgq::parse_grasp(slurp(kDir + "valid_two_finger.json"), "json");
+    CHECK(one.format_version == 1);
+    CHECK(one.is_minkowski());
+    CHECK(json::parse(tgq::to_json(one))["format"] == "tgq-grasp/1");
+}
+
+TEST_CASE("tgq-grasp/2 errors name the field", "[grasp_io]") {
+    std::string field;
+    CHECK(whole_error_after([](json& j) { j["contacts"][1]["link"] = 4; }, &field) ==
+          "contacts[1].link: expected an integer 0 ... 3 (a frame of finger \"index\"), got 4");
+    CHECK(field == "contacts[1].link");
+    CHECK(whole_error_after([](json& j) { j["contacts"][1]["link"] = -1; }) ==
+          "contacts[1].link: expected an integer 0 ... n (a frame of the finger), got -1");
+    CHECK(whole_error_after([](json& j) { j["contacts"][1]["point"] = {1, 2}; }) ==
+          "contacts[1].point: expected 3 numbers, got 2");
+    CHECK(whole_error_after([](json& j) { j["fingers"][1]["shared_moment_arms"]["flexr"] = {0, 0, 0}; }) ==
+          "fingers[1].shared_moment_arms.flexr: expected the name of a top-level tendon, got \"flexr\"");
+    CHECK(whole_error_after([](json& j) { j["fingers"][1]["shared_moment_arms"]["flexor"] = {0, 0}; }) ==
+          "fingers[1].shared_moment_arms.flexor: expected 3 numbers (one per dh row), got 2");
+    CHECK(whole_error_after([](json& j) { j["fingers"][1]["parent"] = "elbow"; }) ==
+          "fingers[1].parent: expected the name of another finger, got \"elbow\"");
+    CHECK(whole_error_after([](json& j) { j["fingers"][0]["parent"] = "index"; }, &field) ==
+          "fingers[0].parent: expected a finger that is not below this one, got \"index\" (a cycle: index -> wrist "
+          "-> index)");
+    CHECK(whole_error_after([](json& j) { j["fingers"][0]["parent"] = "wrist"; }) ==
+          "fingers[0].parent: expected a finger that is not below this one, got \"wrist\" (a cycle: wrist -> wrist)");
+    CHECK(whole_error_after([](json& j) { j["tendons"].push_back(j["tendons"][0]); }) ==
+          "tendons[1].name: expected a unique tendon name (it is used by an earlier tendon), got \"flexor\"");
+    CHECK(whole_error_after([](json& j) { j["tendons"].push_back({{"name", "spare"}, {"max_tension", 3}}); }) ==
+          "tendons[1].name: expected a tendon some finger's shared_moment_arms names, got \"spare\"");
+    CHECK(whole_error_after([](json& j) { j["tendons"][0]["min_tension"] = 50; }) ==
+          "tendons[0].min_tension: expected a finite number in [0, max_tension = 40], got 50");
+    CHECK(whole_error_after([](json& j) { j["tendons"][0].erase("max_tension"); }) ==
+          "tendons[0].max_tension: expected a number >= 0, got nothing (missing key)");
+    // /2 fields in a /1 file.
+    CHECK(whole_error_after([](json& j) { j["format"] = "tgq-grasp/1"; }, &field) ==
+          "fingers[1].parent: expected no such key in a tgq-grasp/1 file (it needs format tgq-grasp/2), got \"wrist\"");
+    CHECK(error_after([](json& j) { j["contacts"][0]["link"] = 3; }) ==
+          "contacts[0].link: expected no such key in a tgq-grasp/1 file (it needs format tgq-grasp/2), got 3");
+    CHECK(error_after([](json& j) { j["tendons"] = json::array(); }) ==
+          "tendons: expected no such key in a tgq-grasp/1 file (it needs format tgq-grasp/2), got []");
+    // A /1 file keeps its one contact per finger.
+    CHECK_THAT(error_after([](json& j) { j["contacts"][1]["finger"] = "index"; }),
+               Catch::StartsWith("contacts[1].finger: expected a finger not used by another contact"));
+}
+
+TEST_CASE("validate refuses /2 fields in a /1 grasp built in memory", "[grasp]") {
+    tgq::Grasp g = tgq::parse_grasp(slurp(kDir + "valid_two_finger.json"), "json");
+    g.contacts[0].link = 1;
+    try {
+        tgq::validate(g);
+        FAIL("accepted");
+    } catch (const tgq::InvalidInput& e) {
+        CHECK(std::string(e.what()) ==
+              "contacts[0].link: expected no such field in a tgq-grasp/1 grasp (it needs format tgq-grasp/2), got 1");
+    }
+    g.format_version = 2;
+    tgq::validate(g);
+    CHECK_FALSE(g.is_minkowski());
+    g.contacts[0].link = -1;
+    CHECK(g.is_minkowski());  // a /2 grasp of the paper's shape keeps the sum route
 }

@@ -141,3 +141,85 @@ TEST_CASE("the Jacobian's rank counts singular values above 1e-9 of the largest"
         }
     }
 }
+
+namespace {
+
+// A hand over a tree: a 2-joint wrist (root), an index finger hanging from
+// it (base offset and turned in the wrist's last frame), a palm with no
+// joints, and contacts on several links with points off the frame origins.
+tgq::Grasp tree_hand() {
+    tgq::Grasp g;
+    g.format_version = 2;
+    tgq::Finger wrist;
+    wrist.name = "wrist";
+    wrist.base.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    wrist.base.block<3, 1>(0, 3) = Eigen::Vector3d(0.01, -0.05, 0.02);
+    wrist.dh.resize(2, 4);
+    wrist.dh << 0.01, kPi / 2, 0, 0, 0.04, 0, 0.003, 0.1;
+    wrist.posture = Eigen::Vector2d(0.2, -0.4);
+    tgq::Finger index = paper_finger();
+    index.name = "index";
+    index.parent = "wrist";
+    index.base = Eigen::Matrix4d::Identity();
+    index.base.topLeftCorner<3, 3>() = Eigen::AngleAxisd(-0.7, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
+    index.base.block<3, 1>(0, 3) = Eigen::Vector3d(0.02, 0.005, -0.01);
+    index.posture = Eigen::Vector4d(0.1, 0.6, -0.5, -0.3);
+    tgq::Finger palm;
+    palm.name = "palm";
+    palm.dh.resize(0, 4);
+    g.fingers = {wrist, index, palm};
+    auto contact = [](const char* finger, int link, Eigen::Vector3d point) {
+        tgq::Contact c;
+        c.finger = finger;
+        c.normal = Eigen::Vector3d(0, 0, 1);
+        c.link = link;
+        c.point = point;
+        return c;
+    };
+    g.contacts = {contact("index", -1, Eigen::Vector3d::Zero()), contact("index", 2, Eigen::Vector3d(-0.01, 0.004, 0.002)),
+                  contact("index", 0, Eigen::Vector3d(0.003, 0, 0)), contact("wrist", 1, Eigen::Vector3d(0, 0.01, 0)),
+                  contact("palm", 0, Eigen::Vector3d(0.02, 0.01, 0))};
+    return g;
+}
+
+}  // namespace
+
+TEST_CASE("hand kinematics: every contact's Jacobian is the derivative of its point", "[kinematics]") {
+    // Oracle: central finite differences of the contact points over every
+    // joint of the hand (truncation O(h^2) ~ 1e-10 at h = 1e-5 and these
+    // centimetre links), against the analytic columns.
+    tgq::Grasp g = tree_hand();
+    tgq::validate(g);
+    const tgq::HandKinematics k = tgq::hand_kinematics(g);
+    REQUIRE(k.joints == 6);
+    REQUIRE(k.joint_offset == std::vector<int>{0, 2, 6});
+    const double h = 1e-5;
+    for (std::size_t f = 0; f < g.fingers.size(); ++f)
+        for (int i = 0; i < g.fingers[f].joints(); ++i) {
+            tgq::Grasp plus = g, minus = g;
+            plus.fingers[f].posture(i) += h;
+            minus.fingers[f].posture(i) -= h;
+            const auto kp = tgq::hand_kinematics(plus), km = tgq::hand_kinematics(minus);
+            for (std::size_t c = 0; c < g.contacts.size(); ++c) {
+                const Eigen::Vector3d fd = (kp.points[c] - km.points[c]) / (2 * h);
+                const Eigen::Vector3d col = k.jacobians[c].col(k.joint_offset[f] + i);
+                INFO("finger " << f << " joint " << i << " contact " << c);
+                CHECK((fd - col).norm() < 1e-9);
+            }
+        }
+    // The palm contact moves with nothing; the index base contact only with the wrist.
+    CHECK(k.jacobians[4].norm() == 0);
+    CHECK(k.jacobians[2].block(0, 2, 3, 4).norm() == 0);
+    CHECK(k.jacobians[2].block(0, 0, 3, 2).norm() > 0);
+}
+
+TEST_CASE("hand kinematics of a root fingertip is the finger's own", "[kinematics]") {
+    // Regression guard against finger_kinematics (the /1 stage).
+    tgq::Grasp g = tree_hand();
+    g.fingers[1].parent.clear();
+    const tgq::HandKinematics k = tgq::hand_kinematics(g);
+    const tgq::FingerKinematics fk = tgq::finger_kinematics(g.fingers[1]);
+    CHECK((k.points[0] - fk.fingertip).norm() < 1e-15);
+    CHECK((k.jacobians[0].block(0, 2, 3, 4) - fk.joint_jacobian).norm() < 1e-15);
+    CHECK(k.jacobians[0].block(0, 0, 3, 2).norm() == 0);
+}

@@ -8,6 +8,16 @@
 
 namespace tgq::detail {
 
+void require_minkowski(const Grasp& grasp) {
+    // A whole hand's wrench set is not a sum of per-contact sets: its
+    // contacts share joints and tendons, so no per-contact set exists.
+    if (!grasp.is_minkowski())
+        throw InvalidInput("grasp",
+                           "a grasp whose wrench set is a Minkowski sum of per-contact sets (one fingertip contact "
+                           "per finger, no parents, no shared tendons); tgq.quality takes its LP route for others",
+                           "a whole-hand grasp");
+}
+
 template <class NT>
 std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact, const Cone& cone,
                                 const Eigen::Vector3d& contact_point, const Grasp& grasp) {
@@ -36,6 +46,7 @@ std::vector<V6<NT>> wrenches_of(const Hull3<NT>& object, const Contact& contact,
 
 template <class NT>
 std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options, int only) {
+    require_minkowski(grasp);
     const int nf = static_cast<int>(grasp.fingers.size());
     std::vector<FingerKinematics> kin(nf);
     std::vector<Hull3<NT>> tips(nf);

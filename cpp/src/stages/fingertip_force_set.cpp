@@ -1166,6 +1166,7 @@ namespace tgq {
 Polytope3 fingertip_force_set(const Grasp& grasp, int finger, Arithmetic arithmetic) {
     if (finger < 0 || finger >= static_cast<int>(grasp.fingers.size()))
         throw InvalidInput("finger", "an index in [0, " + std::to_string(grasp.fingers.size()) + ")", std::to_string(finger));
+    detail::require_minkowski(grasp);
     const std::string field = "fingers[" + std::to_string(finger) + "]";
     const Finger& f = grasp.fingers[finger];
     if (arithmetic == Arithmetic::Exact)

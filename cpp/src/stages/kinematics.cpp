@@ -7,6 +7,74 @@
 
 namespace tgq {
 
+namespace {
+
+// DH frames {0} ... {n} of a finger whose frame {0} is `base` (object frame).
+std::vector<Eigen::Matrix4d> frames_of(const Finger& finger, const Eigen::Matrix4d& base) {
+    std::vector<Eigen::Matrix4d> t{base};
+    for (int i = 0; i < finger.joints(); ++i) {
+        const double a = finger.dh(i, 0), alpha = finger.dh(i, 1), d = finger.dh(i, 2);
+        const double theta = finger.posture(i) + finger.dh(i, 3);
+        const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
+        Eigen::Matrix4d step;
+        step << ct, -st * ca, st * sa, a * ct,
+                st, ct * ca, -ct * sa, a * st,
+                0, sa, ca, d,
+                0, 0, 0, 1;
+        t.push_back(t.back() * step);
+    }
+    return t;
+}
+
+// Joint i of a finger turns about z of its frame i-1: the velocity of p per
+// unit rate is z_{i-1} x (p - o_{i-1}).
+void add_columns(Eigen::MatrixXd& jac, const std::vector<Eigen::Matrix4d>& frames, int offset, int upto,
+                 const Eigen::Vector3d& p) {
+    for (int i = 0; i < upto; ++i) {
+        const Eigen::Vector3d z = frames[i].block<3, 1>(0, 2), o = frames[i].block<3, 1>(0, 3);
+        jac.col(offset + i) = z.cross(p - o);
+    }
+}
+
+}  // namespace
+
+HandKinematics hand_kinematics(const Grasp& grasp) {
+    const std::size_t nf = grasp.fingers.size();
+    HandKinematics k;
+    std::vector<int> parent(nf, -1);
+    for (std::size_t f = 0; f < nf; ++f) {
+        k.joint_offset.push_back(k.joints);
+        k.joints += grasp.fingers[f].joints();
+        if (!grasp.fingers[f].parent.empty()) parent[f] = grasp.finger_index(grasp.fingers[f].parent);
+    }
+    // Frames root first: a finger's frames need its parent's last one. The
+    // tree is validated, so every walk up ends at a root.
+    std::vector<std::vector<Eigen::Matrix4d>> frames(nf);
+    std::vector<int> stack;
+    for (std::size_t f = 0; f < nf; ++f) {
+        for (int g = static_cast<int>(f); g >= 0 && frames[g].empty(); g = parent[g]) stack.push_back(g);
+        while (!stack.empty()) {
+            const int g = stack.back();
+            stack.pop_back();
+            const Eigen::Matrix4d base =
+                parent[g] < 0 ? grasp.fingers[g].base : Eigen::Matrix4d(frames[parent[g]].back() * grasp.fingers[g].base);
+            frames[g] = frames_of(grasp.fingers[g], base);
+        }
+    }
+    for (const Contact& c : grasp.contacts) {
+        const int f = grasp.finger_index(c.finger);
+        const int link = grasp.link_of(c);
+        const Eigen::Vector3d p = (frames[f][link] * c.point.homogeneous()).head<3>();
+        Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(3, k.joints);
+        add_columns(jac, frames[f], k.joint_offset[f], link, p);
+        for (int g = parent[f]; g >= 0; g = parent[g])
+            add_columns(jac, frames[g], k.joint_offset[g], grasp.fingers[g].joints(), p);
+        k.points.push_back(p);
+        k.jacobians.push_back(std::move(jac));
+    }
+    return k;
+}
+
 FingerKinematics finger_kinematics(const Finger& finger, const std::string& field) {
     const int n = finger.joints();
     Eigen::Matrix4d t = finger.base;

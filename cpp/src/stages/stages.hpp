@@ -107,6 +107,10 @@ struct StageOptions {
 template <class NT>
 std::vector<ContactSets<NT>> contact_sets(const Grasp& grasp, const StageOptions& options = {}, int only = -1);
 
+/// contact_wrenches.cpp: throws InvalidInput unless grasp.is_minkowski():
+/// the per-contact stages exist only for such grasps.
+void require_minkowski(const Grasp& grasp);
+
 /// Converts an internal hull to the public result type.
 template <class NT>
 Polytope3 to_public(const Hull3<NT>& h);
