@@ -5,6 +5,7 @@ runs on GMP rationals (see the grasp-format spec for what is rounded once).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Optional, Union
@@ -118,6 +119,9 @@ class QualityResult:
     certificate: str = ""
     float_value: Optional[float] = None
     exact_route: str = ""
+    route: str = ""
+    bounded: bool = True
+    recession_directions: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """The spec's result object (plus a few documented extra keys)."""
@@ -130,7 +134,7 @@ class QualityResult:
         }
         if self.value_squared is not None:
             v = self.value_squared
-            d["quality_squared_exact"] = f"{v.numerator}/{v.denominator}"
+            d["quality_squared_exact"] = "inf" if v == math.inf else f"{v.numerator}/{v.denominator}"
         if self.binding_normal is not None:
             d["binding_facet"] = {
                 "normal": [float(x) for x in self.binding_normal],
@@ -142,6 +146,15 @@ class QualityResult:
             d["float_quality"] = self.float_value
         if self.exact_route:
             d["exact_route"] = self.exact_route
+        if self.route == "lp":
+            d["bounded"] = self.bounded
+            d["recession_directions"] = [[float(x) for x in r] for r in self.recession_directions]
+        if d["quality"] == math.inf:  # JSON has no infinity: the spec's string
+            d["quality"] = "inf"
+            if self.value_squared is not None:
+                d["quality_squared_exact"] = "inf"
+        if d.get("float_quality") == math.inf:
+            d["float_quality"] = "inf"
         return d
 
 
@@ -155,7 +168,7 @@ def _simplify_count(k) -> int:
 
 def quality(grasp, *, exact: bool = False, certified: bool = False, max_iterations: int = 200000,
             simplify: Optional[int] = None, conservative: bool = False,
-            exact_search: bool = False) -> QualityResult:
+            exact_search: bool = False, route: str = "auto") -> QualityResult:
     """Radius (N) of the largest origin-centred ball inside the feasible grasp
     wrench set; 0 without force closure.
 
@@ -172,10 +185,22 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
     vertices, as the paper does for speed (see ``simplify_force_set``); with
     ``conservative=True`` the simplified sets lie inside the originals, so
     the value is a lower bound of the unsimplified quality.
+    ``route`` picks the program: ``"sum"``, the paper's Minkowski sum of
+    per-contact sets (one fingertip contact per finger, private tendons);
+    ``"lp"``, one support linear program over all contacts and tendons per
+    query (any tgq-grasp/2 grasp: several contacts per finger, contacts on any
+    link, shared tendons, parent chains); ``"auto"`` (default), the sum
+    exactly when the grasp has that shape. On the LP route ``bounded`` is
+    False when the set is unbounded (``recession_directions`` holds the unit
+    directions found), and ``value`` is ``inf`` when the set is all of
+    wrench space; with exact arithmetic it computes the iteration in
+    rationals on exact support programs (``exact_route == "search"``).
     The GIL is released during the computation.
     """
+    if not isinstance(route, str):
+        raise _core.InvalidInputError(f'route: expected "auto", "sum" or "lp", got {route!r}')
     r = _core.quality(grasp, _arith(exact), certified, max_iterations,
-                      0 if simplify is None else _simplify_count(simplify), conservative, exact_search)
+                      0 if simplify is None else _simplify_count(simplify), conservative, exact_search, False, route)
     contacts = [
         {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
         for c in r.contacts
@@ -195,4 +220,7 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
         certificate=r.certificate,
         float_value=r.float_value if certified else None,
         exact_route=r.exact_route,
+        route=r.route,
+        bounded=r.bounded,
+        recession_directions=[np.asarray(d).ravel() for d in r.recession_directions],
     )

@@ -12,9 +12,16 @@
 
 namespace tgq {
 
+/// Which program computes the quality. Sum: the paper's Minkowski sum of
+/// per-contact sets (Minkowski-shaped grasps only, Grasp::is_minkowski).
+/// LP: one support linear program over every contact and tendon per query
+/// (any grasp). Auto: Sum exactly when the grasp is Minkowski-shaped.
+enum class Route { Auto, Sum, LP };
+
 /// How quality() computes: the arithmetic and its checks, simplification, ties.
 struct QualityOptions {
     Arithmetic arithmetic = Arithmetic::Float;
+    Route route = Route::Auto;
     /// Float answer, then an exact check of that answer (its binding facet
     /// supports the set exactly and its polytope holds the ball exactly);
     /// if the check fails the answer is computed exactly instead. Implies
@@ -81,6 +88,16 @@ struct QualityResult {
     /// With QualityOptions::ties: every binding facet (the one in `binding`
     /// first), each a supporting hyperplane of the set at the quality's distance.
     std::vector<BindingFacet> ties;
+    /// "sum" or "lp": the program that computed it.
+    std::string route;
+    /// False when the set is unbounded (LP route only; a Minkowski sum of
+    /// polytopes is bounded). The quality is then the distance to the
+    /// nearest facet, or +inf (value_squared "inf") when the set is all of
+    /// wrench space.
+    bool bounded = true;
+    /// Unit directions along which the set was found unbounded (not
+    /// necessarily all of its recession cone).
+    std::vector<Eigen::Matrix<double, 6, 1>> recession_directions;
 };
 
 /// Grasp quality of a valid grasp.

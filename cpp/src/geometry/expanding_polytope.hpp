@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "geometry/hull6.hpp"
+#include "tgq/quality.hpp"
 
 namespace tgq::detail {
 
@@ -23,9 +24,18 @@ struct Epa {
 /// Refines the facet nearest the origin until it supports K = sum of
 /// `sets`; throws NumericalFailure after `max_iter` refinements. With
 /// `collect_ties`, goes on refining the facets within the tie tolerance of
-/// the binding one and records those that support K as well.
-template <class NT>
-Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter,
+/// the binding one and records those that support K as well. `Support` is
+/// SupportFunction<NT> (K the Minkowski sum of `sets`) or HandSupport<NT>
+/// (K a whole hand's set, `sets` empty): the iteration only asks it for
+/// support points and their scale.
+template <class NT, class Support>
+Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, Support& support, int max_iter,
             bool collect_ties = false);
+
+/// The quality result of a finished iteration (defined in quality.cpp);
+/// `refine`: a float answer that stands is fitted again where its binding
+/// facet is thin.
+template <class NT, class Support>
+void fill_quality(QualityResult& r, Epa<NT>& e, Support& support, bool refine = true);
 
 }  // namespace tgq::detail

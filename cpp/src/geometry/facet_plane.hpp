@@ -46,7 +46,8 @@ struct FittedPlane {
 /// point of K (along f's normal tilted by a small angle towards each of
 /// five in-plane directions) within f's tolerance of it; `tight` is the
 /// coplanarity (absolute) the fit must reach.
-inline FittedPlane fit_facet_plane(const Hull6<double>& hull, int f, SupportFunction<double>& support, double tight) {
+template <class Support>
+FittedPlane fit_facet_plane(const Hull6<double>& hull, int f, Support& support, double tight) {
     FittedPlane out;
     const auto& F = hull.facets[f];
     const double un = std::sqrt(dot(F.u, F.u));

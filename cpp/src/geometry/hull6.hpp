@@ -935,8 +935,8 @@ enum class Start { Ok, Flat, Empty };
 /// supports along +-e_i first, then along directions orthogonal to the
 /// points found so far. K is flat (no interior, so no force closure) exactly
 /// when such a direction v has h(v) = -h(-v).
-template <class NT>
-Start start_hull(Hull6<NT>& hull, SupportFunction<NT>& support, const std::vector<std::vector<V6<NT>>>& sets) {
+template <class NT, class Support>
+Start start_hull(Hull6<NT>& hull, Support& support, const std::vector<std::vector<V6<NT>>>& sets) {
     for (const auto& s : sets)
         if (s.empty()) return Start::Empty;
     hull.scale = support.scale();

@@ -13,6 +13,8 @@
 #include "geometry/facet_distance.hpp"
 #include "geometry/facet_plane.hpp"
 #include "geometry/hull6.hpp"
+#include "geometry/hand_quality.hpp"
+#include "geometry/hand_support.hpp"
 #include "stages/stages.hpp"
 #include "tgq/errors.hpp"
 #include "stages/unit_scale.hpp"
@@ -45,8 +47,8 @@ struct Entry {
 // (Q is inside K, so no facet of K is nearer); if not, K misses the origin's
 // neighbourhood and there is no force closure. Each refinement adds a new
 // vertex of K, so the loop ends.
-template <class NT>
-void expand(Epa<NT>& e, SupportFunction<NT>& support, int max_iter, bool collect_ties) {
+template <class NT, class Support>
+void expand(Epa<NT>& e, Support& support, int max_iter, bool collect_ties) {
     auto& hull = e.hull;
     // Ties: facets whose distance is within this fraction of the set's size
     // of the binding one. Float facet distances carry errors of order
@@ -123,7 +125,8 @@ std::vector<std::vector<V6<NT>>> wrench_sets(const std::vector<ContactSets<NT>>&
 // tell. Thin: the simplex's tolerance, widened for its condition number
 // (Hull6::new_facet), exceeds 1e-9 of the distance, so the normal's error
 // could reach the 1e-12 the float answer promises.
-void refine_thin_binding(QualityResult& r, Epa<double>& e, SupportFunction<double>& support) {
+template <class Support>
+void refine_thin_binding(QualityResult& r, Epa<double>& e, Support& support) {
     const auto& hull = e.hull;
     const auto& F = hull.facets[e.binding];
     const double un = std::sqrt(dot(F.u, F.u));
@@ -163,8 +166,8 @@ void refine_thin_binding(QualityResult& r, Epa<double>& e, SupportFunction<doubl
 
 // `refine`: the float answer stands as it is (not about to be replaced by
 // a certificate's exact one), so a thin binding facet is fitted again.
-template <class NT>
-void fill_result(QualityResult& r, Epa<NT>& e, SupportFunction<NT>& support, bool refine = true) {
+template <class NT, class Support>
+void fill_result(QualityResult& r, Epa<NT>& e, Support& support, bool refine = true) {
     r.force_closure = e.force_closure;
     r.iterations += e.iterations;
     r.support_queries += static_cast<int>(support.queries());
@@ -208,9 +211,8 @@ void fill_result(QualityResult& r, Epa<NT>& e, SupportFunction<NT>& support, boo
 
 }  // namespace
 
-template <class NT>
-Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& support, int max_iter,
-            bool collect_ties) {
+template <class NT, class Support>
+Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, Support& support, int max_iter, bool collect_ties) {
     Epa<NT> e;
     e.hull.lazy = true;  // float: most facets made are never nearest nor tested
     if (start_hull(e.hull, support, sets) != Start::Ok) return e;
@@ -218,8 +220,17 @@ Epa<NT> run(const std::vector<std::vector<V6<NT>>>& sets, SupportFunction<NT>& s
     return e;
 }
 
+template <class NT, class Support>
+void fill_quality(QualityResult& r, Epa<NT>& e, Support& support, bool refine) {
+    fill_result(r, e, support, refine);
+}
+
 template Epa<double> run(const std::vector<std::vector<V6<double>>>&, SupportFunction<double>&, int, bool);
 template Epa<Exact> run(const std::vector<std::vector<V6<Exact>>>&, SupportFunction<Exact>&, int, bool);
+template Epa<double> run(const std::vector<std::vector<V6<double>>>&, HandSupport<double>&, int, bool);
+template Epa<Exact> run(const std::vector<std::vector<V6<Exact>>>&, HandSupport<Exact>&, int, bool);
+template void fill_quality(QualityResult&, Epa<double>&, HandSupport<double>&, bool);
+template void fill_quality(QualityResult&, Epa<Exact>&, HandSupport<Exact>&, bool);
 
 }  // namespace tgq::detail
 
@@ -277,7 +288,14 @@ QualityResult quality_at_unit_scale(const Grasp& grasp, const QualityOptions& op
     if (options.exact_search && (options.arithmetic != Arithmetic::Exact || options.certified))
         throw InvalidInput("exact_search", "exact arithmetic without certified mode",
                            options.certified ? "certified mode" : "float arithmetic");
+    const bool minkowski = grasp.is_minkowski();
+    if (options.route == Route::Sum && !minkowski)
+        throw InvalidInput("route", "\"auto\" or \"lp\" for a grasp that is not a Minkowski sum of per-contact sets "
+                                    "(several contacts on a finger, a contact off a fingertip, parents or shared tendons)",
+                           "\"sum\"");
+    if (options.route == Route::LP || !minkowski) return hand_quality(grasp, options);
     QualityResult r;
+    r.route = "sum";
     const bool exact = options.certified || options.arithmetic == Arithmetic::Exact;
     r.arithmetic = options.certified ? "certified" : (exact ? "exact" : "float");
     // The float path's run: the answer in float mode, the answer to check in
@@ -400,7 +418,7 @@ QualityResult quality(const Grasp& grasp, const QualityOptions& options) {
     r.float_value = std::ldexp(r.float_value, k);  // NaN stays NaN
     r.binding.offset = std::ldexp(r.binding.offset, k);
     for (auto& t : r.ties) t.offset = std::ldexp(t.offset, k);  // normals are unit, supports indices
-    if (!r.value_squared.empty() && r.value_squared != "0") {
+    if (!r.value_squared.empty() && r.value_squared != "0" && r.value_squared != "inf") {
         r.value_squared = times_power_of_two(r.value_squared, 2L * k);
         // Correctly rounded from the scaled rational itself, so a result
         // that lands among the subnormals is still rounded once.

@@ -43,6 +43,8 @@ inline int tension_exponent(const Grasp& g) {
     int k = INT_MIN;
     for (const Finger& f : g.fingers)
         if (f.max_tensions.size() && f.max_tensions.maxCoeff() > 0) k = std::max(k, tension_exponent(f));
+    for (const Tendon& t : g.tendons)
+        if (t.max_tension > 0 && std::isfinite(t.max_tension)) k = std::max(k, std::ilogb(t.max_tension));
     return k == INT_MIN ? 0 : k;
 }
 
@@ -56,6 +58,10 @@ inline Finger scale_tensions(Finger f, int k) {
 
 inline Grasp scale_tensions(Grasp g, int k) {
     for (Finger& f : g.fingers) f = scale_tensions(std::move(f), k);
+    for (Tendon& t : g.tendons) {
+        t.max_tension = std::ldexp(t.max_tension, k);
+        t.min_tension = std::ldexp(t.min_tension, k);
+    }
     return g;
 }
 
