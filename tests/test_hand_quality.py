@@ -190,3 +190,18 @@ def test_per_contact_stages_refuse_a_coupled_grasp():
                  lambda: tgq.contact_wrenches(g, 0)):
         with pytest.raises(tgq.InvalidInputError, match=r"^grasp: expected a grasp whose wrench set is a Minkowski sum"):
             call()
+
+
+def test_power_grasp_example_against_highs():
+    """examples/power_grasp: its binding facet supports the set at the quality's distance (HiGHS
+    support program) and the ball lies inside along random directions."""
+    g = tgq.read_grasp(DATA.parent.parent.parent / "examples" / "power_grasp" / "power_grasp.json")
+    assert len(g.contacts) == 9 and len(g.tendons) == 4 and not g.is_minkowski()
+    r = tgq.quality(g)
+    assert r.route == "lp" and r.force_closure and r.bounded and r.value > 0
+    h = support_oracle(g)
+    assert abs(h(r.binding_normal) - r.value) <= 1e-9 * r.value
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        u = rng.normal(size=6)
+        assert h(u / np.linalg.norm(u)) >= r.value * (1 - 1e-9)
