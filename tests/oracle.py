@@ -25,10 +25,11 @@ affine hull of the points, so the oracle never depends on Qhull's joggle.
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 from scipy.optimize import linprog
-from scipy.spatial import ConvexHull, HalfspaceIntersection
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 # Relative tolerance for "this set is flat in a direction" and for feasibility of candidate
 # vertices; the baselines have forces of order 10-100 N, so 1e-9 relative is far below any
@@ -396,3 +397,473 @@ def evaluate(grasp, prune=True):
 def quality(grasp):
     """Largest-ball quality of a grasp dict (oracle: scipy Qhull over the explicit Minkowski sum)."""
     return evaluate(grasp)["quality"]
+
+
+# ============================================================================= whole hands
+# oracle: one scipy HiGHS linear program per support query, over all contacts and tendons, and
+# an expanding inner hull (scipy Qhull) that brackets the largest-ball quality from both sides.
+#
+# A ``tgq-grasp/2`` dict (docs/grasp-format.md, "Whole hands") is read directly: fingers hang
+# from their parents' last DH frames, contacts sit on any link at any point, tendons are private
+# (a finger's ``moment_arms`` columns) or shared (top-level ``tendons``, a finger's
+# ``shared_moment_arms``). With f_c = E_c alpha_c (alpha >= 0 on the pyramid's edges), torsion
+# sigma_c = lam s_c with |sigma_c| <= lam gamma_c (n_c . f_c) and tensions t in their bounds,
+#
+#     W = { G (alpha, sigma, t) : sum_c J_c^T f_c = R t },   G: [f_c; lam d_c x f_c + sigma_c n_c],
+#
+# so h_W(u) = max u . G x is one LP. A ``tgq-grasp/1`` dict is the special case of one fingertip
+# contact per finger and private tendons.
+
+
+def _scalar_dh_step(a, alpha, d, theta):
+    """T_i = Rz(theta) Tz(d) Tx(a) Rx(alpha) as nested lists, entry by entry."""
+    ct, st_, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+    return [[ct, -st_ * ca, st_ * sa, a * ct], [st_, ct * ca, -ct * sa, a * st_], [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0]]
+
+
+def _scalar_product(A, B):
+    """A B of 4x4 nested lists, each entry summed left to right over k (no fused operations)."""
+    return [[((A[i][0] * B[0][j] + A[i][1] * B[1][j]) + A[i][2] * B[2][j]) + A[i][3] * B[3][j]
+             for j in range(4)] for i in range(4)]
+
+
+def _scalar_cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _finger_order(grasp):
+    """Finger indices with every parent before its children; ValueError on a cycle or an
+    unknown parent (the oracle reads only valid files, but must not loop on a bad one)."""
+    fingers = grasp["fingers"]
+    index = {f["name"]: i for i, f in enumerate(fingers)}
+    order, state = [], {}
+
+    def visit(i, path):
+        if state.get(i) == "done":
+            return
+        if i in path:
+            raise ValueError(f"fingers: a cycle of parents through {fingers[i]['name']!r}")
+        parent = fingers[i].get("parent")
+        if parent is not None:
+            if parent not in index:
+                raise ValueError(f"fingers[{i}].parent: no finger named {parent!r}")
+            visit(index[parent], path | {i})
+        state[i] = "done"
+        order.append(i)
+
+    for i in range(len(fingers)):
+        visit(i, frozenset())
+    return order
+
+
+def hand_frames(grasp):
+    """Frames {0}..{n} of every finger in the object frame (lists of 4x4 nested lists, by finger
+    index). A child's frame {0} is its parent's last frame times its ``base``.
+
+    Computed in double with scalar operations in a fixed order (cos, sin from the C library,
+    products summed left to right): this is the once-rounded kinematics that tests/cdd_exact.py
+    takes as exact input (see ``contact_kinematics``)."""
+    fingers = grasp["fingers"]
+    index = {f["name"]: i for i, f in enumerate(fingers)}
+    frames = [None] * len(fingers)
+    for i in _finger_order(grasp):
+        f = fingers[i]
+        base = [[float(x) for x in row] for row in f["base"]]
+        parent = f.get("parent")
+        t = base if parent is None else _scalar_product(frames[index[parent]][-1], base)
+        chain = [t]
+        for (a, alpha, d, offset), q in zip(f.get("dh", []), f.get("posture", [])):
+            t = _scalar_product(t, _scalar_dh_step(float(a), float(alpha), float(d), float(q) + float(offset)))
+            chain.append(t)
+        frames[i] = chain
+    return frames
+
+
+def _chain(grasp, finger_index):
+    """Indices of the finger and its ancestors, the finger first."""
+    fingers = grasp["fingers"]
+    index = {f["name"]: i for i, f in enumerate(fingers)}
+    out, i = [], finger_index
+    while i is not None:
+        out.append(i)
+        parent = fingers[i].get("parent")
+        i = None if parent is None else index[parent]
+    return out
+
+
+def joint_layout(grasp):
+    """(offsets, sizes): the hand's joint columns, finger by finger in file order; a finger with
+    ``coupling`` contributes its k independent columns, otherwise its n joints."""
+    offsets, sizes, total = [], [], 0
+    for f in grasp["fingers"]:
+        C = f.get("coupling")
+        k = len(C[0]) if C is not None and len(C) else len(f.get("dh", []))
+        offsets.append(total)
+        sizes.append(k)
+        total += k
+    return offsets, sizes
+
+
+def contact_kinematics(grasp, contact, frames=None):
+    """(point, joint_jacobian, columns) of a contact: its point in the object frame (3 doubles),
+    and per finger of its chain the 3 x n joint Jacobian (nested lists; column i is
+    z_{i-1} x (p - o_{i-1}) for the joints the contact loads, zero for the others).
+
+    This is the once-rounded input of the exact twin: point = R_k point_local + o_k (summed left
+    to right), columns by ``_scalar_cross``; coupling is applied afterwards, exactly."""
+    if frames is None:
+        frames = hand_frames(grasp)
+    fingers = grasp["fingers"]
+    c = grasp["contacts"][contact]
+    fi = next(i for i, f in enumerate(fingers) if f["name"] == c["finger"])
+    n = len(fingers[fi].get("dh", []))
+    link = int(c.get("link", n))
+    T = frames[fi][link]
+    p_loc = [float(x) for x in c.get("point", [0.0, 0.0, 0.0])]
+    point = [((T[i][0] * p_loc[0] + T[i][1] * p_loc[1]) + T[i][2] * p_loc[2]) + T[i][3] for i in range(3)]
+    columns = {}
+    for h in _chain(grasp, fi):
+        nh = len(fingers[h].get("dh", []))
+        loaded = link if h == fi else nh
+        cols = []
+        for j in range(nh):
+            if j < loaded:
+                Tj = frames[h][j]
+                z = [Tj[0][2], Tj[1][2], Tj[2][2]]
+                r = [point[0] - Tj[0][3], point[1] - Tj[1][3], point[2] - Tj[2][3]]
+                cols.append(_scalar_cross(z, r))
+            else:
+                cols.append([0.0, 0.0, 0.0])
+        columns[h] = [[cols[j][i] for j in range(nh)] for i in range(3)]
+    return point, columns
+
+
+def scalar_unit(v):
+    """v / sqrt(v.v) in double, the dot product summed left to right."""
+    v = [float(x) for x in v]
+    s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return [x / s for x in v]
+
+
+def scalar_cone_edges(contact):
+    """The pyramid's k edges n + mu (cos th_j t + sin th_j n x t), th_j = 2 pi j / k, in double
+    with scalar operations in a fixed order (the exact twin's once-rounded edges)."""
+    n = scalar_unit(contact["normal"])
+    has_ref = contact.get("cone_reference") is not None
+    ref = [float(x) for x in contact["cone_reference"]] if has_ref else [1.0, 0.0, 0.0]
+
+    def tangent(ref):
+        dot = ref[0] * n[0] + ref[1] * n[1] + ref[2] * n[2]
+        return [ref[i] - dot * n[i] for i in range(3)]
+
+    t = tangent(ref)
+    norm = lambda v: math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])  # noqa: E731
+    if not has_ref and norm(t) <= 1e-12 * norm(ref):
+        ref = [0.0, 1.0, 0.0]
+        t = tangent(ref)
+    t = scalar_unit(t)
+    b = _scalar_cross(n, t)
+    mu = float(contact["friction"])
+    k = int(contact.get("cone_edges", 8))
+    pi = math.acos(-1.0)
+    edges = []
+    for j in range(k):
+        th = 2.0 * pi * j / k
+        c, s = math.cos(th), math.sin(th)
+        edges.append([n[i] + mu * (c * t[i] + s * b[i]) for i in range(3)])
+    return edges
+
+
+def hand_tendons(grasp):
+    """(names, lo, hi, arms): every tendon of the hand, the private ones finger by finger in
+    column order, then the shared ones in ``tendons`` order; arms[finger] is the finger's n x L
+    joint moment-arm matrix over all of them (nested lists)."""
+    fingers = grasp["fingers"]
+    names, lo, hi = [], [], []
+    for fi, f in enumerate(fingers):
+        mx = list(f.get("max_tensions", []))
+        mn = list(f.get("min_tensions", [0.0] * len(mx)) or [0.0] * len(mx))
+        for j in range(len(mx)):
+            names.append((fi, j))
+            lo.append(float(mn[j]))
+            hi.append(float(mx[j]))
+    shared = {}
+    for t in grasp.get("tendons", []):
+        shared[t["name"]] = len(names)
+        names.append(t["name"])
+        lo.append(float(t.get("min_tension", 0.0)))
+        hi.append(float(t["max_tension"]))
+    L = len(names)
+    arms, column = [], 0
+    for fi, f in enumerate(fingers):
+        n = len(f.get("dh", []))
+        R = [[0.0] * L for _ in range(n)]
+        ell = len(f.get("max_tensions", []))
+        for i in range(n):
+            for j in range(ell):
+                R[i][column + j] = float(f["moment_arms"][i][j])
+        column += ell
+        for name, col in (f.get("shared_moment_arms") or {}).items():
+            for i in range(n):
+                R[i][shared[name]] = float(col[i])
+        arms.append(R)
+    return names, lo, hi, arms
+
+
+class WholeHandLP:
+    """The support LP of a grasp dict's wrench set, built once, queried per direction.
+
+    Variables x = (alpha, sigma, t): pyramid edge weights, torsion (lam s, in force units) at
+    soft contacts, tensions. ``G`` (6 x N) maps x to the wrench, ``A_eq x = 0`` are the joint
+    balances (rows scaled to unit max norm), ``A_ub x <= 0`` the torsion limits."""
+
+    def __init__(self, grasp):
+        self.grasp = grasp
+        fingers = grasp["fingers"]
+        frames = hand_frames(grasp)
+        offsets, sizes = joint_layout(grasp)
+        names, lo, hi, arms = hand_tendons(grasp)
+        K, L = (offsets[-1] + sizes[-1]) if fingers else 0, len(names)
+        lam = grasp_lambda(grasp)
+        origin = np.asarray(grasp["grasp"].get("torque_origin", [0.0, 0.0, 0.0]), dtype=float)
+        couplings = [None if f.get("coupling") is None or not len(f["coupling"]) else np.asarray(f["coupling"], float)
+                     for f in fingers]
+        # Joint balance rows, one per independent joint column: C^T (sum_c J_c^T f_c - R t) = 0.
+        ub_rows = []
+        self.contact_columns = []
+        n_alpha = sum(int(c.get("cone_edges", 8)) for c in grasp["contacts"])
+        soft = [i for i, c in enumerate(grasp["contacts"]) if float(c.get("torsional_friction", 0.0) or 0.0) > 0]
+        N = n_alpha + len(soft) + L
+        A_eq = np.zeros((K, N))
+        G = np.zeros((6, N))
+        col = 0
+        self.points = []
+        for ci, c in enumerate(grasp["contacts"]):
+            point, jac = contact_kinematics(grasp, ci, frames)
+            E = np.asarray(scalar_cone_edges(c), dtype=float)  # k x 3
+            k = len(E)
+            d = np.asarray(point) - origin
+            G[:3, col:col + k] = E.T
+            G[3:, col:col + k] = lam * np.cross(d, E).T
+            for h, Jh in jac.items():
+                Jh = np.asarray(Jh, dtype=float).reshape(3, -1)
+                if couplings[h] is not None:
+                    Jh = Jh @ couplings[h]
+                A_eq[offsets[h]:offsets[h] + sizes[h], col:col + k] += Jh.T @ E.T
+            self.contact_columns.append((col, col + k))
+            self.points.append(point)
+            col += k
+        for ci in soft:
+            c = grasp["contacts"][ci]
+            n = np.asarray(scalar_unit(c["normal"]))
+            G[3:, col] = n
+            a0, a1 = self.contact_columns[ci]
+            E = np.asarray(scalar_cone_edges(c), dtype=float)
+            limit = np.zeros(N)
+            limit[a0:a1] = -lam * float(c["torsional_friction"]) * (E @ n)
+            for sign in (1.0, -1.0):
+                row = limit.copy()
+                row[col] = sign
+                ub_rows.append(row)
+            col += 1
+        t0 = col
+        for fi, f in enumerate(fingers):
+            R = np.asarray(arms[fi], dtype=float).reshape(len(f.get("dh", [])), L)
+            if couplings[fi] is not None:
+                R = couplings[fi].T @ R
+            A_eq[offsets[fi]:offsets[fi] + sizes[fi], t0:] -= R
+        norms = np.abs(A_eq).max(axis=1) if K else np.zeros(0)
+        keep = norms > 0
+        self.A_eq = A_eq[keep] / norms[keep, None]
+        self.A_ub = np.array(ub_rows).reshape(-1, N)
+        self.G = G
+        self.n_alpha, self.t0, self.N = n_alpha, t0, N
+        self.bounds = [(0.0, None)] * n_alpha + [(None, None)] * len(soft) + list(zip(lo, hi))
+        self.queries = 0
+
+    def _solve(self, cost, bounds, extra_ub=None):
+        A_ub, b_ub = self.A_ub, np.zeros(len(self.A_ub))
+        if extra_ub is not None:
+            A_ub = np.vstack([A_ub, extra_ub[0]])
+            b_ub = np.append(b_ub, extra_ub[1])
+        return linprog(cost, A_ub=A_ub if len(A_ub) else None, b_ub=b_ub if len(A_ub) else None,
+                       A_eq=self.A_eq if len(self.A_eq) else None,
+                       b_eq=np.zeros(len(self.A_eq)) if len(self.A_eq) else None,
+                       bounds=bounds, method="highs", options=_HIGHS_OPTIONS)
+
+    def feasible(self):
+        """False when no tensions within their bounds balance any feasible contact forces."""
+        res = self._solve(np.zeros(self.N), self.bounds)
+        if res.status not in (0, 2):
+            raise RuntimeError(f"HiGHS: {res.message}")
+        return res.status == 0
+
+    def support(self, u):
+        """("point", h(u), w) with w a support point of W in direction u, or ("ray", inf, r)
+        with r a recession direction of W, u . r > 0, when the LP is unbounded."""
+        self.queries += 1
+        cost = -(self.G.T @ np.asarray(u, dtype=float))
+        res = self._solve(cost, self.bounds)
+        if res.status == 0:
+            w = self.G @ res.x
+            return "point", float(-res.fun), w
+        if res.status in (2, 3, 4):
+            return "ray", math.inf, self.ray(u)
+        raise RuntimeError(f"HiGHS: {res.message}")
+
+    def ray(self, u):
+        """A recession direction r of W with u . r > 0: the LP over the recession cone of the
+        variables' polyhedron (tensions fixed at 0) with sum(alpha) <= 1."""
+        cost = -(self.G.T @ np.asarray(u, dtype=float))
+        bounds = self.bounds[: self.t0] + [(0.0, 0.0)] * (self.N - self.t0)
+        row = np.zeros(self.N)
+        row[: self.n_alpha] = 1.0
+        res = self._solve(cost, bounds, (row[None, :], [1.0]))
+        if res.status != 0 or -res.fun <= 1e-12:
+            raise RuntimeError(f"HiGHS called direction {u} unbounded, but the recession LP finds no ray ({res.message})")
+        return self.G @ res.x
+
+
+# Tight tolerances: the bracket is compared with tgq to 1e-9 relative, far below HiGHS's
+# default 1e-7 feasibility tolerance.
+_HIGHS_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+
+
+def _inner_facets(points, rays, scale):
+    """Facets (A, b), unit rows a with a.x <= b, of K = conv(points) + cone(rays), or None when
+    K is not full-dimensional. With rays, K is the section t = scale of the 7-D cone over
+    (scale, p) and (0, r): the facets of conv({0} u generators) through 0 are that cone's."""
+    P = np.asarray(points, dtype=float)
+    if not rays:
+        if np.linalg.matrix_rank(P[1:] - P[0], tol=1e-10 * scale) < 6:
+            return None
+        eq = ConvexHull(P, qhull_options="Qt Qx").equations
+        return eq[:, :6], -eq[:, 6]
+    Rr = np.asarray(rays, dtype=float)
+    Rr = scale * Rr / np.linalg.norm(Rr, axis=1)[:, None]
+    if np.linalg.matrix_rank(np.vstack([P[1:] - P[0], Rr]), tol=1e-10 * scale) < 6:
+        return None
+    Y = np.vstack([np.zeros(7), np.column_stack([np.full(len(P), scale), P]), np.column_stack([np.zeros(len(Rr)), Rr])])
+    eq = ConvexHull(Y, qhull_options="Qt Qx").equations
+    through = np.abs(eq[:, 7]) <= 1e-9 * scale
+    n_t, n_x = eq[through, 0], eq[through, 1:7]
+    norm = np.linalg.norm(n_x, axis=1)
+    ok = norm > 1e-9
+    return n_x[ok] / norm[ok, None], -n_t[ok] * scale / norm[ok]
+
+
+def hand_quality(grasp, rel_tol=1e-10, max_queries=600, per_round=4):
+    """The largest-ball quality of a grasp dict's wrench set, bracketed (oracle: scipy HiGHS
+    support LPs and a scipy Qhull inner hull).
+
+    Support points (and recession rays, where the LP is unbounded) of W are collected,
+    starting from the 12 coordinate directions; K = conv(points) + cone(rays) lies in W. Each
+    round queries the normals of K's nearest facets. ``lower`` is the distance of K's nearest
+    facet (K's ball fits in W), ``upper`` the least support value found (no ball wider than
+    h(u) fits); they stop within rel_tol of each other, or at ``upper`` <= 0.
+
+    Returns a dict: ``lower``, ``upper`` (both +inf when the rays span wrench space), ``kind``
+    ("positive", "zero", "flat", "empty", "inf"), ``bounded`` (no ray found), ``rays``,
+    ``points`` and ``queries``. Unbounded directions never bind: a facet of K with some ray
+    r having a.r > 0 is not one of K's facets at all.
+    """
+    lp = WholeHandLP(grasp)
+    out = dict(points=[], rays=[], queries=0)
+    if not lp.feasible():
+        return dict(out, lower=0.0, upper=0.0, kind="empty", bounded=True)
+    points, rays = [], []
+    upper = math.inf
+
+    def query(u):
+        nonlocal upper
+        kind, h, w = lp.support(u)
+        if kind == "ray":
+            rays.append(w / np.linalg.norm(w))
+        else:
+            points.append(w)
+            upper = min(upper, h / np.linalg.norm(u))
+        return kind, h, w
+
+    for u in np.vstack([np.eye(6), -np.eye(6)]):
+        query(u)
+    result = None
+    while lp.queries < max_queries:
+        if not points:  # every direction so far unbounded: a point of W to anchor K
+            points.append(lp.G @ _any_point(lp))
+        scale = max(1.0, max(float(np.abs(p).max()) for p in points))
+        if upper <= 0.0:
+            result = dict(lower=0.0, upper=0.0, kind="zero")
+            break
+        facets = _inner_facets(points, rays, scale)
+        if facets is None:
+            if _grow_flat(query, points, rays, scale):
+                continue
+            result = dict(lower=0.0, upper=0.0, kind="flat")
+            break
+        A, b = facets
+        if len(b) == 0:
+            result = dict(lower=math.inf, upper=math.inf, kind="inf")
+            break
+        order = np.argsort(b)
+        lower = float(b[order[0]])
+        if lower > 0 and upper - lower <= rel_tol * scale:
+            result = dict(lower=lower, upper=upper, kind="positive")
+            break
+        if lower <= 0 and upper <= rel_tol * scale:
+            result = dict(lower=0.0, upper=max(upper, 0.0), kind="zero")
+            break
+        progress = False
+        for j in order[:per_round]:
+            kind, h, w = query(A[j])
+            if kind == "ray" or h > b[j] + 0.1 * rel_tol * scale:
+                progress = True
+        if not progress:
+            # The nearest facets support W to within the tolerance: K's ball is W's.
+            result = dict(lower=max(lower, 0.0), upper=max(upper, 0.0), kind="positive" if lower > 0 else "zero")
+            break
+    if result is None:
+        raise RuntimeError(f"hand_quality: no convergence in {max_queries} support queries")
+    return dict(out, **result, bounded=not rays, rays=rays, points=points, queries=lp.queries)
+
+
+def _any_point(lp):
+    res = lp._solve(np.zeros(lp.N), lp.bounds)
+    return res.x
+
+
+def _grow_flat(query, points, rays, scale):
+    """K is flat: query both normals of its affine hull; True when a new point or ray left it."""
+    P = np.asarray(points, dtype=float)
+    M = np.vstack([P[1:] - P[0]] + ([np.asarray(rays)] if rays else []))
+    _, s, vt = np.linalg.svd(M) if len(M) else (None, np.zeros(0), np.eye(6))
+    rank = int(np.sum(s > 1e-10 * scale))
+    grew = False
+    for u in vt[rank:]:
+        for v in (u, -u):
+            kind, h, w = query(v)
+            if kind == "ray" or h - P[0] @ v > 1e-10 * scale:
+                grew = True
+    return grew
+
+
+def recession_residual(grasp, direction):
+    """How far a wrench-space direction is from W's recession cone (oracle: scipy HiGHS): the
+    least |G x - d|_1 over x in the recession cone of the variables' polyhedron (tensions 0),
+    d the unit vector along ``direction``. 0 when d is a recession direction of W."""
+    lp = WholeHandLP(grasp)
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    N = lp.N
+    # Variables (x, s+, s-): G x + s+ - s- = d, the balances on x, the torsion limits on x.
+    cost = np.concatenate([np.zeros(N), np.ones(12)])
+    A_eq = np.vstack([np.hstack([lp.G, np.eye(6), -np.eye(6)])]
+                     + ([np.hstack([lp.A_eq, np.zeros((len(lp.A_eq), 12))])] if len(lp.A_eq) else []))
+    b_eq = np.concatenate([d, np.zeros(len(lp.A_eq))])
+    A_ub = np.hstack([lp.A_ub, np.zeros((len(lp.A_ub), 12))]) if len(lp.A_ub) else None
+    bounds = lp.bounds[: lp.t0] + [(0.0, 0.0)] * (N - lp.t0) + [(0.0, None)] * 12
+    res = linprog(cost, A_ub=A_ub, b_ub=np.zeros(len(lp.A_ub)) if A_ub is not None else None, A_eq=A_eq,
+                  b_eq=b_eq, bounds=bounds, method="highs", options=_HIGHS_OPTIONS)
+    if res.status != 0:
+        raise RuntimeError(f"HiGHS: {res.message}")
+    return float(res.fun)

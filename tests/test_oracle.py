@@ -2,7 +2,9 @@
 judges tgq, it has to get cases right whose answers can be written down by hand."""
 
 import itertools
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -193,3 +195,123 @@ def test_degenerate_grasps_have_zero_quality(case):
         # Only f = 0 survives the pyramid.
         assert result["contacts"][0]["object_vertices"] == 1
         np.testing.assert_allclose(result["object_sets"][0], [[0, 0, 0]], atol=1e-9)
+
+
+# ----------------------------------------------------------------------------- whole-hand oracle
+# oracle.hand_quality (scipy HiGHS support LPs, scipy Qhull inner hull) validated where answers
+# are known: by hand, against the Qhull oracle above, and against tgq on the /1 grasps tgq
+# already answers (the /1 grasp is the LP's special case of one fingertip contact per finger and
+# private tendons).
+
+PAPER = Path(__file__).parent / "data" / "grasps" / "paper"
+HAND = settings(max_examples=5, deadline=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+def _tgq_grasp(d):
+    import tgq
+
+    return tgq.parse_grasp(json.dumps(d), "json")
+
+
+def _in_bracket(value, r, rel=1e-9):
+    """value within [lower, upper] of an oracle bracket, widened by rel of the upper end."""
+    slack = rel * max(1.0, abs(r["upper"]) if math.isfinite(r["upper"]) else 1.0)
+    return r["lower"] - slack <= value <= r["upper"] + slack
+
+
+@pytest.mark.parametrize("name", ["N+1_2finger", "2N_2finger", "N+1_3finger", "2N_3finger"])
+def test_whole_hand_oracle_brackets_tgq_on_paper_baselines(name):
+    """Oracle: scipy HiGHS + Qhull (oracle.hand_quality). tgq's /1 answer for each paper
+    baseline lies in the LP oracle's bracket, which is at most 1e-10 relative wide."""
+    import tgq
+
+    d = json.loads((PAPER / f"{name}.json").read_text())
+    r = oracle.hand_quality(d)
+    assert r["kind"] == "positive" and r["bounded"]
+    assert r["upper"] - r["lower"] <= 1e-10 * r["upper"]
+    assert _in_bracket(tgq.quality(_tgq_grasp(d)).value, r)
+
+
+@settings(HAND, max_examples=6)
+@given(grasp_dicts(max_fingers=3, max_sum_points=None))
+def test_whole_hand_oracle_brackets_tgq_on_random_grasps(grasp):
+    """Oracle: scipy HiGHS + Qhull (oracle.hand_quality) against tgq's /1 pipeline."""
+    import tgq
+
+    r = oracle.hand_quality(grasp)
+    q = tgq.quality(_tgq_grasp(grasp))
+    assert _in_bracket(q.value, r), (q.value, r["lower"], r["upper"])
+    assert r["bounded"]
+
+
+@settings(HAND, max_examples=3)
+@given(grasp_dicts(max_fingers=2, torsion=False, max_sum_points=200))
+def test_whole_hand_oracle_equals_the_minkowski_oracle(grasp):
+    """Two independent oracles of the /1 set: the support LP and Qhull over the explicit sum."""
+    r = oracle.hand_quality(grasp)
+    q = oracle.quality(grasp)
+    assert r["lower"] - 1e-9 * max(1.0, q) <= q <= r["upper"] + 1e-9 * max(1.0, q)
+
+
+@settings(HAND, max_examples=4)
+@given(grasp_dicts(max_fingers=3, max_sum_points=None))
+def test_scalar_kinematics_and_cones_are_tgq_roundings(grasp):
+    """The once-rounded inputs of the exact twins (tests/cdd_exact.py) are tgq's /1 roundings,
+    bit for bit: fingertip, joint Jacobian, friction-cone edges (regression guard of the
+    convention; tgq's values are not an oracle here)."""
+    import tgq
+
+    g = _tgq_grasp(grasp)
+    frames = oracle.hand_frames(grasp)
+    for ci, c in enumerate(grasp["contacts"]):
+        fi = next(i for i, f in enumerate(grasp["fingers"]) if f["name"] == c["finger"])
+        point, jac = oracle.contact_kinematics(grasp, ci, frames)
+        kin = tgq.finger_kinematics(g.fingers[fi])
+        assert list(point) == list(np.asarray(kin.fingertip).ravel())
+        assert np.array_equal(np.asarray(jac[fi]), np.asarray(kin.joint_jacobian))
+        assert np.array_equal(np.asarray(oracle.scalar_cone_edges(c)), np.asarray(tgq.friction_cone(g, ci)))
+
+
+def _palm(point, normal, friction=0.5, torsion=None):
+    c = {"finger": "palm", "link": 0, "point": point, "normal": normal, "friction": friction, "cone_edges": 4}
+    if torsion:
+        c["torsional_friction"] = torsion
+    return c
+
+
+def _palm_grasp(contacts, fingers=()):
+    return {"format": "tgq-grasp/2", "grasp": {"torque_origin": [0, 0, 0], "torque_scale": 20.0},
+            "fingers": [{"name": "palm", "base": np.eye(4).tolist(), "dh": [], "posture": [],
+                         "moment_arms": [], "max_tensions": []}] + list(fingers),
+            "contacts": contacts}
+
+
+def test_whole_hand_oracle_on_palm_contacts():
+    """By hand: one palm contact is the friction pyramid's cone of wrenches, its apex at the
+    origin (quality 0, unbounded); six soft palm contacts pressing on a cube's faces from every
+    side resist every wrench without limit (W is all of wrench space: quality +inf)."""
+    one = oracle.hand_quality(_palm_grasp([_palm([0, 0, -0.05], [0, 0, 1])]))
+    assert one["kind"] in ("zero", "flat") and not one["bounded"] and one["upper"] == 0.0
+    faces = [np.array(v) for v in ([1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1])]
+    cube = _palm_grasp([_palm((-0.05 * n).tolist(), n.tolist(), torsion=0.01) for n in faces])
+    r = oracle.hand_quality(cube)
+    assert r["kind"] == "inf" and r["lower"] == r["upper"] == math.inf and not r["bounded"]
+    # Two hard contacts on opposite poles cannot resist torque about the line through them:
+    # W is an unbounded cone in the hyperplane m_z = 0.
+    poles = oracle.hand_quality(_palm_grasp([_palm([0, 0, -0.05], [0, 0, 1]), _palm([0, 0, 0.05], [0, 0, -1])]))
+    assert poles["kind"] in ("zero", "flat") and not poles["bounded"] and poles["upper"] == 0.0
+
+
+def test_whole_hand_oracle_on_minimal_tensions_that_nothing_balances():
+    """By hand: the diagonal finger (J = -L I, f_i = (ARM/L)(T_2i - T_2i-1)) with its flexors
+    off and its extensors held at 50-60 N can only push with f in [25, 30]^3. A pyramid around
+    (1, 1, 1) takes such forces; one around -(1, 1, 1) takes none, so no tension in its bounds
+    is balanced: W is empty and the quality 0."""
+    finger = diagonal_finger([0.0, 60.0, 0.0, 60.0, 0.0, 60.0], min_tensions=[0, 50.0, 0, 50.0, 0, 50.0])
+    g = {"format": "tgq-grasp/2", "grasp": {"torque_origin": [0, 0, 0], "torque_scale": 20.0},
+         "fingers": [finger], "contacts": [{"finger": "f", "normal": [1.0, 1.0, 1.0], "friction": 0.2}]}
+    assert oracle.hand_quality(g)["kind"] == "zero"  # one contact: no closure, but a set
+    g["contacts"][0]["normal"] = [-1.0, -1.0, -1.0]
+    r = oracle.hand_quality(g)
+    assert r["kind"] == "empty" and r["lower"] == r["upper"] == 0.0
