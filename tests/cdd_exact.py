@@ -224,6 +224,9 @@ class _Sum:
             self.D = lcm(self.D, d)
         self.fl = [np.array([[float(x) for x in w] for w in s]) for s in self.sets]
 
+    def size(self):
+        return math.prod(len(s) for s in self.sets)
+
     def point(self, idx):
         """A sum point as an exact tuple of Fractions."""
         return tuple(sum((self.sets[c][i][k] for c, i in enumerate(idx)), F0) for k in range(6))
@@ -325,6 +328,12 @@ def quality_squared(wrench_sets, *, time_limit=None, max_add=6, seed=None):
     S = _Sum(wrench_sets)
     if seed is None:
         seed = _float_seed(S)
+    return _exact_quality_squared(S, seed, time_limit=time_limit, max_add=max_add)
+
+
+def _exact_quality_squared(S, seed, *, time_limit=None, max_add=6):
+    """The exact loop of :func:`quality_squared` on any set S with exact ``minimum(a)`` (least
+    a.x and an argmin's index) and ``point(index)``, from the indices ``seed``."""
     chosen = set(seed)
     start = time.perf_counter()
     cdd_seconds = 0.0
@@ -337,7 +346,7 @@ def quality_squared(wrench_sets, *, time_limit=None, max_add=6, seed=None):
         t0 = time.perf_counter()
         facets, equations = _facets(pts)
         cdd_seconds += time.perf_counter() - t0
-        info = dict(rounds=rounds, subset=len(pts), sum_points=math.prod(len(s) for s in S.sets),
+        info = dict(rounds=rounds, subset=len(pts), sum_points=S.size(),
                     cdd_seconds=cdd_seconds)
         if equations:
             # conv(V) is flat. Is the whole sum in the same hyperplanes?
@@ -463,3 +472,181 @@ def volume(points, facets=None):
         for s in simplices(sub, 5):
             total += abs(_det([[pts[i][k] - o[k] for k in range(6)] for i in s[:6]]))
     return total / math.factorial(6)
+
+
+# ----------------------------------------------------------------------------- whole hands (/2)
+# The exact q^2 of a tgq-grasp/2 grasp wrench set, read from the grasp dict without tgq.
+#
+# Rounded once to double (the contract's "Exact means"): each frame of the hand, each contact's
+# point in the object frame and its joint Jacobian columns z_{i-1} x (p - o_{i-1}), each unit
+# normal and each cone edge, all as tests/oracle.py computes them in scalar double operations
+# (``hand_frames``, ``contact_kinematics``, ``scalar_unit``, ``scalar_cone_edges``: the
+# recipe of tgq's /1 kinematics and friction cone, bit for bit, which tests/test_oracle.py
+# checks). Every other number (DH-free data: moment arms, coupling, tensions, torque origin
+# and scale, torsional friction) is the file's double. From there on everything is exact:
+# the coupled Jacobian J C and torques C^T R, the polyhedron, its vertices, the wrenches.
+
+
+def hand_polyhedron(grasp):
+    """(eq_rows, ineq_rows, wrench_map) of P = {x = (alpha, s, t)}: rows (b, a) of
+    b + a.x = 0 (one balance per independent joint column: C^T (sum_c J_c^T E_c alpha_c - R t))
+    and b + a.x >= 0 (alpha >= 0, gamma n.f -+ s >= 0, lo <= t <= hi); wrench_map is the 6 x N
+    matrix of Fractions taking x to [sum f_c; lam sum (d_c x f_c + s_c n_c)]."""
+    import oracle
+
+    fingers = grasp["fingers"]
+    frames = oracle.hand_frames(grasp)
+    offsets, sizes = oracle.joint_layout(grasp)
+    _, lo, hi, arms = oracle.hand_tendons(grasp)
+    K, L = (offsets[-1] + sizes[-1]) if fingers else 0, len(lo)
+    g = grasp["grasp"]
+    lam = _q(g["torque_scale"]) if "torque_scale" in g else _q(1.0 / float(g["characteristic_length"]))
+    origin = [_q(x) for x in g.get("torque_origin", [0.0, 0.0, 0.0])]
+    contacts = grasp["contacts"]
+    soft = [i for i, c in enumerate(contacts) if float(c.get("torsional_friction", 0.0) or 0.0) > 0]
+    edges = [[[_q(x) for x in e] for e in oracle.scalar_cone_edges(c)] for c in contacts]
+    n_alpha = sum(len(e) for e in edges)
+    N = n_alpha + len(soft) + L
+    coupling = [None if f.get("coupling") is None or not len(f["coupling"]) else [[_q(x) for x in r] for r in f["coupling"]]
+                for f in fingers]
+    A = [[F0] * N for _ in range(K)]
+    Gm = [[F0] * N for _ in range(6)]
+    ineq = []
+    col = 0
+    alpha_cols = []
+    for ci, c in enumerate(contacts):
+        point, jac = oracle.contact_kinematics(grasp, ci, frames)
+        d = [_q(point[i]) - origin[i] for i in range(3)]
+        E = edges[ci]
+        for j, e in enumerate(E):
+            x = col + j
+            m = [d[1] * e[2] - d[2] * e[1], d[2] * e[0] - d[0] * e[2], d[0] * e[1] - d[1] * e[0]]
+            for i in range(3):
+                Gm[i][x] = e[i]
+                Gm[3 + i][x] = lam * m[i]
+            for h, Jh in jac.items():
+                Jq = [[_q(v) for v in row] for row in Jh]
+                nh = len(Jq[0]) if Jq and Jq[0] else 0
+                torque = [sum((Jq[r][q] * e[r] for r in range(3)), F0) for q in range(nh)]  # J^T e
+                if coupling[h] is not None:
+                    C = coupling[h]
+                    torque = [sum((C[q][k] * torque[q] for q in range(nh)), F0) for k in range(len(C[0]))]
+                for k, v in enumerate(torque):
+                    A[offsets[h] + k][x] += v
+            row = [F0] * (N + 1)
+            row[1 + x] = Fraction(1)
+            ineq.append(row)
+        alpha_cols.append((col, col + len(E)))
+        col += len(E)
+    for ci in soft:
+        c = contacts[ci]
+        n = [_q(v) for v in oracle.scalar_unit(c["normal"])]
+        gamma = _q(c["torsional_friction"])
+        for i in range(3):
+            Gm[3 + i][col] = lam * n[i]
+        a0, a1 = alpha_cols[ci]
+        for sign in (1, -1):
+            row = [F0] * (N + 1)
+            for j, e in enumerate(edges[ci]):
+                row[1 + a0 + j] = gamma * sum((e[i] * n[i] for i in range(3)), F0)
+            row[1 + col] = Fraction(-sign)
+            ineq.append(row)
+        col += 1
+    t0 = col
+    for fi, f in enumerate(fingers):
+        n = len(f.get("dh", []))
+        R = [[_q(v) for v in arms[fi][i]] for i in range(n)]
+        if coupling[fi] is not None:
+            C = coupling[fi]
+            R = [[sum((C[q][k] * R[q][j] for q in range(n)), F0) for j in range(L)] for k in range(len(C[0]))]
+        for k, row in enumerate(R):
+            for j, v in enumerate(row):
+                A[offsets[fi] + k][t0 + j] -= v
+    for j in range(L):
+        up = [F0] * (N + 1)
+        up[0], up[1 + t0 + j] = _q(hi[j]), Fraction(-1)
+        down = [F0] * (N + 1)
+        down[0], down[1 + t0 + j] = -_q(lo[j]), Fraction(1)
+        ineq += [up, down]
+    eqs = [[F0] + row for row in A if any(row)]
+    return eqs, ineq, Gm
+
+
+class _Image:
+    """W = G(P) for a polytope P = {x : b + a.x = 0 (eqs), b + a.x >= 0 (ineqs)}, implicitly:
+    exact support queries are cdd's GMP linear programs over P, and a point's index is the
+    LP's exact optimal x (so the point is G x)."""
+
+    def __init__(self, eqs, ineqs, Gm):
+        self.rows = [list(r) for r in eqs] + [list(r) for r in ineqs]
+        self.lin = range(len(eqs))
+        self.G = Gm
+        self.N = len(Gm[0])
+        self.lps = 0
+
+    def size(self):
+        return self.lps  # the support programs solved (the set has no explicit points)
+
+    def point(self, x):
+        return tuple(sum((g[j] * x[j] for j in range(self.N) if g[j] and x[j]), F0) for g in self.G)
+
+    def _solve(self, c):
+        mat = gmp.matrix_from_array(self.rows, lin_set=self.lin, rep_type=cdd.RepType.INEQUALITY,
+                                    obj_type=cdd.LPObjType.MIN, obj_func=[F0] + list(c))
+        lp = gmp.linprog_from_matrix(mat)
+        gmp.linprog_solve(lp)
+        self.lps += 1
+        return lp
+
+    def feasible(self):
+        return self._solve([F0] * self.N).status == cdd.LPStatusType.OPTIMAL
+
+    def minimum(self, a):
+        """(min over W of a.w, exactly; the x of P attaining it)."""
+        a = [Fraction(v) for v in a]
+        c = [sum((a[i] * self.G[i][j] for i in range(6) if a[i] and self.G[i][j]), F0) for j in range(self.N)]
+        lp = self._solve(c)
+        if lp.status != cdd.LPStatusType.OPTIMAL:
+            raise ValueError(f"cdd: the support program has status {lp.status!r} (P must be a nonempty polytope)")
+        return Fraction(lp.obj_value), tuple(Fraction(v) for v in lp.primal_solution)
+
+
+def _image_seed(S, max_rounds=60):
+    """Indices of W's points chosen expanding-polytope fashion: the exact support points in
+    the 12 coordinate directions, then repeatedly in the (exactly converted) normal of the
+    float Qhull facet of the chosen points nearest the origin. Only a heuristic: the exact
+    loop proves or extends it."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    chosen = {S.minimum(-u)[1] for u in np.vstack([np.eye(6), -np.eye(6)])}
+    for _ in range(max_rounds):
+        idx = sorted(chosen)
+        pts = np.array([[float(v) for v in S.point(t)] for t in idx])
+        scale = max(1.0, float(np.abs(pts).max()))
+        if np.linalg.matrix_rank(pts[1:] - pts[0], tol=1e-9 * scale) < 6:
+            break  # flat so far: the exact loop decides
+        try:
+            h = ConvexHull(pts, qhull_options="Qt")
+        except (QhullError, ValueError):
+            break
+        j = int(np.argmin(-h.equations[:, -1]))
+        u = h.equations[j, :6]
+        _, t = S.minimum([Fraction(-x) for x in u])
+        gain = float(sum((w * Fraction(x) for w, x in zip(S.point(t), u)), F0)) + h.equations[j, -1]
+        if t in chosen or gain <= 1e-12 * scale:
+            break
+        chosen.add(t)
+    return chosen
+
+
+def hand_quality_squared(grasp, **kw):
+    """Exact q^2 of a bounded /2 grasp's wrench set (oracle: cddlib, GMP): W = G(P) is queried
+    by cdd's exact linear programs over P, a subset of its points is hulled by cdd, and the
+    least squared facet distance is proved for all of W by the exact support test of
+    :func:`quality_squared`. Returns its dict, with ``kind`` "empty" when P has no point
+    (``sum_points`` is then the number of support programs solved)."""
+    eqs, ineqs, Gm = hand_polyhedron(grasp)
+    S = _Image(eqs, ineqs, Gm)
+    if not S.feasible():
+        return dict(q2=F0, kind="empty", rounds=0, subset=0, sum_points=0, cdd_seconds=0.0)
+    return _exact_quality_squared(S, _image_seed(S), **kw)

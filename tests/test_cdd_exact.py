@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
 
 import tgq
 
@@ -22,6 +23,7 @@ pytest.importorskip("cdd.gmp")  # pycddlib >= 3 (the test extra)
 import cdd  # noqa: E402
 
 import cdd_exact  # noqa: E402
+from strategies import exact_hand_dicts, examples  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 sys.path.insert(0, str(DATA / "cdd"))
@@ -213,3 +215,41 @@ def test_mutation_one_ulp_in_the_jacobian_changes_the_vertex_set(monkeypatch):
 
     monkeypatch.setattr(cdd_exact, "finger_inputs", nudged)
     assert derive.digest(cdd_exact.fingertip_vertices(finger)) != ref
+
+
+# ----------------------------------------------------------------------------- whole-hand cdd oracle
+# cdd_exact.hand_quality_squared reads a grasp dict alone (no tgq): the polytope of edge
+# weights, torsions and tensions, its vertices by cdd, their wrench images. On a /1 grasp it is
+# the same set as the Minkowski sum of per-contact sets, from the same once-rounded inputs
+# (tests/test_oracle.py checks that its scalar kinematics and cones are tgq's bits), so its q^2
+# must be the corpus's exactly.
+
+HAND_CASES = ["boundary_2", "singular_near_folded", "one_contact_01", "antipodal_1"]
+
+
+@pytest.mark.parametrize("name", HAND_CASES)
+def test_whole_hand_cdd_oracle_equals_the_corpus_on_paper_grasps(name):
+    """Oracle: cddlib (the whole-hand polytope route) against the corpus's cdd q^2 (the per-contact
+    route), which tgq's exact answer equals: two cdd constructions of one exact number."""
+    case = next(c for c in CASES if c["name"] == name)
+    d = json.loads((DATA / case["file"]).read_text())
+    got = cdd_exact.hand_quality_squared(d)
+    assert cdd_exact.ratio(got["q2"]) == case["quality_squared_exact"]
+    assert (got["kind"] == "positive") == (case["kind"] == "positive")
+
+
+@settings(max_examples=examples(6), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(exact_hand_dicts())
+def test_whole_hand_cdd_oracle_agrees_with_the_highs_oracle(grasp):
+    """Two independent oracles of one /2 set, no tgq in either: cddlib's exact q (the vertices
+    of the variables' polytope, their wrench images, the facets of their hull) lies in the
+    bracket of HiGHS via scipy (support LPs and a Qhull inner hull, tests/oracle.py)."""
+    import oracle
+
+    exact = cdd_exact.hand_quality_squared(grasp)
+    r = oracle.hand_quality(grasp)
+    q = math.sqrt(exact["q2"])
+    slack = 1e-9 * max(1.0, r["upper"])
+    assert r["lower"] - slack <= q <= r["upper"] + slack, (q, r["lower"], r["upper"], json.dumps(grasp))
+    assert (exact["kind"] == "positive") == (r["kind"] == "positive")
