@@ -643,10 +643,20 @@ def hand_quality_squared(grasp, **kw):
     """Exact q^2 of a bounded /2 grasp's wrench set (oracle: cddlib, GMP): W = G(P) is queried
     by cdd's exact linear programs over P, a subset of its points is hulled by cdd, and the
     least squared facet distance is proved for all of W by the exact support test of
-    :func:`quality_squared`. Returns its dict, with ``kind`` "empty" when P has no point
-    (``sum_points`` is then the number of support programs solved)."""
+    :func:`quality_squared`, or q = 0 by one exact support program in a direction where W
+    does not pass the origin. Returns its dict, with ``kind`` "empty" when P has no point
+    (``sum_points`` is the number of support programs solved)."""
     eqs, ineqs, Gm = hand_polyhedron(grasp)
     S = _Image(eqs, ineqs, Gm)
     if not S.feasible():
         return dict(q2=F0, kind="empty", rounds=0, subset=0, sum_points=0, cdd_seconds=0.0)
+    # q = 0 is proved by one direction u with max over W of u.w <= 0, exactly: the origin is
+    # then not inside W. The float oracle's least-support direction is only a hint.
+    import oracle
+
+    hint = oracle.hand_quality(grasp)
+    if hint["upper"] <= 0.0 and hint["direction"] is not None:
+        u = [Fraction(float(x)) for x in hint["direction"]]
+        if -S.minimum([-x for x in u])[0] <= 0:
+            return dict(q2=F0, kind="zero", rounds=0, subset=0, sum_points=S.size(), cdd_seconds=0.0)
     return _exact_quality_squared(S, _image_seed(S), **kw)

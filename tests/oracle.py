@@ -765,7 +765,8 @@ def hand_quality(grasp, rel_tol=1e-10, max_queries=600, per_round=4):
 
     Returns a dict: ``lower``, ``upper`` (both +inf when the rays span wrench space), ``kind``
     ("positive", "zero", "flat", "empty", "inf"), ``bounded`` (no ray found), ``rays``,
-    ``points`` and ``queries``. Unbounded directions never bind: a facet of K with some ray
+    ``points``, ``queries`` and ``direction`` (the u of the least support value, or None).
+    Unbounded directions never bind: a facet of K with some ray
     r having a.r > 0 is not one of K's facets at all.
     """
     lp = WholeHandLP(grasp)
@@ -773,16 +774,17 @@ def hand_quality(grasp, rel_tol=1e-10, max_queries=600, per_round=4):
     if not lp.feasible():
         return dict(out, lower=0.0, upper=0.0, kind="empty", bounded=True)
     points, rays = [], []
-    upper = math.inf
+    upper, best = math.inf, None
 
     def query(u):
-        nonlocal upper
+        nonlocal upper, best
         kind, h, w = lp.support(u)
         if kind == "ray":
             rays.append(w / np.linalg.norm(w))
         else:
             points.append(w)
-            upper = min(upper, h / np.linalg.norm(u))
+            if h / np.linalg.norm(u) < upper:
+                upper, best = h / np.linalg.norm(u), np.asarray(u, dtype=float)
         return kind, h, w
 
     for u in np.vstack([np.eye(6), -np.eye(6)]):
@@ -824,7 +826,7 @@ def hand_quality(grasp, rel_tol=1e-10, max_queries=600, per_round=4):
             break
     if result is None:
         raise RuntimeError(f"hand_quality: no convergence in {max_queries} support queries")
-    return dict(out, **result, bounded=not rays, rays=rays, points=points, queries=lp.queries)
+    return dict(out, **result, bounded=not rays, rays=rays, points=points, queries=lp.queries, direction=best)
 
 
 def _any_point(lp):
