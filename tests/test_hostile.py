@@ -605,7 +605,9 @@ def check_result(path, result):
         if err or kind != "ok":
             return f"status 0 with stderr {err!r} (read_grasp: {kind})"
         m = re.search(r"quality (\S+) N, force closure (yes|no)", out)
-        if not m or not (float(m[1]) >= 0 and math.isfinite(float(m[1]))):
+        # A whole hand's set may be all of wrench space: +inf, with force closure (the spec).
+        whole_space = m and m[1] == "inf" and m[2] == "yes" and "tgq-grasp/2" in Path(path).read_text(errors="replace")
+        if not m or not (float(m[1]) >= 0 and (math.isfinite(float(m[1])) or whole_space)):
             return f"bad answer {out!r}"
         return None
     if rc != 2:

@@ -49,14 +49,19 @@ tgq::Finger palm() {
 }  // namespace
 
 TEST_CASE("hand quality: a Minkowski-shaped grasp gives the sum route's answer", "[hand_quality]") {
-    const tgq::Grasp g = two_finger();
+    // The paper's two-finger baselines (the sum route needs full-rank fingertip Jacobians).
+    const std::string file = GENERATE(std::string("N+1_2finger.json"), std::string("2N_2finger.json"));
+    const tgq::Grasp g = tgq::read_grasp(kDir + "paper/" + file);
     const auto sum = q_of(g, tgq::Route::Sum), lp = q_of(g, tgq::Route::LP);
     CHECK(sum.route == "sum");
     CHECK(lp.route == "lp");
     REQUIRE(sum.force_closure == lp.force_closure);
     CHECK(std::fabs(lp.value - sum.value) <= 1e-12 * sum.value);
     CHECK(lp.bounded);
-    CHECK((lp.binding.normal - sum.binding.normal).norm() < 1e-9);
+    // The baselines are symmetric: their binding facets tie, so the two routes may report
+    // different ones, each at the quality's distance.
+    CHECK(std::fabs(lp.binding.normal.norm() - 1) < 1e-12);
+    CHECK(std::fabs(lp.binding.offset - lp.value) <= 1e-12 * lp.value);
     const auto exact_sum = q_of(g, tgq::Route::Sum, tgq::Arithmetic::Exact);
     const auto exact_lp = q_of(g, tgq::Route::LP, tgq::Arithmetic::Exact);
     CHECK(exact_lp.value_squared == exact_sum.value_squared);
