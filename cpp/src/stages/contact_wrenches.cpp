@@ -11,6 +11,10 @@ namespace tgq::detail {
 void require_minkowski(const Grasp& grasp) {
     // A whole hand's wrench set is not a sum of per-contact sets: its
     // contacts share joints and tendons, so no per-contact set exists.
+    // A contact naming no finger is left to the per-contact checks, which
+    // name its field (these stages take grasps that were never validated).
+    for (const Contact& c : grasp.contacts)
+        if (grasp.finger_index(c.finger) < 0) return;
     if (!grasp.is_minkowski())
         throw InvalidInput("grasp",
                            "a grasp whose wrench set is a Minkowski sum of per-contact sets (one fingertip contact "
