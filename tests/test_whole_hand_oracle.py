@@ -193,3 +193,30 @@ def test_the_transformations_act_as_stated_on_the_highs_oracle(transform):
             assert _same(q, oracle.hand_quality(data.draw(hand_relabellings(grasp)))["upper"])
 
     check()
+
+
+@settings(HAND, max_examples=examples(10))
+@given(whole_hand_dicts())
+def test_the_oracles_once_rounded_inputs_are_tgqs_bits(grasp_dir, grasp):
+    """Regression guard of the rounding convention (tgq against the oracles' scalar recipe,
+    not an oracle): every contact's object-frame point and its Jacobian over the hand's joints
+    (tgq.hand_kinematics) and every friction pyramid (tgq.friction_cone) are bit for bit the
+    values tests/oracle.py computes, which cdd_exact takes as its exact input."""
+    import numpy as np
+
+    path = grasp_dir / f"grasp_{next(_written)}.json"
+    path.write_text(json.dumps(grasp))
+    g = tgq.read_grasp(path)
+    kin = tgq.hand_kinematics(g)
+    frames = oracle.hand_frames(grasp)
+    offsets = list(itertools.accumulate([len(f["dh"]) for f in grasp["fingers"]], initial=0))
+    for ci, c in enumerate(grasp["contacts"]):
+        point, jac = oracle.contact_kinematics(grasp, ci, frames)
+        assert list(point) == list(np.asarray(kin.points[ci]).ravel()), (ci, _show(grasp))
+        J = np.asarray(kin.jacobians[ci])
+        mine = np.zeros_like(J)
+        for h, Jh in jac.items():
+            Jh = np.asarray(Jh, dtype=float).reshape(3, -1)
+            mine[:, offsets[h]:offsets[h] + Jh.shape[1]] = Jh
+        assert np.array_equal(mine, J), (ci, _show(grasp))
+        assert np.array_equal(np.asarray(oracle.scalar_cone_edges(c)), np.asarray(tgq.friction_cone(g, ci))), ci
