@@ -58,6 +58,13 @@ def finger_kinematics(finger: _core.Finger):
     return _core.finger_kinematics(finger)
 
 
+def hand_kinematics(grasp: _core.Grasp):
+    """Every contact's object-frame point and its 3 x (all hand joints) Jacobian
+    (``points``, ``jacobians``; finger f's joint i is column ``joint_offset[f] + i``),
+    over the tree of parents (tgq-grasp/2)."""
+    return _core.hand_kinematics(grasp)
+
+
 def fingertip_force_set(grasp, finger: FingerRef, *, exact: bool = False):
     """Strong-sense fingertip force set of a finger (a ``Polytope3``, N)."""
     return _core.fingertip_force_set(grasp, _finger_index(grasp, finger), _arith(exact))
@@ -211,6 +218,9 @@ class QualityResult:
     certificate: str = ""
     float_quality: Optional[float] = None
     exact_route: str = ""
+    route: str = ""
+    bounded: bool = True
+    recession_directions: list = field(default_factory=list)
 
     value = renamed_attribute("value", "quality")
     value_squared = renamed_attribute("value_squared", "quality_squared_exact")
@@ -226,7 +236,8 @@ class QualityResult:
             "support_queries": self.support_queries,
         }
         if self.quality_squared_exact is not None:
-            d["quality_squared_exact"] = fraction_text(self.quality_squared_exact)
+            v = self.quality_squared_exact
+            d["quality_squared_exact"] = "inf" if v == math.inf else fraction_text(v)
         if self.binding_normal is not None:
             d["binding_facet"] = {
                 "normal": [finite_or_none(x) for x in self.binding_normal],
@@ -239,6 +250,13 @@ class QualityResult:
             d["float_quality"] = finite_or_none(self.float_quality)
         if self.exact_route:
             d["exact_route"] = self.exact_route
+        if self.route == "lp":
+            d["bounded"] = self.bounded
+            d["recession_directions"] = [[float(x) for x in r] for r in self.recession_directions]
+        if d["quality"] == math.inf:  # JSON has no infinity: the spec's string
+            d["quality"] = "inf"
+        if self.float_quality == math.inf:
+            d["float_quality"] = "inf"
         return d
 
 
@@ -252,7 +270,7 @@ def _simplify_count(k) -> int:
 
 def quality(grasp, *, exact: bool = False, certified: bool = False, max_iterations: int = 200000,
             simplify: Optional[int] = None, conservative: bool = False,
-            exact_search: bool = False) -> QualityResult:
+            exact_search: bool = False, route: str = "auto") -> QualityResult:
     """Radius (N) of the largest origin-centred ball inside the feasible grasp
     wrench set; 0 without force closure.
 
@@ -269,10 +287,22 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
     vertices, as the paper does for speed (see ``simplify_force_set``); with
     ``conservative=True`` the simplified sets lie inside the originals, so
     the value is a lower bound of the unsimplified quality.
+    ``route`` picks the program: ``"sum"``, the paper's Minkowski sum of
+    per-contact sets (one fingertip contact per finger, private tendons);
+    ``"lp"``, one support linear program over all contacts and tendons per
+    query (any tgq-grasp/2 grasp: several contacts per finger, contacts on any
+    link, shared tendons, parent chains); ``"auto"`` (default), the sum
+    exactly when the grasp has that shape. On the LP route ``bounded`` is
+    False when the set is unbounded (``recession_directions`` holds the unit
+    directions found), and ``value`` is ``inf`` when the set is all of
+    wrench space; with exact arithmetic it computes the iteration in
+    rationals on exact support programs (``exact_route == "search"``).
     The GIL is released during the computation.
     """
+    if not isinstance(route, str):
+        raise _core.InvalidInputError(f'route: expected "auto", "sum" or "lp", got {route!r}')
     r = _core.quality(grasp, _arith(exact), certified, max_iterations,
-                      0 if simplify is None else _simplify_count(simplify), conservative, exact_search)
+                      0 if simplify is None else _simplify_count(simplify), conservative, exact_search, False, route)
     contacts = [
         {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
         for c in r.contacts
@@ -290,6 +320,9 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
         support_queries=r.support_queries,
         hull_vertices=r.hull_vertices,
         certificate=r.certificate,
-        float_quality=r.float_value if certified and math.isfinite(r.float_value) else None,
+        float_quality=r.float_value if certified and not math.isnan(r.float_value) else None,
         exact_route=r.exact_route,
+        route=r.route,
+        bounded=r.bounded,
+        recession_directions=[np.asarray(d).ravel() for d in r.recession_directions],
     )
