@@ -76,7 +76,7 @@ def test_corpus_size_and_kinds():
 
 @pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_tgq_exact_quality_equals_cdd(case):
-    """Oracle: cddlib's exact q^2 (stored): tgq's exact value_squared must equal it as a rational."""
+    """Oracle: cddlib's exact q^2 (stored): tgq's exact quality_squared_exact must equal it as a rational."""
     r = tgq.quality(_grasp(case), exact=True)
     assert cdd_exact.ratio(r.quality_squared_exact or 0) == case["quality_squared_exact"]
     assert r.force_closure == (case["kind"] == "positive")
@@ -147,7 +147,7 @@ def test_the_exact_loop_repairs_a_poor_float_subset():
     full = sorted(cdd_exact._float_seed(cdd_exact._Sum(sets)))
     r = cdd_exact.quality_squared(sets, seed=set(full) - set(full[::3]))
     assert r["rounds"] > 1
-    assert r["q2"] == Fraction(tgq.quality(g, exact=True).value_squared)
+    assert r["q2"] == Fraction(tgq.quality(g, exact=True).quality_squared_exact)
 
 
 def test_integer_rows_give_the_same_facets_as_fractions():
@@ -176,7 +176,7 @@ def test_mutation_scaled_wrenches_scale_q2_exactly():
     g = _grasp(case)
     s = 1 + Fraction(1, 2**40)
     sets = [[tuple(s * x for x in w) for w in tgq.contact_wrenches(g, c, exact=True)] for c in range(len(g.contacts))]
-    q2 = Fraction(tgq.quality(g, exact=True).value_squared)
+    q2 = Fraction(tgq.quality(g, exact=True).quality_squared_exact)
     got = cdd_exact.quality_squared(sets)["q2"]
     assert got == s * s * q2 and got != q2
 

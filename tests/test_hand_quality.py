@@ -29,7 +29,7 @@ def test_baselines_through_the_lp_agree_with_the_sum(design, fingers):
     s, l = tgq.quality(g, route="sum"), tgq.quality(g, route="lp")
     assert (s.route, l.route) == ("sum", "lp") and tgq.quality(g).route == "sum"
     assert l.force_closure == s.force_closure and l.bounded
-    assert abs(l.value - s.value) <= 1e-12 * s.value
+    assert abs(l.quality - s.quality) <= 1e-12 * s.quality
 
 
 @pytest.mark.parametrize("design", paper.DESIGNS)
@@ -37,8 +37,8 @@ def test_exact_lp_route_equals_the_exact_sum_on_two_finger_baselines(design):
     g = paper.baseline(design, 2)
     e_lp = tgq.quality(g, exact=True, route="lp")
     e_sum = tgq.quality(g, exact=True, route="sum")
-    assert e_lp.value_squared == e_sum.value_squared
-    assert abs(e_lp.value - tgq.quality(g, route="lp").value) <= 1e-12 * e_lp.value
+    assert e_lp.quality_squared_exact == e_sum.quality_squared_exact
+    assert abs(e_lp.quality - tgq.quality(g, route="lp").quality) <= 1e-12 * e_lp.quality
 
 
 def support_oracle(g):
@@ -122,7 +122,7 @@ def test_coupled_quality_against_highs():
     g = coupled_hand()
     assert g.format_version == 2 and not g.is_minkowski()
     r = tgq.quality(g)
-    assert r.route == "lp" and r.force_closure and r.value > 0
+    assert r.route == "lp" and r.force_closure and r.quality > 0
     h = support_oracle(g)
     # The thumb's link-1 contact loads one joint only: along some of its forces no joint
     # resists, and HiGHS finds no finite support along the directions reported.
@@ -130,13 +130,13 @@ def test_coupled_quality_against_highs():
     for d in r.recession_directions:
         assert h(np.asarray(d)) == math.inf
     # The binding facet supports the set at the quality's distance ...
-    assert abs(h(r.binding_normal) - r.value) <= 1e-9 * r.value
+    assert abs(h(r.binding_normal) - r.quality) <= 1e-9 * r.quality
     # ... and the ball of that radius is inside it along any direction.
     rng = np.random.default_rng(7)
     for _ in range(40):
         u = rng.normal(size=6)
         u /= np.linalg.norm(u)
-        assert h(u) >= r.value * (1 - 1e-9)
+        assert h(u) >= r.quality * (1 - 1e-9)
 
 
 def test_whole_hand_file_is_unbounded_and_its_facet_supports():
@@ -146,8 +146,8 @@ def test_whole_hand_file_is_unbounded_and_its_facet_supports():
     h = support_oracle(g)
     for d in r.recession_directions:  # the set goes on forever along each: no finite support there
         assert h(np.asarray(d)) == math.inf
-    if r.force_closure and math.isfinite(r.value):
-        assert abs(h(r.binding_normal) - r.value) <= 1e-9 * r.value
+    if r.force_closure and math.isfinite(r.quality):
+        assert abs(h(r.binding_normal) - r.quality) <= 1e-9 * r.quality
     d = r.to_dict()
     json.dumps(d, allow_nan=False)
     assert d["bounded"] == r.bounded
@@ -174,7 +174,7 @@ def test_infinite_quality_is_written_as_the_string_inf():
     box = tgq.Grasp(g.fingers + [palm], contacts, torque_scale=g.torque_scale)
     for exact in (False, True):
         r = tgq.quality(box, exact=exact)
-        assert r.value == math.inf and r.force_closure and not r.bounded
+        assert r.quality == math.inf and r.force_closure and not r.bounded
         d = r.to_dict()
         assert d["quality"] == "inf"
         assert json.loads(json.dumps(d, allow_nan=False))["quality"] == "inf"
@@ -198,10 +198,10 @@ def test_power_grasp_example_against_highs():
     g = tgq.read_grasp(DATA.parent.parent.parent / "examples" / "power_grasp" / "power_grasp.json")
     assert len(g.contacts) == 9 and len(g.tendons) == 4 and not g.is_minkowski()
     r = tgq.quality(g)
-    assert r.route == "lp" and r.force_closure and r.bounded and r.value > 0
+    assert r.route == "lp" and r.force_closure and r.bounded and r.quality > 0
     h = support_oracle(g)
-    assert abs(h(r.binding_normal) - r.value) <= 1e-9 * r.value
+    assert abs(h(r.binding_normal) - r.quality) <= 1e-9 * r.quality
     rng = np.random.default_rng(11)
     for _ in range(30):
         u = rng.normal(size=6)
-        assert h(u / np.linalg.norm(u)) >= r.value * (1 - 1e-9)
+        assert h(u / np.linalg.norm(u)) >= r.quality * (1 - 1e-9)

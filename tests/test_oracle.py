@@ -230,7 +230,7 @@ def test_whole_hand_oracle_brackets_tgq_on_paper_baselines(name):
     r = oracle.hand_quality(d)
     assert r["kind"] == "positive" and r["bounded"]
     assert r["upper"] - r["lower"] <= 1e-10 * r["upper"]
-    assert _in_bracket(tgq.quality(_tgq_grasp(d)).value, r)
+    assert _in_bracket(tgq.quality(_tgq_grasp(d)).quality, r)
 
 
 @settings(HAND, max_examples=6)
@@ -241,7 +241,7 @@ def test_whole_hand_oracle_brackets_tgq_on_random_grasps(grasp):
 
     r = oracle.hand_quality(grasp)
     q = tgq.quality(_tgq_grasp(grasp))
-    assert _in_bracket(q.value, r), (q.value, r["lower"], r["upper"])
+    assert _in_bracket(q.quality, r), (q.quality, r["lower"], r["upper"])
     assert r["bounded"]
 
 

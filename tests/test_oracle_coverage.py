@@ -84,10 +84,10 @@ def test_float_quality_and_set_sizes_match_oracle(name, references):
     r = tgq.quality(g)
     scale = sum(max((abs(x) for row in w for x in row), default=0.0) for w in ref["wrench_sets"]) or 1.0
     if ref["quality"] <= 1e-9 * scale:
-        assert r.value <= 1e-9 * scale and not r.force_closure
+        assert r.quality <= 1e-9 * scale and not r.force_closure
     else:
         assert r.force_closure
-        assert r.value == pytest.approx(ref["quality"], rel=REL)
+        assert r.quality == pytest.approx(ref["quality"], rel=REL)
     counts = [(c["fingertip_vertices"], c["object_vertices"]) for c in r.contacts]
     assert counts == [(c["fingertip_vertices"], c["object_vertices"]) for c in ref["contacts"]]
 
@@ -98,5 +98,5 @@ def test_exact_quality_matches_oracle(name, references):
     float accuracy (the oracle is float)."""
     ref = _reference(references, name)
     r = tgq.quality(tgq.read_grasp(DATA / CASES[name][0]), exact=True)
-    q = math.sqrt(Fraction(r.value_squared or 0))
+    q = math.sqrt(Fraction(r.quality_squared_exact or 0))
     assert q == pytest.approx(ref["quality"], rel=REL, abs=1e-12)

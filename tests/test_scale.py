@@ -6,7 +6,6 @@ transforms a grasp one of these ways and checks the float answer against what it
 The references are exact statements about the math (q(s T) = s q(T)), checked against tgq's
 own float answer at the natural scale and, on the ladder, against its exact answer: a
 regression guard for the float path, with the exact path as the independent reference.
-On main before this test existed, tensions x 1e+-100 gave quality 0 without force closure.
 """
 from __future__ import annotations
 
@@ -46,19 +45,19 @@ def quality_or_none(d, **kw):
 def test_tension_ladder_float_equals_exact(path):
     d = json.loads(path.read_text())
     base = tgq.quality(grasp_of(d))
-    assert base.force_closure and base.value > 0
+    assert base.force_closure and base.quality > 0
     for e in EXPONENTS:
         s = 10.0 ** e
         g = grasp_of(strategies.scale_tensions(d, s))
         r = tgq.quality(g)
         x = tgq.quality(g, exact=True)
         assert r.force_closure and x.force_closure, e
-        assert r.value == pytest.approx(x.value, rel=REL), e
-        assert r.value == pytest.approx(s * base.value, rel=REL), e
+        assert r.quality == pytest.approx(x.quality, rel=REL), e
+        assert r.quality == pytest.approx(s * base.quality, rel=REL), e
         # The sets themselves scale: the same vertex counts at every scale.
         assert r.contacts == base.contacts, e
         # exact: q^2 of the scaled grasp is that of the scaled tensions, as a rational.
-        assert x.value_squared > 0
+        assert x.quality_squared_exact > 0
 
 
 @pytest.mark.parametrize("path", LADDER_GRASPS[:1], ids=[p.stem for p in LADDER_GRASPS[:1]])
@@ -69,7 +68,7 @@ def test_power_of_two_scales_are_bit_for_bit(path):
     base = tgq.quality(grasp_of(d))
     for j in (-1000, -333, -64, -1, 1, 7, 64, 333, 1000):
         r = tgq.quality(grasp_of(strategies.scale_tensions(d, math.ldexp(1.0, j))))
-        assert r.value == math.ldexp(base.value, j), j
+        assert r.quality == math.ldexp(base.quality, j), j
         assert r.binding_offset == math.ldexp(base.binding_offset, j), j
         assert list(r.binding_normal) == list(base.binding_normal), j
 
@@ -83,10 +82,10 @@ def test_length_ladder(path):
     base = tgq.quality(grasp_of(d))
     for e in (-300, -200, -100, 100, 200, 300):
         r = tgq.quality(grasp_of(strategies.scale_lengths(d, 10.0 ** e)))
-        assert r.force_closure and r.value == pytest.approx(base.value, rel=REL), e
+        assert r.force_closure and r.quality == pytest.approx(base.quality, rel=REL), e
         assert r.contacts == base.contacts, e
     for j in (-900, -1, 1, 900):  # a power of two: bit for bit
-        assert tgq.quality(grasp_of(strategies.scale_lengths(d, math.ldexp(1.0, j)))).value == base.value, j
+        assert tgq.quality(grasp_of(strategies.scale_lengths(d, math.ldexp(1.0, j)))).quality == base.quality, j
 
 
 def test_tied_binding_facets_scale_too():
@@ -105,14 +104,14 @@ def test_tied_binding_facets_scale_too():
 
 def test_exact_quality_squared_scales_by_the_square():
     d = json.loads(LADDER_GRASPS[0].read_text())
-    q2 = tgq.quality(grasp_of(d), exact=True).value_squared
+    q2 = tgq.quality(grasp_of(d), exact=True).quality_squared_exact
     for e in (-150, 3, 150):
         s = Fraction(10) ** e
         x = tgq.quality(grasp_of(strategies.scale_tensions(d, float(s))), exact=True)
         # float(s) is s rounded; the scaled tensions are those rounded products.
-        assert x.value_squared == pytest.approx(q2 * s * s, rel=1e-12)
+        assert x.quality_squared_exact == pytest.approx(q2 * s * s, rel=1e-12)
     c = tgq.quality(grasp_of(strategies.scale_tensions(d, 2.0**-500)), certified=True)
-    assert c.certificate == "verified" and c.value_squared == q2 / 2**1000
+    assert c.certificate == "verified" and c.quality_squared_exact == q2 / 2**1000
 
 
 def test_zero_quality_stays_zero_at_every_scale():
@@ -121,7 +120,7 @@ def test_zero_quality_stays_zero_at_every_scale():
     d["fingers"], d["contacts"] = d["fingers"][:1], d["contacts"][:1]
     for e in (-150, 0, 150):
         r = quality_or_none(strategies.scale_tensions(d, 10.0 ** e))
-        assert r is None or (r.value == 0 and not r.force_closure), e
+        assert r is None or (r.quality == 0 and not r.force_closure), e
 
 
 def test_fingers_of_very_different_strength():
@@ -135,7 +134,7 @@ def test_fingers_of_very_different_strength():
     r = tgq.quality(grasp_of(weak))
     assert r.contacts == tgq.quality(grasp_of(d)).contacts
     x = tgq.quality(grasp_of(weak), exact=True)
-    assert abs(r.value - x.value) <= 1e-12 * max(d["fingers"][0]["max_tensions"])
+    assert abs(r.quality - x.quality) <= 1e-12 * max(d["fingers"][0]["max_tensions"])
 
 
 @settings(SETTINGS, max_examples=strategies.examples(30))
@@ -147,7 +146,7 @@ def test_float_quality_scales_with_the_tensions(d, s):
     if r is None:
         return  # the float path may give up, but then it says so
     assert r.force_closure == base.force_closure
-    assert r.value == pytest.approx(s * base.value, rel=REL, abs=0)
+    assert r.quality == pytest.approx(s * base.quality, rel=REL, abs=0)
 
 
 @settings(SETTINGS, max_examples=strategies.examples(30))
@@ -162,7 +161,7 @@ def test_float_quality_does_not_depend_on_the_unit_of_length(d, s):
     assert r.force_closure == base.force_closure
     # Forces do not change, but every length is rounded once more: 1e-9 relative of the
     # quality, or of the wrench scale when the quality is (numerically) zero.
-    assert r.value == pytest.approx(base.value, rel=REL, abs=REL * max(d["fingers"][0]["max_tensions"]))
+    assert r.quality == pytest.approx(base.quality, rel=REL, abs=REL * max(d["fingers"][0]["max_tensions"]))
 
 
 @settings(SETTINGS, max_examples=strategies.examples(25))
@@ -172,8 +171,8 @@ def test_float_quality_is_invariant_under_rigid_motions(d, motion):
     assume(base is not None)
     r = quality_or_none(strategies.apply_rigid_motion(d, *motion))
     assume(r is not None)
-    assert r.force_closure == base.force_closure or abs(base.value) < 1e-9
-    assert r.value == pytest.approx(base.value, rel=REL, abs=REL)
+    assert r.force_closure == base.force_closure or abs(base.quality) < 1e-9
+    assert r.quality == pytest.approx(base.quality, rel=REL, abs=REL)
 
 
 @settings(SETTINGS, max_examples=strategies.examples(25))
@@ -186,8 +185,8 @@ def test_float_quality_ignores_order_names_and_tendon_labels(data):
     other = strategies.permute_grasp(strategies.relabel_tendons(d, orders), finger_order, contact_order, names)
     r = quality_or_none(other)
     assume(r is not None)
-    assert r.force_closure == base.force_closure or abs(base.value) < 1e-9
-    assert r.value == pytest.approx(base.value, rel=REL, abs=REL)
+    assert r.force_closure == base.force_closure or abs(base.quality) < 1e-9
+    assert r.quality == pytest.approx(base.quality, rel=REL, abs=REL)
     # Each contact's sets are the same sets: the counts follow the contacts.
     assert [r.contacts[contact_order.index(i)] for i in range(len(contact_order))] == base.contacts
 
@@ -248,18 +247,18 @@ def test_friction_ladder_float_equals_exact_or_raises():
     for mu in FRICTIONS:
         g = grasp_of(_with_contact(d, 0, friction=mu))
         x = tgq.quality(g, exact=True)
-        assert x.force_closure and x.value > 0, mu
+        assert x.force_closure and x.quality > 0, mu
         assert all(math.isfinite(v) for v in x.binding_normal), mu
         assert sum(v * v for v in x.binding_normal) == pytest.approx(1.0), mu
         c = tgq.quality(g, certified=True)
-        assert c.value_squared == x.value_squared, mu
+        assert c.quality_squared_exact == x.quality_squared_exact, mu
         try:
             r = tgq.quality(g)
         except tgq.NumericalError as err:
             assert "certified=True or exact" in str(err), mu
             continue
         assert r.force_closure, mu
-        assert r.value == pytest.approx(x.value, rel=REL), mu
+        assert r.quality == pytest.approx(x.quality, rel=REL), mu
     # The ladder must still be answered in float where float resolves it.
     assert tgq.quality(grasp_of(_with_contact(d, 0, friction=1e-4))).force_closure
 
@@ -288,7 +287,7 @@ def test_normal_and_cone_reference_at_any_scale(path):
             c["cone_reference"] = [s * x for x in strategies._default_reference(c)]
             c["normal"] = [x * s for x in c["normal"]]
         r = tgq.quality(grasp_of(scaled))
-        assert r.value == base.value and r.contacts == base.contacts, s
+        assert r.quality == base.quality and r.contacts == base.contacts, s
 
 
 # Every numeric input of the format, scaled or set to an extreme finite value (subnormals and
@@ -318,6 +317,6 @@ def test_every_numeric_input_at_extreme_scales_float_equals_exact_or_raises(d, f
         r = tgq.quality(g)
     except (tgq.NumericalError, tgq.DegenerateInputError):
         return
-    assert math.isfinite(r.value) and (r.binding_normal is None or all(map(math.isfinite, r.binding_normal)))
-    tol = REL * x.value + 1e-12 * _largest_wrench(g)
-    assert abs(r.value - x.value) <= tol, (field, s, r.value, x.value)
+    assert math.isfinite(r.quality) and (r.binding_normal is None or all(map(math.isfinite, r.binding_normal)))
+    tol = REL * x.quality + 1e-12 * _largest_wrench(g)
+    assert abs(r.quality - x.quality) <= tol, (field, s, r.quality, x.quality)

@@ -19,7 +19,7 @@ K = 12
 
 @pytest.fixture(scope="module")
 def full():
-    return {c: tgq.quality(paper.baseline(*c)).value for c in CASES}
+    return {c: tgq.quality(paper.baseline(*c)).quality for c in CASES}
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -27,7 +27,7 @@ def test_simplified_quality_within_two_percent(case, full):
     r = tgq.quality(paper.baseline(*case), simplify=K)
     assert r.force_closure
     assert all(c["object_vertices"] <= K for c in r.contacts)
-    assert abs(r.value - full[case]) <= 0.02 * full[case]
+    assert abs(r.quality - full[case]) <= 0.02 * full[case]
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -35,8 +35,8 @@ def test_conservative_quality_is_a_lower_bound(case, full):
     r = tgq.quality(paper.baseline(*case), simplify=K, conservative=True)
     assert all(c["object_vertices"] <= K for c in r.contacts)
     # Float rounding only: the sets are contained up to a few ulps.
-    assert r.value <= full[case] * (1 + 1e-12)
-    assert r.value >= 0.9 * full[case]
+    assert r.quality <= full[case] * (1 + 1e-12)
+    assert r.quality >= 0.9 * full[case]
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -44,9 +44,9 @@ def test_conservative_quality_is_an_exact_lower_bound(case):
     g = paper.baseline(*case)
     e = tgq.quality(g, exact=True)
     c = tgq.quality(g, exact=True, simplify=K, conservative=True)
-    assert isinstance(c.value_squared, Fraction)
-    assert c.value_squared <= e.value_squared
-    assert c.value_squared > 0
+    assert isinstance(c.quality_squared_exact, Fraction)
+    assert c.quality_squared_exact <= e.quality_squared_exact
+    assert c.quality_squared_exact > 0
 
 
 def test_object_set_simplified_to_ten_vertices():
@@ -79,7 +79,7 @@ def test_quality_uses_the_simplified_sets(case):
         sets.append(oracle.contact_wrenches(obj, oracle.fingertip_position(fingers[c["finger"]]), c["normal"],
                                             origin, lam, c.get("torsional_friction", 0.0)))
     ref, _ = oracle.largest_ball_radius(oracle.minkowski_sum(sets))
-    assert tgq.quality(g, simplify=K).value == pytest.approx(ref, rel=1e-9)
+    assert tgq.quality(g, simplify=K).quality == pytest.approx(ref, rel=1e-9)
 
 
 def test_bad_budgets_are_input_errors():

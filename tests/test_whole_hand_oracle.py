@@ -41,7 +41,7 @@ REL = 1e-9  # float agreement: tgq's LP and the oracle's each hold about 1e-10 r
 
 def _numbers(r):
     """(float quality, exact q^2 or None) of a tgq result: the one place that names them."""
-    return r.value, r.value_squared
+    return r.quality, r.quality_squared_exact
 
 
 @pytest.fixture(scope="module")
