@@ -1,6 +1,6 @@
-"""tgq.batch against the per-grasp path it replaces.
+"""tgq.batch against the per-grasp path.
 
-The oracle of every bit-equality test is the old route, design by design: the paper's
+The oracle of every bit-equality test is the per-grasp route, design by design: the paper's
 ``grasp_dict`` -> JSON -> ``parse_grasp`` -> ``tgq.quality`` (or ``tgq.paths.with_inputs``
 for grasp files). It is the same core underneath, so these are parity tests of the batch
 plumbing (slots, derived base placement, threads, error rows), not of the quality itself,
@@ -13,7 +13,7 @@ import pytest
 
 import tgq
 from tgq import batch, paper
-from tgq.paper import baselines
+from tgq.paper import design as paper_design
 from tgq.paper import montecarlo as mc
 from tgq.paper.family import PaperFamily
 from tgq.evaluate import evaluate_rows
@@ -38,7 +38,7 @@ def test_paper_family_same_bits_as_grasp_dict(design, fingers):
 
 def test_paper_family_with_joint_angles_same_bits_as_paper_evaluator():
     names = ["link2", "tension3", "arm2,4", "q2", "q4"]
-    ev = baselines._PaperEvaluator("N+1", 3, paper.RECONSTRUCTED_GAMMA)
+    ev = paper_design._PaperEvaluator("N+1", 3, paper.RECONSTRUCTED_GAMMA)
     rng = np.random.default_rng(7)
     base = paper.baseline_parameters("N+1")
     rows = []

@@ -4,6 +4,10 @@ Two checks: importing the whole library loads no study module (``sys.modules`` i
 interpreter), and no library module's source names a study module in any import statement,
 at module level or inside a function, except the two doors of the command line listed
 below (``tgq paper`` and ``tgq optimize --case``, both imported when they run).
+
+The layers point down: no library module imports the package root, no module takes another's
+private names, and the package's modules (the study's included) import no cycle. The README's
+layout names only what exists.
 """
 from __future__ import annotations
 
@@ -164,3 +168,207 @@ def test_readme_first_example_runs_without_a_file():
     assert out.returncode == 0, out.stderr
     value, squared = out.stdout.split()
     assert abs(float(value) - 1.72) < 0.01 and "/" in squared
+
+
+# ------------------------------------------------------------------- layers point down
+#
+# Read from the source tree (not the installed copy), every import at any depth, with the
+# scanner above. An import "from X import a" names module X.a when that is a module of the
+# package, else X itself.
+
+SOURCE = ROOT / "tgq"
+SOURCE_FILES = sorted(SOURCE.rglob("*.py"))
+
+
+def _source_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+SOURCE_MODULES = {_source_name(p): p for p in SOURCE_FILES}
+COMPILED = {"tgq._core"}  # the pybind11 module, built from cpp/bindings: no Python imports
+
+
+def _import_nodes(path: Path):
+    """(imported module, names imported from it or None) for every import, resolved to
+    absolute names; "from X import a" where X.a is a module of the package becomes (X.a, None)."""
+    name = _source_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out.extend((a.name, None) for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - (node.level - 1)]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module
+            names = []
+            for a in node.names:
+                if f"{module}.{a.name}" in SOURCE_MODULES or f"{module}.{a.name}" in COMPILED:
+                    out.append((f"{module}.{a.name}", None))
+                else:
+                    names.append(a.name)
+            if names:
+                out.append((module, names))
+    return out
+
+
+def _module_aliases(path: Path):
+    """Local names bound to a module of the package, and that module."""
+    name = _source_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    aliases = {}
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name in SOURCE_MODULES or a.name in COMPILED:
+                    aliases[a.asname or a.name.split(".")[0]] = a.name if a.asname else a.name.split(".")[0]
+        elif isinstance(node, ast.ImportFrom):
+            base = package.split(".")[:len(package.split(".")) - (node.level - 1)] if node.level else []
+            module = ".".join(base + ([node.module] if node.module else []))
+            for a in node.names:
+                if f"{module}.{a.name}" in SOURCE_MODULES or f"{module}.{a.name}" in COMPILED:
+                    aliases[a.asname or a.name] = f"{module}.{a.name}"
+    return aliases
+
+
+def _is_study(module: str) -> bool:
+    return module == STUDY or module.startswith(STUDY + ".")
+
+
+def _root_imports():
+    """Library modules (not the root itself, not the study) that import the package root."""
+    hits = []
+    for module, path in SOURCE_MODULES.items():
+        if module == "tgq" or _is_study(module):
+            continue
+        hits.extend(f"{module} imports tgq" for target, _ in _import_nodes(path) if target == "tgq")
+    return sorted(hits)
+
+
+# Findings in code that other work is rewriting (tgq/cli.py). This set must shrink: a
+# finding that disappears fails the check below until it is taken off the list.
+PENDING_LAYER_FINDINGS = {
+    "tgq.cli imports tgq",
+}
+
+
+def _unexplained(found):
+    found = set(found)
+    stale = {f for f in PENDING_LAYER_FINDINGS if f not in found}
+    return sorted(found - PENDING_LAYER_FINDINGS), stale
+
+
+def test_no_library_module_imports_the_package_root():
+    # The root gathers the library for users; a module inside it that imports the root
+    # depends on everything above it. The study (tgq.paper) uses the library as a user does,
+    # through the root, and is not checked here.
+    new, stale = _unexplained(_root_imports())
+    assert new == [], new
+    assert not {f for f in stale if "imports tgq" in f}, f"fixed, take off PENDING_LAYER_FINDINGS: {stale}"
+
+
+def _private_reaches():
+    """Private names (``_x``) one module of the package takes from another, by import or as
+    an attribute of an imported module. The package's private modules (``tgq._core``,
+    ``tgq._lp``) are the package's own and may be imported by any of its modules."""
+    hits = []
+    for module, path in SOURCE_MODULES.items():
+        for target, names in _import_nodes(path):
+            if target in SOURCE_MODULES or target == "tgq":
+                hits.extend(f"{module}: from {target} import {n}" for n in names or ()
+                            if n.startswith("_") and not n.startswith("__"))
+        aliases = _module_aliases(path)
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id in aliases and node.attr.startswith("_")
+                    and not node.attr.startswith("__")
+                    and f"{aliases[node.value.id]}.{node.attr}" not in SOURCE_MODULES
+                    and aliases[node.value.id] != module):
+                hits.append(f"{module}: {node.value.id}.{node.attr} ({aliases[node.value.id]})")
+    return sorted(set(hits))
+
+
+def test_no_module_takes_a_private_name_from_another():
+    new, stale = _unexplained(_private_reaches())
+    assert new == [], new
+    assert not {f for f in stale if "imports tgq" not in f}, f"fixed, take off PENDING_LAYER_FINDINGS: {stale}"
+
+
+def _import_graph():
+    graph = {m: set() for m in [*SOURCE_MODULES, *COMPILED]}
+    for module, path in SOURCE_MODULES.items():
+        for target, _ in _import_nodes(path):
+            if target in graph and target != module:
+                graph[module].add(target)
+    return graph
+
+
+def _cycles(graph):
+    """Every strongly connected component of more than one module (Tarjan), sorted."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v), on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return sorted(out)
+
+
+def test_no_import_cycles_among_the_package_modules():
+    # Imports inside functions count: a cycle there is a cycle of concepts, only deferred.
+    assert _cycles(_import_graph()) == []
+
+
+def test_layer_checkers_find_what_they_look_for():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert _cycles({"a": {"b"}, "b": set()}) == []
+    graph = _import_graph()
+    assert "tgq.pipeline" in graph["tgq"] and "tgq._core" in graph["tgq.pipeline"]
+    assert "tgq.paper.baselines" in graph["tgq.paper"]
+
+
+def test_root_and_private_scanners_find_what_they_look_for(tmp_path):
+    # The scanners on a made-up package: one module imports the root, two take each
+    # other's private names (one by import, one as an attribute) and so form a cycle.
+    pkg = tmp_path / "tgq"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("from .a import f\n")
+    (pkg / "a.py").write_text("def f():\n    from . import b\n    return b._hidden\n")
+    (pkg / "b.py").write_text("from .a import _g\n")
+    (pkg / "c.py").write_text("def h():\n    import tgq\n")
+    global ROOT, SOURCE_MODULES
+    saved = ROOT, SOURCE_MODULES
+    ROOT, SOURCE_MODULES = tmp_path, {}
+    SOURCE_MODULES.update({_source_name(p): p for p in sorted(pkg.rglob("*.py"))})
+    try:
+        roots, private, cycles = _root_imports(), _private_reaches(), _cycles(_import_graph())
+    finally:
+        ROOT, SOURCE_MODULES = saved
+    assert roots == ["tgq.c imports tgq"]
+    assert private == ["tgq.a: b._hidden (tgq.b)", "tgq.b: from tgq.a import _g"]
+    assert cycles == [["tgq.a", "tgq.b"]]

@@ -283,7 +283,7 @@ def test_summary_threshold_and_best(tmp_path):
 
 
 def test_welch_p_value_matches_scipy_stats():
-    # Oracle: scipy.stats.ttest_ind(equal_var=False), which tgq paper no longer imports.
+    # Oracle: scipy.stats.ttest_ind(equal_var=False), which tgq paper does not import.
     from scipy import stats
 
     rng = np.random.default_rng(7)
@@ -329,7 +329,8 @@ def test_default_evaluator_calls_the_tgq_contract(monkeypatch, tmp_path):
         return _Result(1000 * abs(arms[0][0]), True)
 
     monkeypatch.setattr(tgq, "parse_grasp", parse_grasp, raising=False)
-    monkeypatch.setattr(tgq, "quality", quality, raising=False)
+    # tgq.quality is tgq.pipeline.quality, which the evaluator looks up when it runs.
+    monkeypatch.setattr(tgq.pipeline, "quality", quality)
     # The design-by-design contract: the batch route (tgq.batch, tested against this route in
     # test_batch.py) bypasses tgq.parse_grasp and tgq.quality, so it is switched off here.
     monkeypatch.setattr(mc.TgqEvaluator, "evaluate_many", lambda self, names, rows, threads=None: None)
@@ -341,6 +342,6 @@ def test_default_evaluator_calls_the_tgq_contract(monkeypatch, tmp_path):
     assert mc.TgqEvaluator(DESIGN, FINGERS, exact=True)(BASE) == (pytest.approx(5.0), True)
     assert seen[-1] is True
     # An error inside tgq.quality reaches the caller as it is.
-    monkeypatch.setattr(tgq, "quality", lambda g, **kw: len(None), raising=False)
+    monkeypatch.setattr(tgq.pipeline, "quality", lambda g, **kw: len(None))
     with pytest.raises(TypeError):
         mc.TgqEvaluator(DESIGN, FINGERS)(BASE)

@@ -274,7 +274,7 @@ def _posture_sensitivity(design, fingers):
     r = tgq.sensitivity(g, paths=[])
     out = {}
     for name in ("q2", "q3"):
-        up, down = r.derivative(baselines._parameter_direction(design, fingers, name, r._model))
+        up, down = r.derivative(baselines.parameter_direction(design, fingers, name, r._model))
         v = paper.BASELINE_POSTURE[int(name[1]) - 1]
         out[name] = {"value": v, "d_plus": up, "d_minus": down,
                      "elasticity_plus": v / r.quality * up, "elasticity_minus": v / r.quality * down}
@@ -473,7 +473,7 @@ def test_reduced_programs_equal_the_joint_ones_at_the_baselines(case):
     S = _sensitivity_module()
     model = S._LocalModel(g)
     assert all(p.reduced is not None for p in model._programs())
-    directions = [baselines._parameter_direction(*case, name, model) for name in paper.parameter_names(case[0])]
+    directions = [baselines.parameter_direction(*case, name, model) for name in paper.parameter_names(case[0])]
     pairs = _reduced_against_joint(model, directions)
     assert len(pairs) == 2 * len(directions) * len(model._programs())
     for (reduced, joint), name in zip(pairs, [n for n in paper.parameter_names(case[0])
@@ -613,7 +613,7 @@ def test_derivatives_of_the_paper_directions_equal_the_joint_programs():
     # directions, along every paper parameter's direction, to 1e-12 of the quality's scale.
     g = paper.baseline("2N", 3)
     r = tgq.sensitivity(g, paths=[])
-    directions = [baselines._parameter_direction("2N", 3, name, r._model) for name in paper.parameter_names("2N")]
+    directions = [baselines.parameter_direction("2N", 3, name, r._model) for name in paper.parameter_names("2N")]
     batch = r.derivatives(directions)
     joint = _joint_derivatives(r._model, directions)
     assert np.abs(batch - joint).max() <= 1e-12 * max(float(np.abs(joint).max()), r.quality)

@@ -39,9 +39,8 @@ from .pipeline import (
     quality,
     simplify_force_set,
 )
+from ._version import __version__
 from .sensitivity import InputSensitivity, SensitivityResult, input_paths, sensitivity
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Arithmetic",

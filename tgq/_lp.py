@@ -353,13 +353,13 @@ def _vertex_basis(h, lower, upper, m: int, n: int):
 
 # ----------------------------------------------------------------------------- exact
 
-def _fmpq_mat(rows: Sequence[Sequence[Fraction]], nrows: int, ncols: int):
+def fmpq_mat(rows: Sequence[Sequence[Fraction]], nrows: int, ncols: int):
     import flint
 
     return flint.fmpq_mat(nrows, ncols, [flint.fmpq(x.numerator, x.denominator) for r in rows for x in r])
 
 
-def _to_fraction(x) -> Fraction:
+def to_fraction(x) -> Fraction:
     p, q = x.numer(), x.denom()
     return Fraction(int(p), int(q))
 
@@ -446,7 +446,7 @@ class ExactLP:
         """The rows as a FLINT matrix, with n artificial rows x_j = 0 below (cached; set_coeff
         keeps it current)."""
         if self._flint is None:
-            self._flint = _fmpq_mat(self.A + [[Fraction(int(i == j)) for j in range(self.n)] for i in range(self.n)],
+            self._flint = fmpq_mat(self.A + [[Fraction(int(i == j)) for j in range(self.n)] for i in range(self.n)],
                                     self.m + self.n, self.n)
         return self._flint
 
@@ -464,7 +464,7 @@ class ExactLP:
             return None
         tight, side = start
         A = self._matrix()
-        objective = _fmpq_mat([[x] for x in self.c], self.n, 1)
+        objective = fmpq_mat([[x] for x in self.c], self.n, 1)
         zero = flint.fmpq_mat(self.n, 1)
         s = 1 if self.maximize else -1
         phase_one = False
@@ -512,12 +512,12 @@ class ExactLP:
                 phase_one = False
                 continue
             if violated is None and not wrong:
-                value = sum((self.c[j] * _to_fraction(x[j, 0]) for j in range(self.n)), Fraction(0))
-                xs = [_to_fraction(x[j, 0]) for j in range(self.n)]
+                value = sum((self.c[j] * to_fraction(x[j, 0]) for j in range(self.n)), Fraction(0))
+                xs = [to_fraction(x[j, 0]) for j in range(self.n)]
                 ys = [Fraction(0)] * self.m
                 for i in tight:
                     if i < self.m:
-                        ys[i] = _to_fraction(y[i])
+                        ys[i] = to_fraction(y[i])
                 return value, xs, ys
             # While a row is violated, the artificial rows count as equalities (the dual steps
             # solve the program with those columns held at 0, for which the start is dual

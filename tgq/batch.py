@@ -20,6 +20,7 @@ from typing import List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .pipeline import simplify_count
 
 __all__ = ["DesignTemplate", "BatchResult", "quality_many"]
 
@@ -106,8 +107,6 @@ def quality_many(template: DesignTemplate, parameters, *, exact: bool = False, c
     whose iteration gives up (as ``tgq optimize`` does); ``threads`` defaults to every core
     (and is never more than the cores).
     """
-    from .pipeline import _simplify_count
-
     core = template._core if isinstance(template, DesignTemplate) else template
     if not isinstance(core, _core.DesignTemplate):
         raise _core.InvalidInputError(f"template: expected a tgq.batch.DesignTemplate, got {type(template).__name__}")
@@ -118,7 +117,7 @@ def quality_many(template: DesignTemplate, parameters, *, exact: bool = False, c
                                       f"got {type(parameters).__name__}") from None
     if P.ndim == 1 and P.size == 0:
         P = P.reshape(0, core.parameters)
-    k = 0 if simplify is None else _simplify_count(simplify)
+    k = 0 if simplify is None else simplify_count(simplify)
     r = _core.quality_many(core, P, "exact" if exact else "float", bool(certified), k, bool(conservative),
                            bool(certify_on_failure), _threads(threads), int(max_iterations))
     errors = [None if s == 0 else f"{_ERROR_NAMES.get(int(s), 'TgqError')}: {m}"

@@ -17,7 +17,7 @@ import math
 import time
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from . import _core
+from . import _core, pipeline
 
 __all__ = ["Evaluator", "evaluate_rows", "outcome"]
 
@@ -98,9 +98,7 @@ class Evaluator:
 
     def quality(self, grasp):
         """tgq.quality of a grasp with this evaluator's options (the full result object)."""
-        import tgq
-
-        quality = tgq.quality   # looked up at call time: the package's, whatever it is bound to
+        quality = pipeline.quality   # looked up at call time, so a test can stand in for it
         kwargs = {"exact": bool(self.exact)}
         if self.simplify is not None:
             kwargs["simplify"] = int(self.simplify)

@@ -138,7 +138,8 @@ class QualityResult:
         return d
 
 
-def _simplify_count(k) -> int:
+def simplify_count(k) -> int:
+    """The vertex count of a ``simplify=k`` request, for the core (at least 4)."""
     # The core reads 0 as "unsimplified"; an explicit request must not be.
     k = int(k)
     if k < 4:
@@ -168,7 +169,7 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
     The GIL is released during the computation.
     """
     r = _core.quality(grasp, _arith(exact), certified, max_iterations,
-                      0 if simplify is None else _simplify_count(simplify), conservative, exact_search)
+                      0 if simplify is None else simplify_count(simplify), conservative, exact_search)
     contacts = [
         {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
         for c in r.contacts

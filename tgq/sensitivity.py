@@ -520,13 +520,13 @@ def _face_dual(lp: _ContactLP, active: np.ndarray, g: np.ndarray, T):
     if r > n:
         return None
     if T.exact:
-        Mf = _lp._fmpq_mat([list(row) for row in M], r, n)
+        Mf = _lp.fmpq_mat([list(row) for row in M], r, n)
         gram = Mf * Mf.transpose()
         try:
-            w = gram.solve(Mf * _lp._fmpq_mat([[v] for v in g], n, 1))
+            w = gram.solve(Mf * _lp.fmpq_mat([[v] for v in g], n, 1))
         except ZeroDivisionError:
             return None   # dependent rows
-        w = np.array([_lp._to_fraction(w[i, 0]) for i in range(r)], dtype=object)
+        w = np.array([_lp.to_fraction(w[i, 0]) for i in range(r)], dtype=object)
         if any(v != 0 for v in M.T @ w - g):
             return None
         y, z = w[:len(active)], w[len(active):]

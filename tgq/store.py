@@ -274,6 +274,6 @@ def code_version() -> str:
     try:
         return version("tgq")
     except PackageNotFoundError:  # running from a source tree
-        import tgq
+        from ._version import __version__
 
-        return str(getattr(tgq, "__version__", "unknown"))
+        return __version__

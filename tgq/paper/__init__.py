@@ -2,13 +2,14 @@
 
 The library (``tgq``) never imports this package; it uses the library. ``tgq.paper`` itself
 holds the paper's baseline grasps and design parameters (``baselines``) and every number the
-paper publishes (``published``); the study's modules are imported by name: ``montecarlo``
+paper publishes (``published``), and its design families as search spaces of ``tgq optimize``
+(``design``, ``PaperDesign``); the study's modules are imported by name: ``montecarlo``
 (the Monte Carlo designs), ``regression`` (Table III), ``oat`` (Table IV), ``figures`` and
 ``reproduce`` (``tgq paper``).
 """
 from __future__ import annotations
 
-from ..grasp_io import to_toml  # kept here: tgq.paper.to_toml predates tgq.grasp_io
+from ..grasp_io import to_toml  # the study's files in TOML: tgq.paper.to_toml is the library's writer
 from .published import (
     PAPER_MACHINE,
     PAPER_MC_CONVERGENCE,
@@ -44,7 +45,6 @@ from .baselines import (
     LITERAL_GAMMA,
     POSTURE_NAMES,
     RECONSTRUCTED_GAMMA,
-    PaperDesign,
     baseline,
     baseline_parameters,
     grasp_dict,
@@ -53,6 +53,7 @@ from .baselines import (
     sensitivity,
     write_baselines,
 )
+from .design import PaperDesign
 
 __all__ = [
     "baseline",

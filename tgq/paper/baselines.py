@@ -50,7 +50,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..evaluate import Evaluator
 from ..grasp_io import to_toml
 from .published import PAPER_MC_RANGE
 
@@ -93,14 +92,14 @@ _JOINT_SIGN = (1, -1, -1, -1)
 # ----------------------------------------------------------------------- parameters
 
 
-def _check_design(design):
+def check_design(design):
     if design not in DESIGNS:
         raise ValueError(f"design: expected one of {DESIGNS}, got {design!r}")
 
 
 def routing_pattern(design) -> np.ndarray:
     """Signs of the moment arms in the file's (DH-axis-positive) convention, 4 x l."""
-    _check_design(design)
+    check_design(design)
     return np.array(_FLEXION_PATTERNS[design], dtype=float) * np.array(_JOINT_SIGN)[:, None]
 
 
@@ -165,7 +164,7 @@ def _rot_x(angle):
 
 
 # Columns: the DH frame {0} axes in finger coordinates (x0 = x_f, y0 = -z_f, z0 = y_f).
-_DH0_IN_FINGER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+DH0_IN_FINGER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
 
 
 def _dh_table(values):
@@ -194,7 +193,7 @@ def _fingertip_in_dh0(dh, posture):
     return T[:3, 3]
 
 
-def _finger_rotations(fingers):
+def finger_rotations(fingers):
     """(name, rotation of the finger frame in the object frame) for each finger of a grasp."""
     if fingers == 2:
         return [("top", _rot_x(0.0)), ("bottom", _rot_x(math.pi))]
@@ -232,7 +231,7 @@ def grasp_dict(
     ``posture`` (4 angles, rad) defaults to the paper's; each base is placed so that the
     fingertip at that posture lies exactly on its contact point.
     """
-    _check_design(design)
+    check_design(design)
     values = _resolve_parameters(design, params)
     pattern = routing_pattern(design)
     arms = np.zeros_like(pattern)
@@ -248,8 +247,8 @@ def grasp_dict(
     tip0 = _fingertip_in_dh0(dh, q)
 
     finger_list, contacts = [], []
-    for name, rot in _finger_rotations(fingers):
-        base_rot = rot @ _DH0_IN_FINGER
+    for name, rot in finger_rotations(fingers):
+        base_rot = rot @ DH0_IN_FINGER
         contact = radius * rot[:, 1]
         base = np.eye(4)
         base[:3, :3] = base_rot
@@ -312,7 +311,7 @@ def write_baselines(directory, fmt="json") -> list[Path]:
 # ----------------------------------------------------------------------- sensitivities
 
 
-def _parameter_direction(design, fingers, name, model):
+def parameter_direction(design, fingers, name, model):
     """The change of every grasp input per unit of paper parameter ``name``: the parameter
     is shared by every finger, and a link length or a joint angle (``q1``..``q4``) also
     moves each base, since grasp_dict places the base so that the fingertip stays on its
@@ -368,7 +367,7 @@ def sensitivity(design, fingers, params=None, *, names=None, exact=False, **kwar
         if name not in values:
             raise ValueError(f"names: unknown parameter {name!r} for design {design}; "
                              f"expected one of {list(values)}")
-        direction = _parameter_direction(design, fingers, name, result._model)
+        direction = parameter_direction(design, fingers, name, result._model)
         v = values[name]
         rel = exact_result.exact_relative_derivative(direction) if exact_result is not None else None
         if rel is not None:
@@ -385,121 +384,7 @@ def sensitivity(design, fingers, params=None, *, names=None, exact=False, **kwar
     return out
 
 
-# ----------------------------------------------------------------------- optimisation
+# ----------------------------------------------------------------------- postures
 
+#: Names of the four joint angles a design may vary (every finger shares them).
 POSTURE_NAMES = ("q1", "q2", "q3", "q4")
-
-
-class _PaperEvaluator(Evaluator):
-    """Picklable: the float quality of one of the paper's grasps with some parameters (and
-    joint angles q1..q4) replaced; certified when the float path gives up."""
-
-    certify_on_failure = True
-
-    def __init__(self, design, fingers, gamma):
-        self.design, self.fingers, self.gamma = design, int(fingers), float(gamma)
-
-    def grasp(self, params):
-        from tgq import _core
-
-        posture = list(BASELINE_POSTURE)
-        design_params = {}
-        for k, v in params.items():
-            if k in POSTURE_NAMES:
-                posture[POSTURE_NAMES.index(k)] = v
-            else:
-                design_params[k] = v
-        return _core.parse_grasp(json.dumps(grasp_dict(self.design, self.fingers, design_params, gamma=self.gamma,
-                                                       posture=posture)), "json")
-
-    def batch_rows(self, names, rows, threads, options):
-        from .family import paper_rows
-
-        return paper_rows(self.design, self.fingers, self.gamma, names, rows, threads, **options)
-
-
-def _design_space_base():
-    from tgq.optimize import DesignSpace
-
-    return DesignSpace
-
-
-class PaperDesign(_design_space_base()):
-    """One of the paper's design families as a ``tgq.optimize`` search space.
-
-    ``names``: a subset of ``parameter_names(design)`` (default all) and of the joint
-    angles ``q1``..``q4`` (shared by every finger; the bases follow so that the fingertips
-    stay on the sphere). Design parameters get the box ``box`` x baseline (the Monte Carlo
-    box by default), joint angles baseline +- ``posture_range`` radians. ``budget`` adds
-    sum of the design's maximal tensions (one finger's; every finger shares them) <= budget.
-    """
-
-    def __init__(self, design, fingers, names=None, *, box=PAPER_MC_RANGE, budget=None,
-                 posture_range=math.radians(20.0), gamma=RECONSTRUCTED_GAMMA):
-        _check_design(design)
-        if fingers not in FINGER_COUNTS:
-            raise ValueError(f"fingers: expected one of {FINGER_COUNTS}, got {fingers!r}")
-        from tgq import _core
-
-        self.design, self.fingers, self.gamma = design, int(fingers), float(gamma)
-        known = parameter_names(design) + list(POSTURE_NAMES)
-        self.names = list(names) if names else parameter_names(design)
-        for n in self.names:
-            if n not in known:
-                raise _core.InvalidInputError(f"params: unknown parameter {n!r} for design {design}; "
-                                              f"expected some of {known}")
-        if len(set(self.names)) != len(self.names):
-            raise _core.InvalidInputError(f"params: expected distinct names, got {self.names}")
-        a, b = float(box[0]), float(box[1])
-        if not (0 < a < b and math.isfinite(b)):
-            raise _core.InvalidInputError(f"box: expected 0 < lower < upper (factors of the baseline), got {box!r}")
-        base = baseline_parameters(design)
-        x0, lo, hi = [], [], []
-        for n in self.names:
-            if n in POSTURE_NAMES:
-                v = BASELINE_POSTURE[POSTURE_NAMES.index(n)]
-                x0.append(v), lo.append(v - posture_range), hi.append(v + posture_range)
-            else:
-                x0.append(base[n]), lo.append(a * base[n]), hi.append(b * base[n])
-        self.x0, self.lower, self.upper = (np.array(v, dtype=float) for v in (x0, lo, hi))
-        self.constraints = []
-        if budget is not None:
-            from tgq.optimize import LinearConstraint
-
-            coef = tuple(1.0 if n.startswith("tension") else 0.0 for n in self.names)
-            if not any(coef):
-                raise _core.InvalidInputError("budget: expected some tension parameters to constrain, got none")
-            # Tensions that are not varied keep their baseline values, which use up budget.
-            fixed = sum(v for k, v in base.items() if k.startswith("tension") and k not in self.names)
-            self.constraints.append(LinearConstraint(coef, float(budget) - fixed, f"budget {budget:g} N"))
-        self.label = f"{design}/{fingers}" + (f" budget {budget:g} N" if budget is not None else "")
-        self.check()
-
-    @property
-    def settings(self):
-        return dict(super().settings, gamma=self.gamma)
-
-    def _split(self, x):
-        posture = list(BASELINE_POSTURE)
-        params = {}
-        for n, v in zip(self.names, x):
-            if n in POSTURE_NAMES:
-                posture[POSTURE_NAMES.index(n)] = float(v)
-            else:
-                params[n] = float(v)
-        return params, posture
-
-    def document(self, x):
-        params, posture = self._split(x)
-        return grasp_dict(self.design, self.fingers, params, gamma=self.gamma, posture=posture)
-
-    def grasp(self, x):
-        from tgq import _core
-
-        return _core.parse_grasp(json.dumps(self.document(x)), "json")
-
-    def evaluator(self):
-        return _PaperEvaluator(self.design, self.fingers, self.gamma)
-
-    def directions(self, model):
-        return [_parameter_direction(self.design, self.fingers, n, model) for n in self.names]

@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import _core
 from ..batch import BatchResult, DesignTemplate, quality_many
+from . import baselines as paper
 
 __all__ = ["PaperFamily", "paper_rows"]
 
@@ -38,9 +39,7 @@ class PaperFamily:
 
     def __init__(self, design: str, fingers: int, names: Optional[Sequence[str]] = None, *,
                  gamma: float = 0.0025):
-        from . import baselines as paper
-
-        paper._check_design(design)
+        paper.check_design(design)
         self.design, self.fingers, self.gamma = design, int(fingers), float(gamma)
         known = paper.parameter_names(design)
         self.names = list(names) if names is not None else list(known)
@@ -53,7 +52,7 @@ class PaperFamily:
         base = paper.grasp_dict(design, fingers, gamma=self.gamma)
         self._grasp = _core.parse_grasp(__import__("json").dumps(base), "json")
         pattern = paper.routing_pattern(design)
-        self._rotations = [rot for _, rot in paper._finger_rotations(self.fingers)]
+        self._rotations = [rot for _, rot in paper.finger_rotations(self.fingers)]
         self._baseline = paper.baseline_parameters(design)
         slots = []
         for n in self.names:
@@ -76,8 +75,6 @@ class PaperFamily:
         """The template's parameter matrix for the rows of P (the parameters, then each
         finger's base translation), and per row the error grasp_dict would raise (None if
         none). A failed row's inputs are replaced by the baseline's."""
-        from . import baselines as paper
-
         P = np.array(P, dtype=float).reshape(-1, len(self.names))
         n = P.shape[0]
         errors: List[Optional[str]] = [None] * n
@@ -105,7 +102,7 @@ class PaperFamily:
         cols = [P[:, c] if not self.names[c].startswith("arm") else _clean(P[:, c]) for c in range(len(self.names))]
         contact_cols = []
         for rot in self._rotations:
-            base_rot = rot @ paper._DH0_IN_FINGER
+            base_rot = rot @ paper.DH0_IN_FINGER
             contact = paper.BASELINE_RADIUS * rot[:, 1]
             moved = np.matmul(base_rot, tip[:, :, None])[:, :, 0]
             contact_cols += [_clean(contact[r] - moved[:, r]) for r in range(3)]
@@ -162,9 +159,7 @@ def _family(design, fingers, names, gamma) -> PaperFamily:
 def paper_rows(design, fingers, gamma, names, rows, threads=None, **options):
     """``(quality, force_closure, seconds, error)`` of the paper designs ``rows`` (parameter
     lists in ``names`` order), or None when ``names`` are not all parameters of the family
-    (the caller then evaluates design by design and reports each failure as before)."""
-    from . import baselines as paper
-
+    (the caller then evaluates design by design, each failure reported on its own row)."""
     known = set(paper.parameter_names(design)) | set(paper.POSTURE_NAMES)
     if not set(names) <= known or len(set(names)) != len(names):
         return None

@@ -54,7 +54,9 @@ def case_code(design: str, fingers: int) -> int:
         raise ValueError(f"design: expected one of {sorted(_DESIGN_CODES)}, got {design!r}") from None
 
 
-def _resolve_baseline(design: str, baseline: Optional[Dict[str, float]]) -> Tuple[List[str], np.ndarray]:
+def resolve_baseline(design: str, baseline: Optional[Dict[str, float]]) -> Tuple[List[str], np.ndarray]:
+    """The parameter names and values of ``baseline`` (the design's own baseline if None),
+    checked finite."""
     if baseline is None:
         from .. import paper  # lazily: the paper module may pull in the compiled core
 
@@ -71,7 +73,7 @@ def _resolve_baseline(design: str, baseline: Optional[Dict[str, float]]) -> Tupl
 def sample_design(design: str, fingers: int, index: int, seed: int = 2012,
                   baseline: Optional[Dict[str, float]] = None) -> Dict[str, float]:
     """Parameters of design ``index`` of a case, as a dict name -> value."""
-    names, vec = _resolve_baseline(design, baseline)
+    names, vec = resolve_baseline(design, baseline)
     return dict(zip(names, _draw(vec, seed, case_code(design, fingers), index).tolist()))
 
 
@@ -83,7 +85,7 @@ def _draw(baseline_vec: np.ndarray, seed: int, code: int, index: int) -> np.ndar
 def sample_designs(design: str, fingers: int, indices: Sequence[int], seed: int = 2012,
                    baseline: Optional[Dict[str, float]] = None) -> np.ndarray:
     """Parameter matrix (len(indices) x p) of the given designs, columns in baseline order."""
-    names, vec = _resolve_baseline(design, baseline)
+    names, vec = resolve_baseline(design, baseline)
     code = case_code(design, fingers)
     return np.array([_draw(vec, seed, code, i) for i in indices]).reshape(len(indices), len(names))
 
@@ -214,7 +216,7 @@ def run_study(design: str, fingers: int, n: int = 1000, seed: int = 2012, *, sto
         Every stored design in index order. Raises :class:`tgq.store.StoreMismatchError` if
         the store holds this case with other settings.
     """
-    names, base = _resolve_baseline(design, baseline)
+    names, base = resolve_baseline(design, baseline)
     if evaluate is None:
         evaluate = TgqEvaluator(design, fingers)
     case = case_name(design, fingers)

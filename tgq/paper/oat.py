@@ -30,9 +30,9 @@ def one_at_a_time(design: str, fingers: int, parameters: Sequence[str],
     increases as fractions).
     """
     from ..evaluate import outcome
-    from .montecarlo import TgqEvaluator, _resolve_baseline
+    from .montecarlo import TgqEvaluator, resolve_baseline
 
-    names, vec = _resolve_baseline(design, baseline)
+    names, vec = resolve_baseline(design, baseline)
     base = dict(zip(names, vec.tolist()))
     if evaluate is None:
         evaluate = TgqEvaluator(design, fingers)
