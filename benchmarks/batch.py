@@ -1,10 +1,9 @@
-"""Batch evaluation (issue 14, part 2): parameters to quality, per design, old route next to
-tgq.batch, in one run.
+"""Batch evaluation: parameters to quality, design by design next to tgq.batch, in one run.
 
 Per paper case, the first --designs Monte Carlo designs (tgq.paper.montecarlo.sample_designs):
 
-- `per design`: what tgq paper did per design before: sample_design (the dict), then
-  TgqEvaluator's grasp_dict -> json -> parse_grasp -> tgq.quality, one after the other;
+- `per design`: one design at a time: sample_design (the dict), then TgqEvaluator's
+  grasp_dict -> json -> parse_grasp -> tgq.quality, one after the other;
 - `batch 1t`: PaperFamily(design, fingers).quality_many(P, threads=1) on the parameter
   matrix: base placement for all rows, then the core's rows on one thread;
 - `batch`: the same on every core (the machine's throughput; the ratio to `batch 1t` is the
@@ -15,8 +14,8 @@ per-row times the core reports (ms), over --repeats repeats (median of the repea
 Answers are checked equal (bit for bit) between the routes before anything is printed.
 
 With --study N, a second table: tgq.paper.montecarlo.run_study of N designs per case on every core
-(fresh temporary store), the old route (a process pool calling the evaluator design by design,
-as before tgq.batch) next to the batch route (chunks on threads in this process): wall seconds,
+(fresh temporary store), the per-design route (a process pool calling the evaluator design by
+design) next to the batch route (chunks on threads in this process): wall seconds,
 and the two studies' qualities compared bit for bit.
 
     cd /tmp && PYTHONPATH=<dir holding tgq> python3 -P benchmarks/batch.py [--designs 200]
@@ -117,7 +116,7 @@ def _study(n):
     from tgq.paper import montecarlo as mc
 
     print(f"\nrun_study, {n} designs per case, workers {os.cpu_count()}, load {os.getloadavg()[0]:.1f}")
-    print(f"{'case':<7} {'old route s':>12} {'batch s':>8} {'ratio':>6}  same bits")
+    print(f"{'case':<7} {'per design s':>12} {'batch s':>8} {'ratio':>6}  same bits")
     for design, fingers in CASES:
         t = time.perf_counter()
         old = mc.run_study(design, fingers, n=n, progress=False, evaluate=PerDesign(design, fingers))

@@ -27,7 +27,8 @@ from scipy.spatial.transform import Rotation
 import tgq
 import tgq.paper as paper
 
-# Object vertices per contact that the larger grasps must have (the range).
+# Object vertices per contact that the larger grasps must have: the sizes of force sets
+# that hands with many tendons give.
 MIN_VERTICES, MAX_VERTICES = 20, 60
 
 

@@ -1,4 +1,4 @@
-"""Instructions inside tgq.quality, old core next to new, counted by callgrind (issue 14).
+"""Instructions inside tgq.quality, another tgq (--old) next to this one, counted by callgrind.
 
 Wall times on a machine shared with other builds move by 2x from one minute to the next;
 callgrind's instruction counts do not depend on the load, so they give before/after ratios

@@ -1,4 +1,4 @@
-"""tgq optimize against the Monte Carlo study, per paper case (issue 13), optionally old next to new.
+"""tgq optimize against the Monte Carlo study, per paper case, optionally another tgq (--old) next to this one.
 
 For each case: the best of N Monte Carlo designs (the paper's protocol, uniform in the
 [0.8, 1.2] x baseline box; tgq.paper.montecarlo.run_study), and `tgq.optimize` in the same box
@@ -11,7 +11,7 @@ With ``--old DIR`` (a directory holding another tgq package) every case runs twi
 its own subprocess, old and new one after the other (so both see the same load), and the
 tables get one row per version. ``deriv ms`` is the median over the optimisation's
 derivative points of the time ``tgq.optimize`` spends on one (the one-sided derivatives of
-every parameter; issue 14).
+every parameter).
 
     cd /tmp && PYTHONPATH=<dir holding tgq> python3 -P benchmarks/optimize.py [--mc 10000] [--workers 2] [--old DIR]
 """

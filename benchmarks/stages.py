@@ -1,6 +1,7 @@
-"""Fingertip force sets and the quality of perturbed designs: old core next to new, in one run.
+"""Fingertip force sets and the quality of perturbed designs: another tgq (--old) next to this
+one and to pycapacity, in one run.
 
-Issue 14, parts 1 and 3. Every contender runs in its own subprocess (single-threaded BLAS), one
+Every contender runs in its own subprocess (single-threaded BLAS), one
 after the other, so that the ratios are valid on this noisy machine and each peak RSS is its own:
 
 - `new`: the tgq package this script is run with (PYTHONPATH, as in the README);
@@ -19,7 +20,7 @@ Tables:
 2. Tendon ladder: l = 5 ... 40 tendons on random 4-joint fingers (fixed seeds), three of them
    in the paper's three-finger grasp (routing and limits replaced). Fingertip force set (one
    finger, median) and float quality (median), ms; `> cap` when one call would exceed --cap
-   seconds (the old core enumerates 2^l bases); peak RSS of the child at l = 40.
+   seconds (a core that enumerates the 2^l bases reaches it); peak RSS of the child at l = 40.
 3. Peer: fingertip force sets of the paper fingers and random fingers (l = 5..12), ms per set,
    and the largest distance between pycapacity's vertices (hulled by scipy first, since its
    vertex list holds non-vertices) and tgq's, relative to the set's size.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # System libraries tgq builds against (Debian 12 package names), as root.
-# Without root: see README ("Without root"), e.g. conda-forge's cgal-cpp,
+# Without root: see docs/guide.md ("Without root"), e.g. conda-forge's cgal-cpp,
 # eigen, gmp, mpfr, nlohmann_json, toml11 and catch2 packages.
 set -euo pipefail
 pkgs=(build-essential cmake libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev libboost-dev

@@ -1,4 +1,5 @@
-"""The grasps of benchmarks/quality.py are what issue 4 asks for (builders only, nothing timed)."""
+"""The grasps of benchmarks/quality.py have the sizes its tables claim: 4-5 contacts of 20-60
+object vertices (builders only, nothing timed)."""
 import json
 import sys
 from pathlib import Path

@@ -123,11 +123,11 @@ def miss(points, targets):
 
 
 def test_near_straight_posture_keeps_the_float_set_accurate():
-    # Oracle: tests/oracle.py (numpy), which solves J^T f = tau by SVD least squares. The float
-    # force map was (J J^T)^-1 J R, whose normal equations square J's condition: the vertices
-    # were 3.6e-10 (eps = 1e-3) and 2e-8 (1e-4) of the set's size off, and at 1e-5 the support
-    # program did not converge. It now solves the pivot joints' rows of J^T f = R T
-    # (measured 4.5e-15 to 8.1e-15 at all three).
+    # Oracle: tests/oracle.py (numpy), which solves J^T f = tau by SVD least squares. A force
+    # map through the normal equations, (J J^T)^-1 J R, squares J's condition: its vertices
+    # are 3.6e-10 (eps = 1e-3) and 2e-8 (1e-4) of the set's size off, and at 1e-5 the support
+    # program does not converge. tgq solves the pivot joints' rows of J^T f = R T instead,
+    # which the 1e-12 bound below holds it to.
     for eps in (1e-3, 1e-4, 1e-5):
         d = near_straight_grasp(eps)
         J = tgq.finger_kinematics(tgq.parse_grasp(json.dumps(d), "json").fingers[0]).joint_jacobian
@@ -146,10 +146,10 @@ def regression_finger_set(name):
 
 def test_support_hull_does_not_keep_a_tilted_merged_face():
     # Found by a hunt (random grasps from tests/strategies.py, inputs nudged by 1e-10..1e-4):
-    # the support hull's grown triangles, merged, left a face whose plane its own vertices
-    # were 8.2e-9 of the set's size beyond, against the 3-D tolerance eps = 1e-10; the set
-    # now goes to the hull3 rounds in that case (measured after: 6.7e-11). Oracle:
-    # tests/oracle.py's vertices (numpy; 1.5e-15 from tgq's exact ones here).
+    # merged, the support hull's grown triangles can leave a face whose plane its own vertices
+    # lie 8.2e-9 of the set's size beyond, against the 3-D tolerance eps = 1e-10; such a set
+    # goes to the hull3 rounds, which the eps bound below checks. Oracle: tests/oracle.py's
+    # vertices (numpy; 1.5e-15 from tgq's exact ones here).
     s, expected, size = regression_finger_set("support_hull_tilted_face")
     n = np.asarray(s.normals)
     unit = n / np.linalg.norm(n, axis=1)[:, None]
@@ -162,11 +162,11 @@ def test_support_hull_does_not_keep_a_tilted_merged_face():
 
 def test_support_program_does_not_drift_off_the_balance_rows():
     # Found by the same hunt: a 5-joint, 7-tendon finger whose third tendon has a minimum
-    # tension of 3.7e-7 N (its maxima are 60-170 N). The support program's tableau, updated
-    # pivot by pivot over a few hundred pivots, drifted until its points missed the balance
-    # rows by 2.6e-8 of the tension scale; the float set had 68 vertices for the exact 40,
-    # 2e-8 of its size off them. A point that drifts is now recomputed from a fresh
-    # factorization (measured after: 40 vertices, 2.3e-15 off). Oracle: tests/oracle.py.
+    # tension of 3.7e-7 N (its maxima are 60-170 N). A support tableau updated pivot by pivot
+    # over a few hundred pivots drifts until its points miss the balance rows by 2.6e-8 of the
+    # tension scale, and gives 68 vertices for the exact 40, 2e-8 of its size off them. tgq
+    # recomputes a point that drifts from a fresh factorization, so the set has the exact 40
+    # vertices to the 1e-12 bound below. Oracle: tests/oracle.py.
     s, expected, size = regression_finger_set("support_lp_tiny_min_tension")
     assert len(s.vertices) == len(expected) == 40
     assert miss(s.vertices, expected) <= 1e-12 * size
@@ -193,18 +193,18 @@ def test_bases_through_nearly_parallel_tendons_fall_back_to_the_exact_set():
     # The first two were found by a hunt (random grasps from tests/strategies.py, inputs nudged by
     # 1e-10..1e-4).
     # In the first, tendons 0 and 1 are nearly parallel in the slice (their 2x2 minor of
-    # A = N^T R is 2.5e-10 of the largest): bases through both carried an error of about 2^-52
-    # over that, and the float set missed an exact vertex by 1.6e-7 of its size (47 of 48
-    # vertices); the second missed by 4.8e-10 (23 of 31). A float set whose program (or
-    # enumeration) pivots below 1e-6 of its row is now the exact set rounded (measured after:
-    # 6.1e-12, a cluster of two exact vertices merged, and 1.4e-16). Oracle: tests/cdd_exact.py
-    # (pycddlib's exact double description).
+    # A = N^T R is 2.5e-10 of the largest): bases through both carry an error of about 2^-52
+    # over that, enough for a float set to miss an exact vertex by 1.6e-7 of its size (47 of 48
+    # vertices); in the second by 4.8e-10 (23 of 31). A float set whose program (or
+    # enumeration) pivots below 1e-6 of its row is therefore the exact set rounded (6.1e-12
+    # off, where a cluster of two exact vertices merges, and 1.4e-16). Oracle:
+    # tests/cdd_exact.py (pycddlib's exact double description).
     pytest.importorskip("cdd.gmp")
     import cdd_exact
 
     # The third is made for the enumeration branch (five tendons, 80 candidate bases): tendon
-    # 1 is -0.7 times tendon 0 plus 1e-7 of another routing, and the float enumeration's
-    # points were 2.2e-9 of the set's size off (measured after: 2.1e-16).
+    # 1 is -0.7 times tendon 0 plus 1e-7 of another routing, which puts a float enumeration's
+    # points 2.2e-9 of the set's size off; the exact set rounded is 2.1e-16 off.
     for name in ("slice_parallel_tendons", "slice_small_pivot", "enumeration_small_pivot"):
         text = (Path(__file__).parent / "data" / "grasps" / "regression" / f"{name}.json").read_text()
         g = tgq.parse_grasp(text, "json")

@@ -71,17 +71,17 @@ def qhull_volumes(ref):
 
 
 @pytest.mark.parametrize("name,exact,float_rel", [
-    # tgq's exact enumeration, measured: 196 s in session 4, 36 s in session 5;
-    # tgq float within 1e-13 of it
+    # the volume of tgq's exact enumeration (minutes, so not run here); tgq
+    # float within 1e-13 of it
     ("qhull_wide_merge.json", 62119802.44980236, 1e-12),
     # tgq exact: 184 s, 434 facets (float: 442, within 1.9e-12); Qhull Qx Q12
     # 9628712.505857961, QJ 9640115.97
     ("qhull_joggle_off.json", 9628712.5058603548, 1e-11),
 ])
 def test_pinned_sums_oracle_and_tgq_give_the_exact_volume(name, exact, float_rel):
-    # On qhull_wide_merge.json session 4 measured Qhull "Qx Q12" 62081878.787
+    # On qhull_wide_merge.json one scipy build's Qhull "Qx Q12" gives 62081878.787
     # (6e-4 off), its triangulated cone sum 63434490.6 and QJ 62119804.16;
-    # with scipy 1.17.1 and numpy 2.4.6 (session 5) Qx Q12 gave 62119802.449803.
+    # with scipy 1.17.1 and numpy 2.4.6 Qx Q12 gives 62119802.449803.
     # Which reading is off depends on the build, so what is asserted is that
     # one of the oracle's readings is the exact volume to its stated
     # accuracy, and tgq's float volume is too.
@@ -92,7 +92,7 @@ def test_pinned_sums_oracle_and_tgq_give_the_exact_volume(name, exact, float_rel
     assert tgq.grasp_wrench_set(tgq.parse_grasp(json.dumps(d), "json")).volume == pytest.approx(exact, rel=float_rel)
 
 
-# Certified mode (issue 17 part 7): the float enumeration proved on the exact contact sets, then
+# Certified mode: the float enumeration proved on the exact contact sets, then
 # facets, quality and volume computed exactly from the proof (enumeration_certificate.hpp).
 PAPER = Path(__file__).parent / "data" / "grasps" / "paper"
 

@@ -1,8 +1,9 @@
 """Hostile input: every file gets an answer or a one-line typed error, never a crash or a hang.
 
 `tgq quality FILE` runs in a child process here, so a segfault is a failed test, not a dead
-test run. The fixed cases are the ones that broke (issue 17: 200,000 nested brackets
-segfaulted, a binary file gave a traceback, cone_edges = 2^31 - 1 hung); the fuzz test mutates
+test run. The fixed cases are inputs that break a reader without limits (200,000 nested
+brackets overflow a recursive parser's stack, a binary file raises a decoding traceback,
+cone_edges = 2^31 - 1 takes forever); the fuzz test mutates
 the repository's valid grasp files structurally (types, shapes, NaN/inf, huge and tiny
 magnitudes, nesting, keys, encodings, truncation) and runs thousands of them.
 
@@ -34,7 +35,7 @@ import tgq
 DATA = Path(__file__).parent / "data" / "grasps"
 SEEDS = sorted(DATA.glob("*.json")) + sorted((DATA / "paper").glob("*2finger.json"))
 VALID = DATA / "paper" / "N+1_2finger.json"
-TIME_LIMIT = 10.0  # CPU seconds per file: the issue's bound for an answer or an error
+TIME_LIMIT = 10.0  # CPU seconds per file for an answer or an error: the valid seed files take well under one
 ONE_LINE = re.compile(r"^tgq: error: (?P<path>.+?): (?P<msg>.+)\n$")
 # An InvalidInput message: field path, what was expected, what arrived.
 INVALID = re.compile(r"^.+?: expected .+, got .+$")

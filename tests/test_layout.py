@@ -7,11 +7,13 @@ below (``tgq paper`` and ``tgq optimize --case``, both imported when they run).
 
 The layers point down: no library module imports the package root, no module takes another's
 private names, and the package's modules (the study's included) import no cycle. The README's
-layout names only what exists.
+layout names only what exists. And the tree tells no history (sessions, dates, issue numbers,
+"was/now" narrations): git does.
 """
 from __future__ import annotations
 
 import ast
+import bisect
 import re
 import subprocess
 import sys
@@ -372,3 +374,132 @@ def test_root_and_private_scanners_find_what_they_look_for(tmp_path):
     assert roots == ["tgq.c imports tgq"]
     assert private == ["tgq.a: b._hidden (tgq.b)", "tgq.b: from tgq.a import _g"]
     assert cycles == [["tgq.a", "tgq.b"]]
+
+
+# ------------------------------------------------------------------------ no history
+#
+# The tree says what is; git says what was. Text anywhere in the tree's code and prose
+# (comments, docstrings, strings, pages) must not number work periods, date runs, cite
+# issue numbers or narrate a change. The patterns are narrow on purpose: each matches a
+# form that only a history takes ("session 4", "2026-12-17", "issue 14", "measured after"),
+# not the words on their own ("now", "before", "session" of a process group). CHANGELOG.md
+# is where changes are told, and is not read.
+
+HISTORY_PATTERNS = {
+    "a numbered work period": r"\bsessions? \d+\b|\b(?:run|round|wave|pass) \d+ of\b",
+    "a work period": r"\b(?:this|last|previous|next|earlier|that) (?:session|wave)\b",
+    # A date of this era; a date as data (TOML's 1979-05-27 in a parser test) is not one.
+    "a date": r"\b20[2-3]\d-[01]\d-[0-3]\d\b",
+    "an issue number": r"\bissues? #?\d+\b|(?<![\w&#/\[])#\d+\b",
+    "a request cited": r"\bthe issue(?:'s)?\b|\ban issue says\b|\bthe helper that\b",
+    "a commit as a time": r"\bmain (?:after |before )?[0-9a-f]{7,40}\b",
+    "a narration of a change": (r"\bmeasured (?:after|before)\b|\bnow keeps\b|\buntil this\b"
+                                r"|\bsince then\b|\b(?:than|as) before\b|\bpredates\b"
+                                r"|\bno longer (?:imports|uses|calls)\b"
+                                r"|\bafter (?:the )?(?:last|previous|recent) commits?\b"
+                                r"|\bwas\b[^.;:\n]{0,60}, now\b|\b(?:is|are) now\b|\bformerly\b"
+                                r"|\bnow (?:goes|gives|keeps|comes|takes|uses|raises|returns|builds)\b"
+                                r"|\bhad been (?:failing|broken|wrong)\b|\ban earlier (?:rule|version|tree)\b"
+                                r"|\(now [-+\d.]|\bbefore (?:this|that|the) [\w-]+ existed\b"),
+}
+HISTORY_RE = {what: re.compile(p, re.I) for what, p in HISTORY_PATTERNS.items()}
+
+HISTORY_SUFFIXES = {".py", ".cpp", ".hpp", ".h", ".md", ".sh", ".cmake", ".in", ".txt", ".toml", ".cfg"}
+HISTORY_DIRS = ["tgq", "tests", "cpp", "benchmarks", "docs", "scripts", "examples", "cmake", ".ci"]
+# Files that other work is rewriting (splitting stage 2) or that are rewritten next (the
+# benchmark tables), with histories left in them until it lands. This set
+# must shrink: a listed file with nothing left to find fails the check until it is taken off.
+PENDING_HISTORY_FILES = {
+    "cpp/src/stages/fingertip_force_set.cpp",
+    "benchmarks/README.md",
+}
+
+
+def _history_files():
+    files = [ROOT / "README.md", ROOT / "CMakeLists.txt", ROOT / "pyproject.toml", ROOT / ".ci" / "run"]
+    for d in HISTORY_DIRS:
+        for p in sorted((ROOT / d).rglob("*")):
+            rel = p.relative_to(ROOT).as_posix()
+            # Grasp files and other inputs under tests/data are data; their scripts and
+            # READMEs are prose.
+            data = rel.startswith("tests/data/") and p.suffix not in {".py", ".md"}
+            if p.is_file() and p.suffix in HISTORY_SUFFIXES and not data and "__pycache__" not in rel:
+                files.append(p)
+    # This file's own examples below are history by design.
+    return [p for p in files if p.is_file() and p != Path(__file__).resolve()]
+
+
+def _history_in(text):
+    """(line number, what, matched text) of every history in ``text``. The lines are read as
+    one text, each without its indent and comment marker, so that a phrase broken across
+    the lines of a comment is still one phrase."""
+    starts, parts, at = [], [], 0
+    for line in text.splitlines():
+        line = re.sub(r"^\s*(?:///?|#+|\*|--)?\s*", "", line)
+        starts.append(at)
+        parts.append(line)
+        at += len(line) + 1
+    joined = " ".join(parts)
+    found = []
+    for what, rx in HISTORY_RE.items():
+        found.extend((bisect.bisect_right(starts, m.start()), what, m.group(0)) for m in rx.finditer(joined))
+    return sorted(found)
+
+
+def _history_findings():
+    out = {}
+    for p in _history_files():
+        hits = _history_in(p.read_text(errors="replace"))
+        if hits:
+            out[p.relative_to(ROOT).as_posix()] = hits
+    return out
+
+
+def test_history_checker_tells_history_from_prose():
+    history = [
+        "raised NumericalFailure until this session's changes",
+        "measured: 196 s in session 4, 36 s in session 5",
+        "run 3 of 5 at load 6",
+        "// measured 2026-12-17 on one core",
+        "# see issue 14, part 2",
+        "the fix for #14",
+        "(measured after: 6.7e-11)",
+        "enum_loses_convexity now keeps convex",
+        "the cost was 3 ms, now 1 ms",
+        "These are the figures, kept for the next wave",
+        "tgq paper no longer imports it",
+        "such points are now snapped to the apex",
+        "Formerly a known bug",
+        "the figures of main 70f00dd",
+        "the range the issue asks for",
+        "its set was 2e-8 off (now 2e-15)",
+        "overflowed the stack before this\n// limit existed",
+    ]
+    prose = [
+        "now that the set is convex, the ball is inside it",
+        "before the 6-D stage runs, every set is validated",
+        "Own session, so the kill reaches the pool workers",
+        "a randomized run gets one seed for the whole session",
+        "points are no longer coplanar after rounding",
+        '"friction = 1979-05-27" is a TOML date',
+        "#include <vector>",
+        "colour #1f77b4 and x[#0]",
+        "&#39; is an HTML entity",
+        "a polytope that is no longer convex",
+        "was the quality computed exactly?",
+        "the run of 12 designs",
+        "a venv whose interpreter no longer runs is made anew",
+        "from now on every row is checked",
+        "commit 84113a4 on this machine",
+    ]
+    assert all(_history_in(s) for s in history), [s for s in history if not _history_in(s)]
+    assert not any(_history_in(s) for s in prose), [(s, _history_in(s)) for s in prose if _history_in(s)]
+
+
+def test_the_tree_tells_no_history():
+    found = _history_findings()
+    new = {f: hits for f, hits in found.items() if f not in PENDING_HISTORY_FILES}
+    assert not new, "\n".join(f"{f}:{n}: {what}: {text!r}" for f, hits in sorted(new.items())
+                              for n, what, text in hits)
+    clean = sorted(f for f in PENDING_HISTORY_FILES if f not in found)
+    assert not clean, f"nothing left to find, take off PENDING_HISTORY_FILES: {clean}"

@@ -20,11 +20,12 @@ def test_object_set_lies_in_the_cone_and_the_fingertip_set():
 def test_cut_through_a_merged_fingertip_face_matches_cdd():
     # Found by a hunt (random grasps from tests/strategies.py, inputs nudged by 1e-10..1e-4):
     # a 23 N fingertip set with a face merged from points coplanar only to 1e-10 of its size,
-    # cut down to 0.07 N by a three-edge pyramid. The cone edges met that merged face's plane,
-    # and the float cut came out 2.2e-8 of its own size inside the exact one (so does
-    # tests/oracle.py's Qhull cut). The hit on such a face now comes from the supporting planes
-    # through its points (measured: 1.6e-13). Oracle: tests/cdd_exact.py (pycddlib's exact
-    # double description), which tgq's exact cut matches vertex for vertex.
+    # cut down to 0.07 N by a three-edge pyramid. The cone edges meet that merged face's plane,
+    # and a cut through the face's own plane comes out 2.2e-8 of its own size inside the exact
+    # one (so does tests/oracle.py's Qhull cut). So the hit on such a face comes from the
+    # supporting planes through its points, 1.6e-13 from the exact cut. Oracle:
+    # tests/cdd_exact.py (pycddlib's exact double description), which tgq's exact cut matches
+    # vertex for vertex.
     import json
     from fractions import Fraction
     from pathlib import Path

@@ -31,7 +31,7 @@ def test_beats_the_monte_carlo_sample_and_stays_in_the_box(np1):
     space, r, _ = np1
     mc = run_study("N+1", 2, n=200, workers=1, progress=False)
     assert r.quality > np.nanmax(mc.quality) + 0.5      # the MC best of 200 is about 2.9 N
-    assert r.quality >= 4.6 - 1e-9                     # issue 13: the derivative-sign corner gives about 4.6 N
+    assert r.quality >= 4.6 - 1e-9                     # the corner each parameter's derivative sign picks gives about 4.6 N
     assert np.all(r.x >= space.lower) and np.all(r.x <= space.upper)
     assert r.evaluations <= 300
     assert r.quality == pytest.approx(tgq.quality(space.grasp(r.x)).value, rel=1e-15)

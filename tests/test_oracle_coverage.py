@@ -1,6 +1,6 @@
 """tgq against the independent test oracle on the features the other oracle comparisons miss:
 coupled fingers, minimal tensions, soft contacts with three or more contacts, and grasps of four
-or more contacts (issue 17, part 5).
+or more contacts.
 
 Oracle: scipy's Qhull over the explicit Minkowski sum (tests/oracle.py, numpy/scipy only, sharing
 no code with tgq): its own DH kinematics, coupling (J C, C^T R), tension bounds [t_min, t_max],

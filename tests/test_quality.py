@@ -171,9 +171,9 @@ def test_monte_carlo_designs_match_oracle(case):
 def test_thin_binding_facet_float_is_accurate_or_refuses():
     # The N+1 two-finger baseline with fingers[0].dh[2][1] = 1e-9: the float iteration's
     # binding simplex has condition 7e10 (six points nearly in a 4-flat) and its tilted normal
-    # put the distance at 1.721412786792 (-1.9e-8 relative) while Hull6's widened tolerance
-    # still called it supporting; certified mode said "verified" because the facet is right.
-    # The float answer is now read off the plane fitted through the whole facet, or, where a
+    # puts the distance at 1.721412786792 (-1.9e-8 relative) while Hull6's widened tolerance
+    # still calls it supporting; certified mode says "verified" because the facet is right.
+    # So the float answer is read off the plane fitted through the whole facet, or, where a
     # simplex within float error of the thin facet may be nearer, refused (which of the two
     # turns on the fingertip sets' last bits: at 1e-9 it refuses since the force map solves
     # the pivot joints' rows). Oracle: tgq's exact quality (its own exact path, certified

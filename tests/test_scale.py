@@ -6,7 +6,8 @@ transforms a grasp one of these ways and checks the float answer against what it
 The references are exact statements about the math (q(s T) = s q(T)), checked against tgq's
 own float answer at the natural scale and, on the ladder, against its exact answer: a
 regression guard for the float path, with the exact path as the independent reference.
-On main before this test existed, tensions x 1e+-100 gave quality 0 without force closure.
+The hazard is range: at tensions x 1e+-100 an unscaled float path loses force closure
+(quality 0), so every stage works at the unit scale and scales its answer back.
 """
 from __future__ import annotations
 
@@ -204,9 +205,10 @@ def _vertex_sets_match(float_set, exact_set, rel):
 
 @pytest.mark.parametrize("path", LADDER_GRASPS[:1], ids=[p.stem for p in LADDER_GRASPS[:1]])
 def test_standalone_fingertip_force_set_ladder(path):
-    # tgq.fingertip_force_set called on its own went straight to the float 3-D hull: at
-    # tensions x 1e80 the N+1 set had 8 vertices instead of 17 (the hull's triple test, degree
-    # 4 in the forces, overflowed). It is now built at the unit scale as the pipeline builds it.
+    # tgq.fingertip_force_set called on its own must scale as the pipeline does: the float 3-D
+    # hull's triple test is of degree 4 in the forces, and at tensions x 1e80 an unscaled hull
+    # of the N+1 set overflows and keeps 8 vertices instead of 17. So it is built at the unit
+    # scale, as the pipeline builds it.
     # Oracle: tgq's exact fingertip set of the same scaled grasp (exact rationals, no range).
     d = json.loads(path.read_text())
     for e in range(-300, 301, 25):

@@ -362,8 +362,8 @@ def _import_cma():
     """The ``cma`` package, imported without the modules it loads only for its own plots.
 
     cma 4 imports ``matplotlib.pyplot`` and ``scipy.stats`` at import time, each inside a
-    ``try`` that falls back when the import fails: 1.9 s of its 2.2 s import here (measured
-    2026-12-17, cma 4.6.0), paid again by every worker process of ``tgq paper``, and pyplot
+    ``try`` that falls back when the import fails: 1.9 s of its 2.2 s import (cma 4.6.0 on a
+    2-core machine), paid again by every worker process of ``tgq paper``, and pyplot
     fixes matplotlib's backend for the whole process. tgq uses neither (no cma plots, no
     surrogate models), so the two are made unimportable while cma loads, unless the process
     has imported them already, and importable again right after. The search itself is the

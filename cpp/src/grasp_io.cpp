@@ -41,9 +41,9 @@ const std::string kMissing = "nothing (missing key)";
 
 // Deepest array/table nesting a file may have. A grasp file needs 5 (the
 // top-level table, fingers, a finger, its dh, a row); toml11 parses nested
-// arrays by recursion and the tree conversion below recurses too, so a file
-// of 200,000 nested brackets overflowed the stack (a segfault) before this
-// limit existed. 64 is far above any real file and far below the stack.
+// arrays by recursion and the tree conversion below recurses too, so without
+// a limit a file of 200,000 nested brackets overflows the stack (a segfault).
+// 64 is far above any real file and far below the stack.
 constexpr int kMaxNesting = 64;  // docs/limits.md
 
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }

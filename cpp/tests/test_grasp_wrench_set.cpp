@@ -141,11 +141,11 @@ TEST_CASE("float full enumeration agrees with the exact one where Qhull's joggle
     CHECK(s.volume == Approx(9628712.5058603548).epsilon(1e-11));
 }
 
-// The second grasp raised NumericalFailure until this session's changes to
-// the float 3-D stage moved its sets' last bits; no 6-D change was aimed at
-// it, so it is kept as a regression case with Qhull's volume and the exact
-// enumeration's facet count.
-TEST_CASE("enum_loses_convexity now keeps convex and gives Qhull's volume", "[grasp_wrench_set][degenerate]") {
+// The second grasp's float enumeration depends on the last bits of its 3-D
+// sets: with other bits it can lose convexity and raise NumericalFailure.
+// Its sets as the float 3-D stage builds them keep the enumeration convex,
+// and it is pinned to Qhull's volume and the exact enumeration's facet count.
+TEST_CASE("enum_loses_convexity stays convex and gives Qhull's volume", "[grasp_wrench_set][degenerate]") {
     const tgq::GraspWrenchSet s = tgq::grasp_wrench_set(regression(kDegenerate[1].first));
     CHECK(s.volume == Approx(kDegenerate[1].second).epsilon(1e-9));
     CHECK(s.offsets.size() == 144);

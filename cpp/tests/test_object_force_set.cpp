@@ -120,9 +120,9 @@ TEST_CASE("a fingertip set inside the pyramid is kept whole; one behind it leave
     CHECK(behind.vertices.row(0).norm() == 0.0);
 }
 
-// Formerly a known bug: in float the tip set's faces through the shared
-// corner gave rounding-noise points (|f| ~ 1e-16) that hull3 kept as a 3-D
-// set of 9 vertices; such points are now snapped to the apex.
+// In float the tip set's faces through the shared corner give rounding-noise
+// points (|f| ~ 1e-16), which hull3 would keep as a 3-D set of 9 vertices;
+// such points are snapped to the apex, so the set is the zero force alone.
 TEST_CASE("float: a fingertip set behind the pyramid leaves the zero force",
           "[object_force_set][degenerate]") {
     const FlexorArm arm;

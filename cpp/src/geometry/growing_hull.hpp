@@ -106,7 +106,8 @@ public:
         };
         grow_from(t0);
         // (From t0 first: where the two regions agree, as they do on all
-        // but such faces, the triangles come in the same order as before.)
+        // but such faces, the triangles come in the order that growing from
+        // t0 alone gives.)
         if (!visible_[farthest]) grow_from(farthest);
         std::vector<Edge>& horizon = horizon_;
         horizon.clear();

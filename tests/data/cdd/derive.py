@@ -23,11 +23,11 @@ canonical text (one vertex per line, "p/q" coordinates, sorted), and the seconds
 here. A case over ``--cap`` seconds (the whole case, in a child process) is recorded as
 "timeout". tgq's own answers are not stored: the tests compare them with these.
 
-Measured on the 2-core development machine (one process, niced, 2026-12-17): 127 cases, 32 min
+Measured on a 2-core machine (one process, niced): 127 cases, 32 min
 of wall time with ``--cap 120``; per case a median of 9 s (the 6-D proof 8.6 s, the 3-D stages
 0.2 s) and at most 100 s; cdd ran on subsets of 4-51 points (median 24) of sums of up to 36,864
 points, and the float-chosen subset was already exact on all but four cases (2-4 rounds there).
-The two cases over 120 s then (five_01, random_04, while the other core was busy) took 65 s and
+The two cases over 120 s there (five_01, random_04, while the other core was busy) took 65 s and
 54 s when re-derived alone with ``--only five_01 random_04 --cap 300``.
 """
 from __future__ import annotations
