@@ -2,7 +2,7 @@
 # the docstrings (autodoc, importing the installed or PYTHONPATH tgq with its compiled core)
 # and the C++ API from the public headers' /// comments (_ext/cpp_headers.py).
 # Built with warnings as errors by scripts/test.sh:
-#   python3 -m sphinx -W --keep-going -b html docs build/docs
+#   python3 -P -m sphinx -W --keep-going -q -b html docs build/docs
 import sys
 from pathlib import Path
 
@@ -21,7 +21,10 @@ autodoc_typehints = "none"  # the signatures' annotations name private types
 autodoc_default_options = {"members": True, "undoc-members": False}
 napoleon_numpy_docstring = True
 napoleon_google_docstring = False
-html_theme = "alabaster"
+# furo: a content column that code blocks fit (docs' code lines are at most 88 characters,
+# tests/test_docs.py), a sidebar of the pages, and a light and a dark scheme.
+html_theme = "furo"
+html_title = "tgq"
 html_static_path = []
 # Figures and file names in the pages refer to the repository, not to the site.
 suppress_warnings = ["myst.xref_missing"]
