@@ -406,12 +406,11 @@ HISTORY_RE = {what: re.compile(p, re.I) for what, p in HISTORY_PATTERNS.items()}
 
 HISTORY_SUFFIXES = {".py", ".cpp", ".hpp", ".h", ".md", ".sh", ".cmake", ".in", ".txt", ".toml", ".cfg"}
 HISTORY_DIRS = ["tgq", "tests", "cpp", "benchmarks", "docs", "scripts", "examples", "cmake", ".ci"]
-# Files that other work is rewriting (splitting stage 2) or that are rewritten next (the
-# benchmark tables), with histories left in them until it lands. This set
-# must shrink: a listed file with nothing left to find fails the check until it is taken off.
+# Files that other work is rewriting (splitting stage 2), with histories left in them until
+# it lands. This set must shrink: a listed file with nothing left to find fails the check
+# until it is taken off.
 PENDING_HISTORY_FILES = {
     "cpp/src/stages/fingertip_force_set.cpp",
-    "benchmarks/README.md",
 }
 
 
