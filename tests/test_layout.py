@@ -268,11 +268,9 @@ def _root_imports():
     return sorted(hits)
 
 
-# Findings in code that other work is rewriting (tgq/cli.py). This set must shrink: a
-# finding that disappears fails the check below until it is taken off the list.
-PENDING_LAYER_FINDINGS = {
-    "tgq.cli imports tgq",
-}
+# Findings in code that other work is rewriting. This set must shrink: a finding that
+# disappears fails the check below until it is taken off the list.
+PENDING_LAYER_FINDINGS: set = set()
 
 
 def _unexplained(found):

@@ -9,6 +9,11 @@ import sqlite3
 import sys
 from pathlib import Path
 
+from . import _core
+from .grasp_io import read_grasp
+from .pipeline import quality
+from .sensitivities import input_paths, sensitivity
+
 
 def _print_json(obj) -> None:
     # Strict JSON: null, never NaN or Infinity, where a number has no value.
@@ -37,15 +42,13 @@ def _os_error(option: str, e: OSError, requested) -> str:
 
 
 def _quality(args) -> int:
-    import tgq
-
     status = 0
     outputs = []
     for path in args.files:
         try:
-            g = tgq.read_grasp(path)
-            r = tgq.quality(g, exact=args.exact, certified=args.certified, simplify=args.simplify)
-        except tgq.TgqError as e:
+            g = read_grasp(path)
+            r = quality(g, exact=args.exact, certified=args.certified, simplify=args.simplify)
+        except _core.TgqError as e:
             # A file name that is not UTF-8 is shown as the core shows it: \xNN per bad byte.
             shown = os.fsencode(path).decode("utf-8", "backslashreplace")
             print(f"tgq: error: {shown}: {e}", file=sys.stderr)
@@ -64,14 +67,12 @@ def _quality(args) -> int:
 
 
 def _sensitivity(args) -> int:
-    import tgq
-
     status = 0
     outputs = []
     for path in args.files:
         try:
-            r = _sensitivity_of(tgq, path, args)
-        except (tgq.TgqError, ValueError) as e:
+            r = _sensitivity_of(path, args)
+        except (_core.TgqError, ValueError) as e:
             shown = os.fsencode(path).decode("utf-8", "backslashreplace")
             print(f"tgq: error: {shown}: {e}", file=sys.stderr)
             status = 2
@@ -87,21 +88,21 @@ def _sensitivity(args) -> int:
     return status
 
 
-def _sensitivity_of(tgq, path, args):
+def _sensitivity_of(path, args):
     from .paths import expand_pattern
 
-    g = tgq.read_grasp(path)
+    g = read_grasp(path)
     paths = None
     if args.paths:
-        known, data = set(tgq.input_paths(g)), json.loads(g.to_json())
+        known, data = set(input_paths(g)), json.loads(g.to_json())
         paths = []
         for pattern in args.paths:
             found = [p for p in expand_pattern(data, pattern, "--paths") if p in known]
             if not found:
-                raise tgq.InvalidInputError(f"--paths: expected a pattern matching design inputs of the file "
+                raise _core.InvalidInputError(f"--paths: expected a pattern matching design inputs of the file "
                                             f"(e.g. 'fingers[*].max_tensions'), got {pattern!r}")
             paths += [p for p in found if p not in paths]
-    return tgq.sensitivity(g, paths=paths, exact=args.exact, certified=args.certified)
+    return sensitivity(g, paths=paths, exact=args.exact, certified=args.certified)
 
 
 def _print_sensitivity(path, r, show_all: bool) -> None:
@@ -122,7 +123,6 @@ def _print_sensitivity(path, r, show_all: bool) -> None:
 
 
 def _verify(args) -> int:
-    import tgq
     from tgq.verify import verify
 
     status = 0
@@ -130,7 +130,7 @@ def _verify(args) -> int:
     for path in args.files:
         try:
             report = verify(path, tolerance=args.tolerance, timeout=args.timeout)
-        except (tgq.TgqError, OSError) as e:
+        except (_core.TgqError, OSError) as e:
             print(f"tgq: error: {path}: {e}", file=sys.stderr)
             status = 2
             continue
@@ -148,14 +148,12 @@ def _verify(args) -> int:
 
 
 def _import_mjcf(args) -> int:
-    import tgq
-
     try:
         from tgq.mjcf import write_hand
 
         path = write_hand(args.model, args.finger, args.out, posture=args.posture, hold_fixed=args.hold_fixed,
                           obj=args.object, friction=args.friction, tendons=args.tendons)
-    except (tgq.TgqError, ImportError) as e:
+    except (_core.TgqError, ImportError) as e:
         return _error(args.model, e)
     except OSError as e:
         return _error(_os_error("-o", e, args.out))
@@ -164,20 +162,18 @@ def _import_mjcf(args) -> int:
 
 
 def _plot(args) -> int:
-    import tgq
-
     try:
         from tgq.plot import plot_contact, png_path
 
         out = png_path(args.out, "-o")
-    except tgq.TgqError as e:
+    except _core.TgqError as e:
         return _error(e)
     except ImportError as e:
         return _error(args.file, e)
     try:
         contact = int(args.contact) if args.contact.lstrip("-").isdigit() else args.contact
-        path = plot_contact(tgq.read_grasp(args.file), contact, out)
-    except (tgq.TgqError, ImportError) as e:
+        path = plot_contact(read_grasp(args.file), contact, out)
+    except (_core.TgqError, ImportError) as e:
         return _error(args.file, e)
     except OSError as e:
         return _error(_os_error("-o", e, out))
@@ -196,7 +192,6 @@ def _floats(text: str, what: str, count: int):
 
 
 def _optimize(args) -> int:
-    import tgq
     from tgq.optimize import GraspInputs, optimize, write_result
 
     try:
@@ -217,7 +212,7 @@ def _optimize(args) -> int:
                 raise ValueError("grasp: expected a grasp file (with --vary) or --case, got neither")
             if not args.vary:
                 raise ValueError("--vary: expected at least one input pattern, e.g. 'fingers[*].max_tensions'")
-            space = GraspInputs(tgq.read_grasp(args.grasp), args.vary, box=box, budget=args.budget)
+            space = GraspInputs(read_grasp(args.grasp), args.vary, box=box, budget=args.budget)
         out = Path(args.out)
         try:
             out.mkdir(parents=True, exist_ok=True)
@@ -228,7 +223,7 @@ def _optimize(args) -> int:
         result = optimize(space, evaluations=args.evaluations, seed=args.seed, workers=args.workers,
                           dask=args.dask, store=str(out / "optimize.sqlite"), resume=not args.no_resume)
         paths = write_result(result, space, out)
-    except (tgq.TgqError, ValueError) as e:
+    except (_core.TgqError, ValueError) as e:
         return _error(e)
     except sqlite3.DatabaseError as e:  # a store damaged past its header
         return _error(f"--out: expected a usable store {str(Path(args.out) / 'optimize.sqlite')!r}, got {e}")
@@ -251,7 +246,7 @@ def _optimize(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every ``tgq`` command but ``tgq paper``, whose options are the study's
     (``tgq.paper.reproduce``) and are parsed there."""
-    from . import __version__
+    from ._version import __version__
 
     parser = argparse.ArgumentParser(prog="tgq", description="Grasp quality of tendon-driven hands (float and exact).")
     parser.add_argument("--version", action="version", version=f"tgq {__version__}")
