@@ -260,7 +260,8 @@ class QualityResult:
         return d
 
 
-def _simplify_count(k) -> int:
+def simplify_count(k) -> int:
+    """The vertex count of a ``simplify=k`` request, for the core (at least 4)."""
     # The core reads 0 as "unsimplified"; an explicit request must not be.
     k = int(k)
     if k < 4:
@@ -294,7 +295,7 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
     link, shared tendons, parent chains); ``"auto"`` (default), the sum
     exactly when the grasp has that shape. On the LP route ``bounded`` is
     False when the set is unbounded (``recession_directions`` holds the unit
-    directions found), and ``value`` is ``inf`` when the set is all of
+    directions found), and ``quality`` is ``inf`` when the set is all of
     wrench space; with exact arithmetic it computes the iteration in
     rationals on exact support programs (``exact_route == "search"``).
     The GIL is released during the computation.
@@ -302,7 +303,7 @@ def quality(grasp, *, exact: bool = False, certified: bool = False, max_iteratio
     if not isinstance(route, str):
         raise _core.InvalidInputError(f'route: expected "auto", "sum" or "lp", got {route!r}')
     r = _core.quality(grasp, _arith(exact), certified, max_iterations,
-                      0 if simplify is None else _simplify_count(simplify), conservative, exact_search, False, route)
+                      0 if simplify is None else simplify_count(simplify), conservative, exact_search, False, route)
     contacts = [
         {"fingertip_vertices": c.fingertip_vertices, "object_vertices": c.object_vertices, "wrenches": c.wrenches}
         for c in r.contacts
