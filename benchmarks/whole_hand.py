@@ -99,7 +99,7 @@ def main():
 
     def row(name, g, route, exact, repeats, target=""):
         r, ms = timed(lambda: tgq.quality(g, route=route, exact=exact), repeats)
-        print(f"{name:<12} {route:<6} {'exact' if exact else 'float':<6} {ms:>10.2f} {r.value:>14.6g} "
+        print(f"{name:<12} {route:<6} {'exact' if exact else 'float':<6} {ms:>10.2f} {r.quality:>14.6g} "
               f"{r.support_queries:>8} {str(r.bounded):>8} {target}")
         return r, ms
 
@@ -111,7 +111,7 @@ def main():
         g = paper.baseline(design, fingers)
         s, ms_sum = row(f"{design}/{fingers}", g, "sum", False, args.repeats)
         lp, ms_lp = row(f"{design}/{fingers}", g, "lp", False, args.repeats)
-        assert abs(lp.value - s.value) <= 1e-12 * s.value, (design, fingers, lp.value, s.value)
+        assert abs(lp.quality - s.quality) <= 1e-12 * s.quality, (design, fingers, lp.quality, s.quality)
         print(f"{'':<12} lp/sum {ms_lp / ms_sum:.2f}x (target <= 10x)")
 
 

@@ -88,7 +88,9 @@ def _program(page: Path) -> str:
 
 @pytest.mark.parametrize("page", _python_pages(), ids=lambda p: p.relative_to(ROOT).as_posix())
 def test_the_page_s_python_blocks_run(page, tmp_path):
-    (tmp_path / "tests").symlink_to(ROOT / "tests", target_is_directory=True)
+    # The pages' paths are relative to the checkout; its data and examples are all they read.
+    for d in ("tests", "examples"):
+        (tmp_path / d).symlink_to(ROOT / d, target_is_directory=True)
     program = _program(page)
     out = subprocess.run([sys.executable, "-P", "-c", program], capture_output=True, text=True,
                          cwd=tmp_path, timeout=900)

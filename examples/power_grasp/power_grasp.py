@@ -31,7 +31,7 @@ def main():
     t0 = time.perf_counter()
     r = tgq.quality(g)
     ms = 1e3 * (time.perf_counter() - t0)
-    print(f"quality {r.value:.6g} N (route {r.route}, force closure {r.force_closure}, "
+    print(f"quality {r.quality:.6g} N (route {r.route}, force closure {r.force_closure}, "
           f"bounded {r.bounded}, {r.support_queries} support programs, {ms:.1f} ms)")
     if r.binding_normal is not None:
         print("binding facet normal", [round(float(x), 4) for x in r.binding_normal])
@@ -39,9 +39,9 @@ def main():
         t0 = time.perf_counter()
         e = tgq.quality(g, certified=True)
         ms = 1e3 * (time.perf_counter() - t0)
-        q2 = e.value_squared
+        q2 = e.quality_squared_exact
         print(f"certified: q^2 = a rational of {q2.numerator.bit_length()}/{q2.denominator.bit_length()} "
-              f"bits, q = {e.value:.15g} N, float answer {e.certificate} ({ms:.0f} ms)")
+              f"bits, q = {e.quality:.15g} N, float answer {e.certificate} ({ms:.0f} ms)")
 
 
 if __name__ == "__main__":

@@ -159,12 +159,12 @@ private:
 
     // Float: the tableau afresh, B^-1 [A | D] from the initial one and the
     // current basis, by elimination with partial pivoting; done after phase
-    // 1 and after each query whose point drifted(). Only updated pivot by pivot, over
-    // the few hundred pivots of a set's queries, its rounding drifted: a
-    // random finger's support points missed the balance rows by 2.6e-8 of
-    // the tension scale, and its set was 2e-8 of its size off the exact one
-    // (now 2e-15 and 1.4e-15). A basis singular to rounding keeps the
-    // updated tableau.
+    // 1 and after each query whose point drifted(). Updated pivot by pivot
+    // only, over the few hundred pivots of a set's queries, the rounding
+    // drifts: a random finger's support points missed the balance rows by
+    // 2.6e-8 of the tension scale, and its set was 2e-8 of its size off the
+    // exact one; refactored, 2e-15 and 1.4e-15. A basis singular to rounding
+    // keeps the updated tableau.
     void refactor() {
         if (r_ == 0) return;
         std::vector<double>& b = scratch_b_;
