@@ -9,19 +9,24 @@ namespace tgq {
 
 namespace {
 
+// The DH transform from frame i to frame i+1 of a finger at its posture.
+Eigen::Matrix4d dh_step(const Finger& finger, int i) {
+    const double a = finger.dh(i, 0), alpha = finger.dh(i, 1), d = finger.dh(i, 2);
+    const double theta = finger.posture(i) + finger.dh(i, 3);
+    const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
+    Eigen::Matrix4d step;
+    step << ct, -st * ca, st * sa, a * ct,
+            st, ct * ca, -ct * sa, a * st,
+            0, sa, ca, d,
+            0, 0, 0, 1;
+    return step;
+}
+
 // DH frames {0} ... {n} of a finger whose frame {0} is `base` (object frame).
 std::vector<Eigen::Matrix4d> frames_of(const Finger& finger, const Eigen::Matrix4d& base) {
     std::vector<Eigen::Matrix4d> t{base};
     for (int i = 0; i < finger.joints(); ++i) {
-        const double a = finger.dh(i, 0), alpha = finger.dh(i, 1), d = finger.dh(i, 2);
-        const double theta = finger.posture(i) + finger.dh(i, 3);
-        const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
-        Eigen::Matrix4d step;
-        step << ct, -st * ca, st * sa, a * ct,
-                st, ct * ca, -ct * sa, a * st,
-                0, sa, ca, d,
-                0, 0, 0, 1;
-        t.push_back(t.back() * step);
+        t.push_back(t.back() * dh_step(finger, i));
     }
     return t;
 }
@@ -83,15 +88,7 @@ FingerKinematics finger_kinematics(const Finger& finger, const std::string& fiel
         // Joint i turns about z of frame i-1.
         axes[i] = t.block<3, 1>(0, 2);
         origins[i] = t.block<3, 1>(0, 3);
-        const double a = finger.dh(i, 0), alpha = finger.dh(i, 1), d = finger.dh(i, 2);
-        const double theta = finger.posture(i) + finger.dh(i, 3);
-        const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
-        Eigen::Matrix4d step;
-        step << ct, -st * ca, st * sa, a * ct,
-                st, ct * ca, -ct * sa, a * st,
-                0, sa, ca, d,
-                0, 0, 0, 1;
-        t = t * step;
+        t = t * dh_step(finger, i);
     }
     FingerKinematics k;
     k.fingertip = t.block<3, 1>(0, 3);
