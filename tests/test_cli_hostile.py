@@ -164,7 +164,15 @@ def _subnormal_friction(tmp_path):
     return path
 
 
-@pytest.mark.parametrize("mode", [(), ("--exact",), ("--certified",)])
+def test_float_quality_with_a_subnormal_friction_refers_to_exact(tmp_path):
+    # Float cannot resolve a pyramid that thin: one line, status 2, and the way out.
+    path = _subnormal_friction(tmp_path)
+    rc, out, err = tgq("quality", "--json", path)
+    assert rc == 2 and err.count("\n") == 1, (rc, out, err)
+    assert f"{path}: contacts[0].friction:" in err and "certified=True or exact" in err, err
+
+
+@pytest.mark.parametrize("mode", [("--exact",), ("--certified",)])
 def test_quality_json_is_strict_with_a_subnormal_friction(tmp_path, mode):
     rc, out, err = tgq("quality", *mode, "--json", _subnormal_friction(tmp_path))
     assert rc == 0, err

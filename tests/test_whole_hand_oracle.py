@@ -53,10 +53,17 @@ _written = itertools.count()
 
 
 def _quality(d, directory, **kw):
-    """tgq's result for a grasp dict, read from a JSON file as a user's would be."""
+    """tgq's result for a grasp dict, read from a JSON file as a user's would be. Where float
+    says it cannot decide (NumericalError: a thin binding facet on a near-degenerate set), the
+    answer a user is pointed to, certified=True, is the one checked."""
     path = directory / f"grasp_{next(_written)}.json"
     path.write_text(json.dumps(d))
-    return tgq.quality(tgq.read_grasp(path), **kw)
+    g = tgq.read_grasp(path)
+    try:
+        return tgq.quality(g, **kw)
+    except tgq.NumericalError as e:
+        assert not kw and "certified=True" in str(e), str(e)
+        return tgq.quality(g, certified=True)
 
 
 def _value(d, directory, **kw):

@@ -101,7 +101,14 @@ QualityResult hand_quality_as(const Grasp& g, const QualityOptions& o) {
         ProgramBox box;
         box.box = true;
         box.half = half;
-        r = iterate<NT>(g, kin, box, o, box_binds);
+        try {
+            r = iterate<NT>(g, kin, box, o, box_binds);
+        } catch (const UnboundedSupport&) {
+            // W n B_T is bounded; a program that says otherwise lost its
+            // feasibility to rounding (inputs far apart in scale).
+            throw NumericalFailure("grasp quality: a support program inside the bounding box came out unbounded in "
+                                   "float arithmetic; use certified=True or exact arithmetic");
+        }
         if (!box_binds) {
             directions(r);
             return r;

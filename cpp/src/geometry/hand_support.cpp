@@ -182,7 +182,12 @@ HandSupport<NT>::HandSupport(const Grasp& grasp, const HandKinematics& kin, cons
             V6<NT> u;
             u.fill(NT(0));
             u[i] = NT(sgn);
-            s = std::max(s, std::fabs(Num<NT>::to_double((*this)(u).p[i])));
+            try {
+                s = std::max(s, std::fabs(Num<NT>::to_double((*this)(u).p[i])));
+            } catch (const UnboundedSupport&) {
+                // An axis along which the set is unbounded gives no scale; the
+                // iteration meets that direction again and handles it.
+            }
         }
     scale_ = s > 0 ? s : 1.0;
 }

@@ -294,6 +294,18 @@ QualityResult quality_at_unit_scale(const Grasp& grasp, const QualityOptions& op
                                     "(several contacts on a finger, a contact off a fingertip, parents or shared tendons)",
                            "\"sum\"");
     if (options.route == Route::LP || !minkowski) return hand_quality(grasp, options);
+    if (options.route == Route::Auto && grasp.format_version == 2) {
+        // A /2 grasp of the sum's shape that the sum route cannot take (a
+        // fingertip Jacobian of rank < 3 has no strong-sense force set) is
+        // still the image of a polytope, which the LP route computes.
+        QualityOptions sum = options;
+        sum.route = Route::Sum;
+        try {
+            return quality_at_unit_scale(grasp, sum);
+        } catch (const DegenerateInput&) {
+            return hand_quality(grasp, options);
+        }
+    }
     QualityResult r;
     r.route = "sum";
     const bool exact = options.certified || options.arithmetic == Arithmetic::Exact;
