@@ -730,6 +730,20 @@ class WholeHandLP:
 _HIGHS_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
 
 
+def _hull_equations(points):
+    """Qhull's facet equations of the points' hull. Near-degenerate point sets can stop Qhull
+    with a topology error (a wide merge of duplicate ridges); Q12 lets it make that merge, and
+    joggling (QJ: every facet simplicial, of inputs moved by about 1e-11 of their size) is the
+    last resort. The bracket's slack is far wider than either perturbation."""
+    for options in ("Qt Qx", "Qt Qx Q12", "QJ"):
+        try:
+            return ConvexHull(points, qhull_options=options).equations
+        except QhullError:
+            if options == "QJ":
+                raise
+    raise AssertionError("unreachable")
+
+
 def _inner_facets(points, rays, scale):
     """Facets (A, b), unit rows a with a.x <= b, of K = conv(points) + cone(rays), or None when
     K is not full-dimensional. With rays, K is the section t = scale of the 7-D cone over
@@ -738,14 +752,14 @@ def _inner_facets(points, rays, scale):
     if not rays:
         if np.linalg.matrix_rank(P[1:] - P[0], tol=1e-10 * scale) < 6:
             return None
-        eq = ConvexHull(P, qhull_options="Qt Qx").equations
+        eq = _hull_equations(P)
         return eq[:, :6], -eq[:, 6]
     Rr = np.asarray(rays, dtype=float)
     Rr = scale * Rr / np.linalg.norm(Rr, axis=1)[:, None]
     if np.linalg.matrix_rank(np.vstack([P[1:] - P[0], Rr]), tol=1e-10 * scale) < 6:
         return None
     Y = np.vstack([np.zeros(7), np.column_stack([np.full(len(P), scale), P]), np.column_stack([np.zeros(len(Rr)), Rr])])
-    eq = ConvexHull(Y, qhull_options="Qt Qx").equations
+    eq = _hull_equations(Y)
     through = np.abs(eq[:, 7]) <= 1e-9 * scale
     n_t, n_x = eq[through, 0], eq[through, 1:7]
     norm = np.linalg.norm(n_x, axis=1)
