@@ -205,3 +205,18 @@ def test_power_grasp_example_against_highs():
     for _ in range(30):
         u = rng.normal(size=6)
         assert h(u / np.linalg.norm(u)) >= r.quality * (1 - 1e-9)
+
+
+def test_a_friction_near_overflow_is_a_typed_refusal_in_float_and_an_answer_certified(tmp_path):
+    # valid_whole_hand.json with one friction of 5e301: rounding makes a support program
+    # inside the bounding box look unbounded in float. That must be NumericalError naming the
+    # way out, never an untyped exception; certified mode answers.
+    d = json.loads((DATA / "valid_whole_hand.json").read_text())
+    d["contacts"][2]["friction"] = 5e301
+    path = tmp_path / "huge_friction.json"
+    path.write_text(json.dumps(d))
+    g = tgq.read_grasp(path)
+    with pytest.raises(tgq.NumericalError, match="certified=True or exact"):
+        tgq.quality(g)
+    r = tgq.quality(g, certified=True)
+    assert r.route == "lp" and r.quality >= 0 and r.quality_squared_exact is not None
